@@ -1,0 +1,79 @@
+# mimic — build, test, demo, bench, install.
+# `make` builds build/libmimic.a, build/libmimic.so and build/mimic.
+PREFIX ?= /usr/local
+CC ?= cc
+BUILD ?= build
+PKGS := assimp libcjson libpng lapacke openblas
+CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextra -Werror \
+  -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
+  -I/usr/include/suitesparse
+OPT ?= -O2 -g
+CFLAGS += $(CFLAGS_BASE) $(OPT)
+LDLIBS := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lembree3 -lcholmod -lm -pthread
+
+LIB_SRC := $(sort $(shell find src -name '*.c' -not -path 'src/cli/*'))
+CLI_SRC := $(sort $(wildcard src/cli/*.c))
+TEST_SRC := $(sort $(wildcard tests/test_*.c))
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
+CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+
+.PHONY: all deps test test-unit test-asan test-interop test-browser demo bench install clean data
+all: $(BUILD)/libmimic.a $(BUILD)/libmimic.so $(BUILD)/mimic
+
+$(BUILD)/obj/%.o: %.c include/mimic.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
+-include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
+
+$(BUILD)/libmimic.a: $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+$(BUILD)/libmimic.so: $(LIB_OBJ)
+	$(CC) -shared -o $@ $^ $(LDLIBS)
+$(BUILD)/mimic: $(CLI_OBJ) $(BUILD)/libmimic.a
+	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libmimic.a $(LDLIBS)
+$(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
+
+deps:
+	@scripts/deps.sh test
+data: deps
+	@scripts/fetch-data.sh
+
+# Unit and data tests, then the same under ASan+UBSan, then Blender interop
+# and the browser test. The last line is the summed "N passed, N failed".
+test: data
+	@$(MAKE) --no-print-directory all $(TEST_BIN)
+	@$(MAKE) --no-print-directory BUILD=build-asan OPT="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all" all $(TEST_BIN:$(BUILD)/%=build-asan/%)
+	@scripts/run-tests.sh
+
+test-unit: all $(TEST_BIN)
+	@ASAN=0 scripts/run-tests.sh
+
+test-interop: all
+	@scripts/deps.sh interop
+	@tests/interop/run.sh
+
+demo: all
+	@scripts/deps.sh demo && scripts/fetch-data.sh
+	@scripts/demo.sh
+
+bench: all
+	@scripts/fetch-data.sh
+	@$(MAKE) --no-print-directory $(BUILD)/bench_mimic
+	@$(BUILD)/bench_mimic
+$(BUILD)/bench_mimic: bench/bench.c $(BUILD)/libmimic.a
+	$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
+
+install: all
+	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
+	install -m 644 include/mimic.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(BUILD)/libmimic.a $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/libmimic.so $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/mimic $(DESTDIR)$(PREFIX)/bin/
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|0.1.0|' mimic.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mimic.pc
+
+clean:
+	rm -rf build build-asan

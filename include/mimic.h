@@ -1,0 +1,307 @@
+/*
+ * mimic — surface-based motion retargeting (Liu, Mucherino, Hoyet, Multon,
+ * MIG 2018). One public header.
+ *
+ * Conventions used by every function below:
+ *  - Positions are row-major n×3 arrays (x0 y0 z0 x1 y1 z1 …).
+ *  - 4×4 matrices are row-major and act on column vectors: p' = M p, with the
+ *    translation in elements 3, 7, 11.
+ *  - Quaternions are (x, y, z, w).
+ *  - Functions that can fail return a mimic_result and, when `err` is not
+ *    NULL, write one human-readable line (no file name, no trailing newline)
+ *    into err->msg. The CLI prints it as "mimic: FILE: msg".
+ *  - Every struct filled by the library is released by its mimic_*_free
+ *    function; a zero-initialised struct is a valid empty value and may be
+ *    freed.
+ */
+#ifndef MIMIC_H
+#define MIMIC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MIMIC_VERSION "0.1.0"
+#define MIMIC_NAME_MAX 64
+
+typedef enum mimic_result {
+    MIMIC_OK = 0,
+    MIMIC_ERR_USAGE = 1,    /* caller passed something invalid */
+    MIMIC_ERR_INPUT = 2,    /* a file or its data is malformed or unsupported */
+    MIMIC_ERR_INTERNAL = 3  /* out of memory, I/O failure, numerical failure */
+} mimic_result;
+
+typedef struct mimic_error {
+    char msg[512];
+} mimic_error;
+
+/* Writes a formatted message into err (if not NULL) and returns code. */
+mimic_result mimic_fail(mimic_error *err, mimic_result code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* ------------------------------------------------------------------ mesh */
+
+/* One mesh of a file (an OBJ group, an assimp aiMesh): a contiguous range of
+ * raw vertices and of polygons. */
+typedef struct mimic_submesh {
+    char name[MIMIC_NAME_MAX];
+    int first_vertex, vertex_count;   /* raw vertices */
+    int first_poly, poly_count;       /* polygons */
+    int welded_count;                 /* distinct positions inside this submesh */
+} mimic_submesh;
+
+/* A polygon mesh in the file's own ("raw") vertex order.
+ *  v          nv×3 raw positions (row-major)
+ *  poly_start npoly+1 offsets into poly_idx; polygon p uses
+ *             poly_idx[poly_start[p] .. poly_start[p+1]-1] (raw indices)
+ *  tri        ntri×3 raw vertex indices: polygons fan-triangulated, in order
+ *  weld       nv entries: raw vertex -> welded vertex (exactly equal positions
+ *             share one welded vertex; welded ids in order of first use)
+ *  nwelded    number of welded vertices */
+typedef struct mimic_mesh {
+    int nv;
+    double *v;
+    int npoly;
+    int *poly_start;
+    int *poly_idx;
+    int ntri;
+    int *tri;
+    int nsub;
+    mimic_submesh *sub;
+    int nwelded;
+    int *weld;
+} mimic_mesh;
+
+void mimic_mesh_free(mimic_mesh *m);
+
+/* Builds tri from the polygons and weld/nwelded (and sub[].welded_count) from
+ * the positions. Readers call it once the polygons and submeshes are set. */
+mimic_result mimic_mesh_finish(mimic_mesh *m, mimic_error *err);
+
+/* Deep copy. */
+mimic_result mimic_mesh_copy(mimic_mesh *dst, const mimic_mesh *src, mimic_error *err);
+
+/* Topology and size, on welded vertices.
+ * boundary edges: used by exactly one triangle; non-manifold: by three or
+ * more; components: connected sets of welded vertices through triangles
+ * (isolated vertices count as components). */
+typedef struct mimic_mesh_stats {
+    int components;
+    int boundary_edges;
+    int nonmanifold_edges;
+    double bbox_min[3], bbox_max[3];
+} mimic_mesh_stats;
+
+mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, mimic_error *err);
+
+/* ------------------------------------------------------------------ skeleton */
+
+/* A joint. `rest_local` is the transform relative to the parent joint in the
+ * bind/rest pose (for a root: relative to the model). `pre` is the fixed
+ * transform of any non-joint scene nodes between the parent joint (or the
+ * model root) and this joint, applied before rest_local:
+ *   global(j) = global(parent) · pre(j) · local(j).
+ * `bind_global` is global(j) in the bind pose; `inv_bind` maps model space to
+ * joint space at bind time (assimp's offset matrix), so the skinning matrix of
+ * a pose is global_pose(j) · inv_bind(j). */
+typedef struct mimic_joint {
+    char name[MIMIC_NAME_MAX];
+    int parent;                 /* -1 for a root; parents precede children */
+    double pre[16];
+    double rest_local[16];
+    double bind_global[16];
+    double inv_bind[16];
+    double pos[3];              /* bind position = translation of bind_global */
+} mimic_joint;
+
+typedef struct mimic_skeleton {
+    int njoints;
+    mimic_joint *joints;
+} mimic_skeleton;
+
+void mimic_skeleton_free(mimic_skeleton *s);
+int mimic_skeleton_find(const mimic_skeleton *s, const char *name); /* -1 if absent */
+
+/* Skin weights in CSR form over raw vertices: vertex i is influenced by
+ * joint[start[i] .. start[i+1]-1] with weight[...] (summing to 1). */
+typedef struct mimic_skin {
+    int nv;
+    int *start;     /* nv+1 */
+    int *joint;
+    float *weight;
+} mimic_skin;
+
+void mimic_skin_free(mimic_skin *s);
+
+/* ------------------------------------------------------------------ animation */
+
+/* A keyframe track of one joint's local transform. Times in seconds. Missing
+ * channels (count 0) keep the joint's rest value. */
+typedef struct mimic_track {
+    int joint;
+    int npos, nrot, nscale;
+    double *pos_t;   float *pos;    /* npos, npos×3 */
+    double *rot_t;   float *rot;    /* nrot, nrot×4 (x y z w) */
+    double *scale_t; float *scale;  /* nscale, nscale×3 */
+} mimic_track;
+
+/* A skeletal clip: tracks sampled at `fps` for `frames` frames (frame k is at
+ * time k/fps; frames = round(duration·fps)+1). */
+typedef struct mimic_clip {
+    char name[MIMIC_NAME_MAX];
+    double duration;        /* seconds */
+    double fps;             /* native or chosen sampling rate */
+    int frames;
+    int ntracks;
+    mimic_track *tracks;
+} mimic_clip;
+
+void mimic_clip_free(mimic_clip *c);
+
+/* A vertex animation: `frames` frames of nv positions, float, row-major
+ * frames×nv×3, in the raw vertex order of the mesh it animates. */
+typedef struct mimic_anim {
+    char name[MIMIC_NAME_MAX];
+    int frames;
+    int nv;
+    double fps;
+    float *pos;
+} mimic_anim;
+
+void mimic_anim_free(mimic_anim *a);
+mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *err);
+
+/* ------------------------------------------------------------------ character */
+
+typedef enum mimic_up { MIMIC_UP_UNKNOWN = 0, MIMIC_UP_Y = 1, MIMIC_UP_Z = 2 } mimic_up;
+
+/* Everything a file can hold. Any part may be empty (njoints 0, nclips 0…). */
+typedef struct mimic_character {
+    mimic_mesh mesh;
+    mimic_skeleton skel;
+    mimic_skin skin;        /* skin.nv == mesh.nv when present, else 0 */
+    int nclips;
+    mimic_clip *clips;
+    int nanims;
+    mimic_anim *anims;      /* vertex animations (MD2 groups, OBJ folders…) */
+    mimic_up up;            /* resolved up axis */
+    int up_from_format;     /* 1 when the format states the up axis */
+} mimic_character;
+
+void mimic_character_free(mimic_character *c);
+
+/* ------------------------------------------------------------------ reading */
+
+typedef struct mimic_load_options {
+    mimic_up up;            /* UNKNOWN (0): from the format or detected */
+    double fps;             /* 0: clips keep their native rate (30 if none) */
+} mimic_load_options;
+
+/* Reads a character from `path`, chosen by extension: .obj .ply .off (by
+ * hand), .iqm (by hand), .md2 (by hand), a directory of .obj files (a vertex
+ * animation, natural sort; the first file gives the mesh), .json (a joints
+ * file: skeleton only), anything else through assimp. opt may be NULL. */
+mimic_result mimic_load(const char *path, const mimic_load_options *opt,
+                        mimic_character *out, mimic_error *err);
+
+/* Reads a vertex animation (.pc2, .mdd, .md2, or an OBJ directory) for a mesh
+ * of nv raw vertices (nv <= 0: accept any count). */
+mimic_result mimic_load_anim(const char *path, int nv, double fps,
+                             mimic_anim *out, mimic_error *err);
+
+/* Reads the clips of an animation-only IQM file (or an IQM model's own clips)
+ * and binds them to `skel` by joint index and parent array; refuses a
+ * mismatch. Appends to *clips / *nclips. */
+mimic_result mimic_load_iqm_clips(const char *path, const mimic_skeleton *skel,
+                                  mimic_clip **clips, int *nclips, mimic_error *err);
+
+/* Individual readers (the dispatcher above calls these). */
+mimic_result mimic_read_obj(const char *path, mimic_mesh *out, mimic_error *err);
+mimic_result mimic_read_ply(const char *path, mimic_mesh *out, mimic_error *err);
+mimic_result mimic_read_off(const char *path, mimic_mesh *out, mimic_error *err);
+mimic_result mimic_read_obj_dir(const char *dir, mimic_character *out, mimic_error *err);
+mimic_result mimic_read_iqm(const char *path, mimic_character *out, mimic_error *err);
+mimic_result mimic_read_md2(const char *path, mimic_character *out, mimic_error *err);
+mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err);
+mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err);
+mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
+
+/* Joints file: {"up":"y"|"z","joints":[{"name":…,"position":[x,y,z],
+ * "parent":null|"name"}…]}. Joints get identity rotations; pos and the
+ * translations of bind_global/rest_local are set, inv_bind is its inverse. */
+mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *up,
+                               mimic_error *err);
+mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic_up up,
+                                mimic_error *err);
+
+/* ------------------------------------------------------------------ writing */
+
+/* All writers write to a temporary file beside `path` and rename it, so a
+ * failure leaves no partial output. */
+mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float *pos,
+                             mimic_error *err);             /* pos NULL: m->v */
+mimic_result mimic_write_obj_dir(const char *dir, const mimic_mesh *m, const mimic_anim *a,
+                                 mimic_error *err);         /* frame_00000.obj … */
+mimic_result mimic_write_pc2(const char *path, const mimic_anim *a, mimic_error *err);
+mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mimic_error *err);
+
+typedef struct mimic_glb_options {
+    int components;         /* PCA morph targets; 0: chosen automatically */
+    double max_error;       /* relative to height, used when components == 0
+                               (0: 1e-3) */
+    int one_per_frame;      /* 1: one morph target per frame instead of PCA */
+} mimic_glb_options;
+
+/* Mesh + animation as a GLB (glTF 2.0 binary). With an animation, morph
+ * targets + a weights animation that three.js and Blender play. opt may be
+ * NULL. If rms_error is not NULL it receives the RMS reconstruction error of
+ * the encoding in model units. */
+mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_anim *a,
+                             const mimic_glb_options *opt, double *rms_error,
+                             mimic_error *err);
+
+/* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
+ * extension: an OBJ folder. */
+mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
+                                   mimic_error *err);
+
+/* ------------------------------------------------------------------ geometry */
+
+/* 4×4 helpers (row-major, column vectors). */
+void mimic_mat4_identity(double m[16]);
+void mimic_mat4_mul(double out[16], const double a[16], const double b[16]);
+int  mimic_mat4_invert(double out[16], const double m[16]);   /* 0 if singular */
+void mimic_mat4_from_trs(double out[16], const double t[3], const double q[4],
+                         const double s[3]);
+void mimic_mat4_apply(const double m[16], const double p[3], double out[3]);
+
+/* Height: extent along the up axis (1 = y, 2 = z) of the positions. */
+double mimic_height(const double *v, int nv, mimic_up up);
+
+/* Detects the up axis from the skeleton (root-to-head direction) when there
+ * is one, else from the extent (the longest of y and z). */
+mimic_up mimic_detect_up(const mimic_character *c);
+
+/* Global joint transforms for one frame of a clip (time t seconds), njoints×16.
+ * clip NULL: the rest pose. */
+void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double t,
+                        double *globals);
+
+/* Linear blend skinning of the bind mesh by globals (njoints×16):
+ * out[i] = Σ w · globals(j) · inv_bind(j) · v[i]. out is nv×3 float. */
+void mimic_skin_positions(const mimic_character *c, const double *globals, float *out);
+
+/* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
+mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
+                             mimic_anim *out, mimic_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,58 @@
+/* Minimal test harness: each tests/test_*.c is one program made of TEST()
+ * functions listed in RUN(); it prints one line per failed check and closes
+ * with "NAME: N passed, N failed". scripts/run-tests.sh sums the programs. */
+#ifndef MIMIC_CHECK_H
+#define MIMIC_CHECK_H
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "mimic.h"
+
+static int check_failed_;   /* failures inside the current test */
+static int check_pass_, check_fail_;
+
+#define CHECK(cond) do { if (!(cond)) { check_failed_++; \
+    fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); } } while (0)
+#define CHECK_NEAR(a, b, tol) do { double a_ = (a), b_ = (b); \
+    if (!(fabs(a_ - b_) <= (tol))) { check_failed_++; \
+    fprintf(stderr, "%s:%d: %s = %.9g, expected %s = %.9g within %g\n", __FILE__, __LINE__, \
+            #a, a_, #b, b_, (double)(tol)); } } while (0)
+#define CHECK_OK(call) do { mimic_error e_ = {{0}}; mimic_result r_ = (call); \
+    if (r_ != MIMIC_OK) { check_failed_++; \
+    fprintf(stderr, "%s:%d: %s failed (%d): %s\n", __FILE__, __LINE__, #call, r_, e_.msg); } \
+    } while (0)
+
+#define TEST(name) static void name(void)
+#define RUN(name) do { check_failed_ = 0; name(); \
+    if (check_failed_) { check_fail_++; fprintf(stderr, "FAIL %s\n", #name); } \
+    else { check_pass_++; if (getenv("VERBOSE")) fprintf(stderr, "ok   %s\n", #name); } } while (0)
+#define DONE(prog) do { printf("%s: %d passed, %d failed\n", prog, check_pass_, check_fail_); \
+    return check_fail_ ? 1 : 0; } while (0)
+
+/* Paths of package data: assimp-testmodels and cube2-data (fetched by
+ * scripts/fetch-data.sh into .cache/). */
+static inline const char *assimp_model(const char *rel) {
+    static char buf[4][1024]; static int k; k = (k + 1) & 3;
+    const char *root = getenv("MIMIC_ASSIMP_MODELS");
+    snprintf(buf[k], sizeof buf[k], "%s/%s", root ? root : "/usr/share/assimp/models", rel);
+    return buf[k];
+}
+static inline const char *cube2_model(const char *rel) {
+    static char buf[4][1024]; static int k; k = (k + 1) & 3;
+    const char *root = getenv("MIMIC_CUBE2_MODELS");
+    snprintf(buf[k], sizeof buf[k], "%s/%s",
+             root ? root : ".cache/cube2/usr/share/games/cube2/packages/models", rel);
+    return buf[k];
+}
+/* A fresh temporary directory for a test's outputs. */
+static inline const char *test_tmpdir(void) {
+    static char dir[256];
+    if (!dir[0]) {
+        snprintf(dir, sizeof dir, "/tmp/mimic-test-XXXXXX");
+        if (!mkdtemp(dir)) { perror("mkdtemp"); exit(3); }
+    }
+    return dir;
+}
+#endif
