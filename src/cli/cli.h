@@ -1,0 +1,42 @@
+/* The mimic command line: one file per command (cmd_NAME.c) exposing
+ * int cmd_NAME(int argc, char **argv) where argv[0] is the command name.
+ * Commands return an exit code: 0 success, 1 usage, 2 bad input, 3 internal. */
+#ifndef MIMIC_CLI_H
+#define MIMIC_CLI_H
+#include "mimic.h"
+
+enum { EXIT_USAGE = 1, EXIT_INPUT = 2, EXIT_INTERNAL = 3 };
+
+/* Prints "mimic: WHAT: MSG" on stderr and returns the exit code for r. */
+int cli_report(const char *what, mimic_result r, const mimic_error *err);
+/* Prints "mimic: MSG" and a pointer to `mimic CMD --help`; returns 1. */
+int cli_usage(const char *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Option parsing: cli_opt(argc, argv, &i, "--name") returns the value of
+ * "--name VALUE" or "--name=VALUE" at argv[i] (advancing i), NULL if argv[i]
+ * is not that option. A missing value prints a usage error and exits 1. */
+const char *cli_opt(int argc, char **argv, int *i, const char *name);
+/* Parses a number; on failure prints a usage error naming opt and exits 1. */
+double cli_num(const char *opt, const char *s);
+int cli_int(const char *opt, const char *s);
+int cli_is_help(const char *a);   /* -h or --help */
+
+/* Global flags: --quiet silences progress; progress shows only on a tty. */
+extern int cli_quiet;
+/* Progress on stderr (frames done, rate, time left), rate-limited; only when
+ * stderr is a terminal and not quiet. Call with done == total to finish. */
+void cli_progress(const char *label, int done, int total);
+
+int cmd_info(int argc, char **argv);
+int cmd_bake(int argc, char **argv);
+int cmd_convert(int argc, char **argv);
+int cmd_retarget(int argc, char **argv);
+int cmd_eval(int argc, char **argv);
+int cmd_segment(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+int cmd_view(int argc, char **argv);
+#endif
