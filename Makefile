@@ -23,7 +23,8 @@ all: $(BUILD)/libmimic.a $(BUILD)/libmimic.so $(BUILD)/mimic
 
 $(BUILD)/obj/%.o: %.c include/mimic.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
+	@echo "  CC  $<"
+	@$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
 
 $(BUILD)/libmimic.a: $(LIB_OBJ)
@@ -35,7 +36,8 @@ $(BUILD)/mimic: $(CLI_OBJ) $(BUILD)/libmimic.a
 	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libmimic.a $(LDLIBS)
 $(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
 
 deps:
 	@scripts/deps.sh test

@@ -1,0 +1,79 @@
+/* Lifecycle of skeletons, skins, clips, animations and characters. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "util/util.h"
+
+void mimic_skeleton_free(mimic_skeleton *s)
+{
+    if (!s) return;
+    free(s->joints);
+    memset(s, 0, sizeof *s);
+}
+
+int mimic_skeleton_find(const mimic_skeleton *s, const char *name)
+{
+    for (int j = 0; j < s->njoints; j++)
+        if (strcmp(s->joints[j].name, name) == 0) return j;
+    return -1;
+}
+
+void mimic_skin_free(mimic_skin *s)
+{
+    if (!s) return;
+    free(s->start);
+    free(s->joint);
+    free(s->weight);
+    memset(s, 0, sizeof *s);
+}
+
+void mimic_clip_free(mimic_clip *c)
+{
+    if (!c) return;
+    for (int i = 0; i < c->ntracks; i++) {
+        mimic_track *t = &c->tracks[i];
+        free(t->pos_t);
+        free(t->pos);
+        free(t->rot_t);
+        free(t->rot);
+        free(t->scale_t);
+        free(t->scale);
+    }
+    free(c->tracks);
+    memset(c, 0, sizeof *c);
+}
+
+void mimic_anim_free(mimic_anim *a)
+{
+    if (!a) return;
+    free(a->pos);
+    memset(a, 0, sizeof *a);
+}
+
+mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *err)
+{
+    memset(a, 0, sizeof *a);
+    if (frames <= 0 || nv <= 0 || frames > MIMIC_MAX_COUNT || nv > MIMIC_MAX_COUNT)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "bad animation size (%d frames, %d vertices)",
+                          frames, nv);
+    a->pos = mimic_calloc((size_t)frames * (size_t)nv * 3, sizeof(float));
+    if (!a->pos)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for %d frames of %d vertices",
+                          frames, nv);
+    a->frames = frames;
+    a->nv = nv;
+    return MIMIC_OK;
+}
+
+void mimic_character_free(mimic_character *c)
+{
+    if (!c) return;
+    mimic_mesh_free(&c->mesh);
+    mimic_skeleton_free(&c->skel);
+    mimic_skin_free(&c->skin);
+    for (int i = 0; i < c->nclips; i++) mimic_clip_free(&c->clips[i]);
+    free(c->clips);
+    for (int i = 0; i < c->nanims; i++) mimic_anim_free(&c->anims[i]);
+    free(c->anims);
+    memset(c, 0, sizeof *c);
+}
