@@ -297,6 +297,12 @@ void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double 
  * out[i] = Σ w · globals(j) · inv_bind(j) · v[i]. out is nv×3 float. */
 void mimic_skin_positions(const mimic_character *c, const double *globals, float *out);
 
+/* Rotates n points (row-major n×3) from one up axis to the other, as a
+ * rotation about x: z-up → y-up maps (x, y, z) to (x, z, −y); the inverse
+ * the other way. from == to (or either UNKNOWN) leaves them unchanged. */
+void mimic_reorient_d(double *p, size_t n, mimic_up from, mimic_up to);
+void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
+
 /* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);

@@ -24,12 +24,30 @@ const char *cli_opt(int argc, char **argv, int *i, const char *name);
 double cli_num(const char *opt, const char *s);
 int cli_int(const char *opt, const char *s);
 int cli_is_help(const char *a);   /* -h or --help */
+/* "y" or "z" into *up; returns 1 for anything else. */
+int cli_parse_up(const char *v, mimic_up *up);
 
 /* Global flags: --quiet silences progress; progress shows only on a tty. */
 extern int cli_quiet;
 /* Progress on stderr (frames done, rate, time left), rate-limited; only when
  * stderr is a terminal and not quiet. Call with done == total to finish. */
 void cli_progress(const char *label, int done, int total);
+
+/* Which motion of a character a command works on. */
+typedef struct cli_motion {
+    const char *clip;   /* --clip NAME: a skeletal clip or vertex animation */
+    const char *anim;   /* --anim FILE: .iqm clips on the same rig, or a cache */
+    double fps;         /* --fps R: sampling rate (0: native) */
+    mimic_up up;        /* --up: override */
+} cli_motion;
+
+/* Parses the options above at argv[*i] into m; returns 1 when consumed. */
+int cli_motion_opt(int argc, char **argv, int *i, cli_motion *m);
+/* Loads `path` into c and bakes the selected motion into a (the first clip
+ * when none is named). Returns 0 or an exit code after printing the error. */
+int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, mimic_anim *a);
+/* Writes a by OUT's extension (.pc2 .mdd .glb, else a folder of OBJ). */
+int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a);
 
 int cmd_info(int argc, char **argv);
 int cmd_bake(int argc, char **argv);

@@ -1,0 +1,91 @@
+/* mimic convert: between mesh, cache and joints formats. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "util/util.h"
+
+static const char *help =
+    "usage: mimic convert IN OUT [--mesh MESH] [--clip NAME] [--fps R] [--up y|z]\n"
+    "                     [--out-up y|z]\n\n"
+    "Converts by the extensions of IN and OUT:\n"
+    "  OUT .obj    the mesh (bind pose), polygons and raw vertex order kept\n"
+    "  OUT .json   the skeleton as a joints file (IN must have joints)\n"
+    "  OUT .pc2 .mdd .glb or a folder: IN's animation (a clip, a vertex\n"
+    "              animation, or IN itself as a .pc2/.mdd cache with --mesh)\n\n"
+    "  --mesh MESH   the mesh a cache IN belongs to\n"
+    "  --clip NAME   which clip of IN (default: the first)\n"
+    "  --out-up y|z  rotate the output to this up axis (default: keep)\n";
+
+int cli_parse_up(const char *v, mimic_up *up)
+{
+    if (!strcmp(v, "y")) *up = MIMIC_UP_Y;
+    else if (!strcmp(v, "z")) *up = MIMIC_UP_Z;
+    else return 1;
+    return 0;
+}
+
+int cmd_convert(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL, *mesh = NULL, *v;
+    cli_motion m = {0};
+    mimic_up out_up = MIMIC_UP_UNKNOWN;
+    for (int i = 1; i < argc; i++) {
+        if (cli_is_help(argv[i])) {
+            fputs(help, stdout);
+            return 0;
+        } else if ((v = cli_opt(argc, argv, &i, "--mesh"))) mesh = v;
+        else if ((v = cli_opt(argc, argv, &i, "--out-up"))) {
+            if (cli_parse_up(v, &out_up)) return cli_usage("convert", "--out-up takes y or z");
+        } else if (cli_motion_opt(argc, argv, &i, &m)) continue;
+        else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
+        else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("convert", "unknown option %s", argv[i]);
+        else if (!in) in = argv[i];
+        else if (!out) out = argv[i];
+        else return cli_usage("convert", "too many arguments");
+    }
+    if (!in || !out) return cli_usage("convert", "need IN and OUT");
+    char ext[16], iext[16];
+    mimic_path_ext(out, ext, sizeof ext);
+    mimic_path_ext(in, iext, sizeof iext);
+    mimic_error err = {{0}};
+    mimic_result r;
+    mimic_character c;
+    mimic_anim a;
+    int rc;
+    if (!strcmp(iext, "pc2") || !strcmp(iext, "mdd")) {
+        if (!mesh) return cli_usage("convert", "a %s input needs --mesh MESH", iext);
+        m.anim = in;
+        in = mesh;
+    }
+    if (!strcmp(ext, "obj") || !strcmp(ext, "json")) {
+        mimic_load_options opt = {.up = m.up, .fps = m.fps};
+        if ((r = mimic_load(in, &opt, &c, &err))) return cli_report(in, r, &err);
+        if (!strcmp(ext, "json")) {
+            if (!c.skel.njoints) r = mimic_fail(&err, MIMIC_ERR_INPUT, "has no joints");
+            else {
+                for (int j = 0; j < c.skel.njoints && out_up; j++)
+                    mimic_reorient_d(c.skel.joints[j].pos, 1, c.up, out_up);
+                r = mimic_write_joints(out, &c.skel, out_up ? out_up : c.up, &err);
+            }
+            rc = r ? cli_report(r == MIMIC_ERR_INPUT ? in : out, r, &err) : 0;
+        } else if (!c.mesh.nv) {
+            rc = cli_report(in, MIMIC_ERR_INPUT, &(mimic_error){"has no mesh"});
+        } else {
+            mimic_reorient_d(c.mesh.v, (size_t)c.mesh.nv, c.up, out_up);
+            r = mimic_write_obj(out, &c.mesh, NULL, &err);
+            rc = r ? cli_report(out, r, &err) : 0;
+        }
+        mimic_character_free(&c);
+        return rc;
+    }
+    if ((rc = cli_load_motion(in, &m, &c, &a))) return rc;
+    if (out_up) {
+        mimic_reorient_f(a.pos, (size_t)a.frames * a.nv, c.up, out_up);
+        mimic_reorient_d(c.mesh.v, (size_t)c.mesh.nv, c.up, out_up);
+    }
+    rc = cli_write_anim(out, &c.mesh, &a);
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
+    return rc;
+}
