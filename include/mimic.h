@@ -303,6 +303,18 @@ void mimic_skin_positions(const mimic_character *c, const double *globals, float
 void mimic_reorient_d(double *p, size_t n, mimic_up from, mimic_up to);
 void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
 
+/* The calibration pose: re-poses a rigged character through its rig into a
+ * separated A-pose, the same for every character: upper arms 45° below
+ * horizontal in the body's frontal plane, thighs 8° apart from vertical
+ * (their forward tilt kept). Limbs are found by joint names (upperarm /
+ * arm, thigh / upleg / hip with a side) and sides by their position relative
+ * to the root. Outputs (any may be NULL):
+ *   globals  njoints×16 global joint transforms of the pose
+ *   verts    nv×3 skinned positions (double, raw vertex order)
+ * Returns the number of limbs re-posed (0: none recognised; outputs then hold
+ * the bind pose). */
+int mimic_apose(const mimic_character *c, double *globals, double *verts);
+
 /* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
