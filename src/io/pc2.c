@@ -1,0 +1,114 @@
+/* PC2 point cache (Blender, 3ds Max): a 32-byte little-endian header
+ * "POINTCACHE2\0", int32 version (1), int32 points, float32 start frame,
+ * float32 sample rate, int32 samples; then samples × points × 3 float32.
+ * PC2 stores no frame rate: the reader leaves fps 0 (the caller's default)
+ * and the writer stores start frame 0 and sample rate 1 (one sample per
+ * frame). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "util/util.h"
+
+#define PC2_HEADER 32
+
+/* Base name of path without directory and extension, as an anim name. */
+static void anim_name(char dst[MIMIC_NAME_MAX], const char *path) {
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    const char *dot = strrchr(b, '.');
+    mimic_set_name(dst, b, dot && dot != b ? (size_t)(dot - b) : strlen(b));
+}
+
+mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err) {
+    memset(out, 0, sizeof *out);
+    unsigned char *buf = NULL;
+    size_t len = 0;
+    mimic_result rc = mimic_read_file(path, (size_t)8 << 30, 0, &buf, &len, err);
+    if (rc) return rc;
+    if (len < PC2_HEADER || memcmp(buf, "POINTCACHE2", 12) != 0) {
+        rc = mimic_fail(err, MIMIC_ERR_INPUT, "not a PC2 file (no POINTCACHE2 header)");
+        goto done;
+    }
+    uint32_t version = mimic_le32(buf + 12), points = mimic_le32(buf + 16),
+             samples = mimic_le32(buf + 28);
+    if (version != 1) {
+        rc = mimic_fail(err, MIMIC_ERR_INPUT, "unsupported PC2 version %u", (unsigned)version);
+        goto done;
+    }
+    if (points == 0 || samples == 0 || points > MIMIC_MAX_COUNT || samples > MIMIC_MAX_COUNT ||
+        (uint64_t)points * samples * 12 != len - PC2_HEADER) {
+        rc = mimic_fail(err, MIMIC_ERR_INPUT,
+                        "PC2 header (%u points, %u samples) does not match the file size %zu",
+                        (unsigned)points, (unsigned)samples, len);
+        goto done;
+    }
+    rc = mimic_anim_alloc(out, (int)samples, (int)points, err);
+    if (rc) goto done;
+    size_t n = (size_t)points * samples * 3;
+    for (size_t i = 0; i < n; i++) out->pos[i] = mimic_lef32(buf + PC2_HEADER + 4 * i);
+    if (!mimic_all_finite_f(out->pos, n)) {
+        rc = mimic_fail(err, MIMIC_ERR_INPUT, "PC2 position is not a finite number");
+        goto done;
+    }
+    out->fps = 0;
+    anim_name(out->name, path);
+done:
+    free(buf);
+    if (rc) mimic_anim_free(out);
+    return rc;
+}
+
+static void put_le32(unsigned char *p, uint32_t x) {
+    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(x >> (8 * i));
+}
+
+static void put_lef32(unsigned char *p, float f) {
+    uint32_t x;
+    memcpy(&x, &f, sizeof x);
+    put_le32(p, x);
+}
+
+mimic_result mimic_write_pc2(const char *path, const mimic_anim *a, mimic_error *err) {
+    if (!a || a->frames <= 0 || a->nv <= 0 || !a->pos)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "write_pc2: empty animation");
+    size_t row = (size_t)a->nv * 3;
+    if (!mimic_all_finite_f(a->pos, row * (size_t)a->frames))
+        return mimic_fail(err, MIMIC_ERR_USAGE, "write_pc2: positions are not finite");
+    size_t tmpsize = strlen(path) + 32;
+    char *tmp = malloc(tmpsize);
+    unsigned char *b = mimic_calloc(row, 4);
+    if (!tmp || !b) {
+        free(tmp);
+        free(b);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    FILE *f = mimic_atomic_open(path, tmp, tmpsize, err);
+    if (!f) {
+        free(tmp);
+        free(b);
+        return MIMIC_ERR_INPUT;   /* err says why */
+    }
+    unsigned char h[PC2_HEADER];
+    memcpy(h, "POINTCACHE2", 12);
+    put_le32(h + 12, 1);
+    put_le32(h + 16, (uint32_t)a->nv);
+    put_lef32(h + 20, 0.0f);
+    put_lef32(h + 24, 1.0f);
+    put_le32(h + 28, (uint32_t)a->frames);
+    int bad = fwrite(h, 1, sizeof h, f) != sizeof h;
+    for (int k = 0; k < a->frames && !bad; k++) {
+        const float *p = a->pos + row * (size_t)k;
+        for (size_t i = 0; i < row; i++) put_lef32(b + 4 * i, p[i]);
+        bad = fwrite(b, 4, row, f) != row;
+    }
+    mimic_result rc;
+    if (bad) {
+        mimic_atomic_abort(f, tmp);
+        rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
+    } else {
+        rc = mimic_atomic_commit(f, tmp, path, err);
+    }
+    free(tmp);
+    free(b);
+    return rc;
+}
