@@ -108,6 +108,7 @@ TEST(md2_winding) {
                 a[2] * (b[0] * d[1] - b[1] * d[0])) / 6;
     }
     CHECK(vol > 0);
+    if (getenv("VERBOSE")) fprintf(stderr, "sydney frame 0 signed volume %.1f\n", vol);
     mimic_character_free(&c);
 }
 
@@ -227,6 +228,34 @@ TEST(obj_errors) {
     expect_obj_error("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/5 2 3\n", "texture");
     expect_obj_error("v 0 0 0\nv 1 0 0\nv 0 1 0\n", "faces");
     expect_obj_error("", NULL);
+}
+
+/* The same model in three of assimp's files: OBJ (shared vertices), PLY
+ * (one vertex per corner) and OFF differ in raw vertices but weld to the
+ * same 2117 positions and 3732 polygons. */
+TEST(wuson_three_formats) {
+    mimic_mesh o = {0}, p = {0}, f = {0};
+    CHECK_OK(mimic_read_obj(assimp_model("OBJ/WusonOBJ.obj"), &o, &e_));
+    CHECK_OK(mimic_read_ply(assimp_model("PLY/Wuson.ply"), &p, &e_));
+    CHECK_OK(mimic_read_off(assimp_model("OFF/Wuson.off"), &f, &e_));
+    CHECK(o.nv == 2117 && p.nv == 11184 && f.nv == 3205);
+    CHECK(o.nwelded == 2117 && p.nwelded == 2117 && f.nwelded == 2117);
+    CHECK(o.npoly == 3732 && p.npoly == 3732 && f.npoly == 3732);
+    mimic_mesh_free(&o);
+    mimic_mesh_free(&p);
+    mimic_mesh_free(&f);
+    /* spider.obj: 19 'g' groups over disjoint vertex ranges, in order. */
+    mimic_mesh s = {0};
+    CHECK_OK(mimic_read_obj(assimp_model("OBJ/spider.obj"), &s, &e_));
+    CHECK(s.nsub == 19);
+    int polys = 0, next_v = 0, ordered = 1;
+    for (int i = 0; i < s.nsub; i++) {
+        ordered &= s.sub[i].first_poly == polys && s.sub[i].first_vertex >= next_v;
+        polys += s.sub[i].poly_count;
+        next_v = s.sub[i].first_vertex + s.sub[i].vertex_count;
+    }
+    CHECK(ordered && polys == s.npoly && next_v <= s.nv);
+    mimic_mesh_free(&s);
 }
 
 /* ------------------------------------------------------------------ PLY */
@@ -464,8 +493,6 @@ TEST(obj_dir_roundtrip) {
     CHECK(r >= 0);
     if (r < 0) { mimic_character_free(&c); return; }
     const mimic_anim *a = &c.anims[r];
-    /* 12 frames: frame_00002 < frame_00010 only in natural order matters
-     * for names without padding; the writer pads, the reader sorts. */
     const char *dir = tmp_path("seq/run");   /* parent does not exist yet */
     CHECK_OK(mimic_write_obj_dir(dir, &c.mesh, a, &e_));
     mimic_character b = {0};
@@ -553,6 +580,7 @@ int main(void) {
     RUN(obj_features);
     RUN(obj_interleaved_groups);
     RUN(obj_errors);
+    RUN(wuson_three_formats);
     RUN(ply_three_encodings);
     RUN(ply_errors);
     RUN(off_variants);

@@ -71,12 +71,13 @@ static int is_kw(const char *s, const char *kw) {
     return strncmp(s, kw, n) == 0 && (s[n] == 0 || isspace((unsigned char)s[n]));
 }
 
-/* Parses one OBJ index (a signed decimal integer, not 0) at *s. */
+/* Parses one OBJ index (a signed decimal integer; 0 is refused by resolve,
+ * so that errors come in file order with their line) at *s. */
 static int parse_index(const char **s, long *out) {
     char *end;
     errno = 0;
     long x = strtol(*s, &end, 10);
-    if (end == *s || errno || x == 0 || x > INT_MAX || x < -INT_MAX) return 0;
+    if (end == *s || errno || x > INT_MAX || x < -INT_MAX) return 0;
     *s = end;
     *out = x;
     return 1;
@@ -85,6 +86,7 @@ static int parse_index(const char **s, long *out) {
 /* Resolves a 1-based or negative (relative to the n elements defined so far)
  * index against total; returns the 0-based index or -1 when out of range. */
 static long resolve(long x, long sofar, long total) {
+    if (x == 0) return -1;
     long i = x > 0 ? x - 1 : sofar + x;
     return (i >= 0 && i < total) ? i : -1;
 }

@@ -177,9 +177,9 @@ static mimic_result ply_header(char *hdr, ply_format *fmt, ply_element *el, int 
             if (p->type == T_NONE || (nt == 5 && p->count_type == T_NONE))
                 return mimic_fail(err, MIMIC_ERR_INPUT, "unknown PLY property type");
             e->nprops++;
-        } else {
-            return mimic_fail(err, MIMIC_ERR_INPUT, "unknown PLY header line '%.40s'", tok[0]);
         }
+        /* Other lines are ignored: old Blender exporters wrote a comment
+         * without the "comment" keyword. */
     }
     if (!have_format) return mimic_fail(err, MIMIC_ERR_INPUT, "PLY header without a format line");
     return MIMIC_OK;
