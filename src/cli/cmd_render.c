@@ -1,0 +1,327 @@
+/* mimic render: software-rendered PNG frames, contact sheets and mp4 videos
+ * of a character's animation, optionally beside its source, coloured by
+ * parts, error against a reference, or penetration flags. Also holds the
+ * input loading that `mimic view` shares (render_inputs_*). */
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "cli/cli.h"
+#include "render/png_write.h"
+#include "render/raster.h"
+#include "util/util.h"
+
+extern char **environ;
+
+static const char *help =
+    "usage: mimic render --mesh MESH [--anim ANIM] [--source-mesh M [--source-anim A]]\n"
+    "                    [--frame K | --sheet N] [--color parts|error|penetration|plain]\n"
+    "                    [--reference REF] [--max E] [--parts FILE] [--penetration FILE]\n"
+    "                    [--up y|z] [--view front|side|both] [--size WxH] [--smooth]\n"
+    "                    [--mp4 OUT.mp4] [--quiet] -o OUT.png\n\n"
+    "Renders MESH animated by ANIM (a .pc2/.mdd/.md2 cache, an OBJ folder, .iqm\n"
+    "clips on the same rig; omitted: the file's first clip, or the mesh itself)\n"
+    "without a GPU: orthographic front and/or side views framed on the bounding\n"
+    "box of all frames, Lambert shading, white background. With a source, the\n"
+    "source is drawn on the left and the target (MESH) on the right.\n\n"
+    "  --frame K        one frame (default 0): panels only, no label\n"
+    "  --sheet N        N frames evenly spaced, first and last included, in a grid\n"
+    "  --color MODE     plain (default); parts: per-vertex labels from --parts\n"
+    "                   (a PLY with vertex colours, or a text file of one integer\n"
+    "                   a vertex), else connected components; error: distance to\n"
+    "                   --reference (an animation of MESH) over MESH's height,\n"
+    "                   jet from blue (0) to red (--max), with a scale bar;\n"
+    "                   penetration: vertices flagged in --penetration (text, one\n"
+    "                   0/1 a vertex, or a vertex a frame) in red, the rest grey\n"
+    "  --max E          top of the error scale: a fraction of height (0.02) or a\n"
+    "                   percentage (2%); default 2%\n"
+    "  --view V         front, side or both (default both)\n"
+    "  --size WxH       one panel (one character, one view); default 320x400,\n"
+    "                   160x200 in a sheet\n"
+    "  --smooth         per-vertex normals (default: flat)\n"
+    "  --mp4 OUT.mp4    also (or, without -o, only) write every frame as an H.264\n"
+    "                   video through ffmpeg\n"
+    "  --clip/--fps/--source-clip  pick and sample a skeletal clip\n";
+
+/* The options render and view share, and what they load. */
+typedef struct render_inputs {
+    cli_motion tgt_m, src_m;
+    const char *mesh, *src_mesh, *reference, *parts, *penetration;
+    int mode;
+    double max;
+    mimic_character tgt, src;
+    mimic_anim tgt_a, src_a;
+    float *values, *src_values;
+    int per_frame;
+    double height;
+    mimic_actor actors[2];
+    int nactors;
+} render_inputs;
+
+int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in);
+int render_inputs_load(render_inputs *in, const char *cmd);
+void render_inputs_free(render_inputs *in);
+void render_max_label(const render_inputs *in, char *buf, size_t n);
+
+int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in) {
+    const char *v;
+    if ((v = cli_opt(argc, argv, i, "--mesh"))) in->mesh = v;
+    else if ((v = cli_opt(argc, argv, i, "--source-mesh"))) in->src_mesh = v;
+    else if ((v = cli_opt(argc, argv, i, "--source-anim"))) in->src_m.anim = v;
+    else if ((v = cli_opt(argc, argv, i, "--source-clip"))) in->src_m.clip = v;
+    else if ((v = cli_opt(argc, argv, i, "--reference"))) in->reference = v;
+    else if ((v = cli_opt(argc, argv, i, "--parts"))) in->parts = v;
+    else if ((v = cli_opt(argc, argv, i, "--penetration"))) in->penetration = v;
+    else if ((v = cli_opt(argc, argv, i, "--color"))) {
+        in->mode = mimic_color_mode_parse(v);
+        if (in->mode < 0) {
+            fprintf(stderr, "mimic: --color takes plain, parts, error or penetration, not '%s'\n", v);
+            exit(EXIT_USAGE);
+        }
+    } else if ((v = cli_opt(argc, argv, i, "--max"))) {
+        size_t n = strlen(v);
+        int pct = n > 1 && v[n - 1] == '%';
+        char num[64];
+        snprintf(num, sizeof num, "%.*s", (int)(pct ? n - 1 : n), v);
+        in->max = cli_num("--max", num) / (pct ? 100 : 1);
+        if (!(in->max > 0 && in->max < 1e6)) {
+            fprintf(stderr, "mimic: --max must be > 0\n");
+            exit(EXIT_USAGE);
+        }
+    } else if (cli_motion_opt(argc, argv, i, &in->tgt_m)) {
+        in->src_m.fps = in->tgt_m.fps;
+    } else return 0;
+    return 1;
+}
+
+void render_max_label(const render_inputs *in, char *buf, size_t n) {
+    double pct = in->max * 100;
+    if (pct >= 0.1 && pct < 1000) snprintf(buf, n, "%.1f%% of height", pct);
+    else snprintf(buf, n, "%.3g%% of height", pct);
+}
+
+int render_inputs_load(render_inputs *in, const char *cmd) {
+    mimic_error err = {{0}};
+    mimic_result r;
+    if (!in->mesh) return cli_usage(cmd, "missing --mesh MESH");
+    if (in->mode == MIMIC_COLOR_ERROR && !in->reference)
+        return cli_usage(cmd, "--color error needs --reference REF");
+    if (in->mode == MIMIC_COLOR_PENETRATION && !in->penetration)
+        return cli_usage(cmd, "--color penetration needs --penetration FILE");
+    if (!(in->max > 0)) in->max = 0.02;
+    int rc = cli_load_motion(in->mesh, &in->tgt_m, &in->tgt, &in->tgt_a);
+    if (rc) return rc;
+    if (in->tgt_m.up) in->tgt.up = in->tgt_m.up;
+    const mimic_mesh *m = &in->tgt.mesh;
+    int nv = m->nv, nf = in->tgt_a.frames;
+    in->height = mimic_height(m->v, nv, in->tgt.up);
+    if (in->mode == MIMIC_COLOR_ERROR) {
+        mimic_anim ref;
+        r = mimic_load_anim(in->reference, nv, 0, &ref, &err);
+        if (r) return cli_report(in->reference, r, &err);
+        if (!(in->height > 0)) {
+            mimic_anim_free(&ref);
+            return cli_report(in->mesh, MIMIC_ERR_INPUT, &(mimic_error){"has zero height"});
+        }
+        in->values = mimic_calloc((size_t)nf * nv, sizeof(float));
+        if (!in->values) { mimic_anim_free(&ref); return cli_report(in->mesh, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"}); }
+        mimic_values_error(in->tgt_a.pos, nf, ref.pos, ref.frames, nv, in->height, in->values);
+        in->per_frame = nf > 1;
+        mimic_anim_free(&ref);
+    } else if (in->mode == MIMIC_COLOR_PENETRATION || (in->mode == MIMIC_COLOR_PARTS && in->parts)) {
+        const char *path = in->mode == MIMIC_COLOR_PARTS ? in->parts : in->penetration;
+        r = mimic_values_read(path, nv, nf, &in->values, &in->per_frame, &err);
+        if (r) return cli_report(path, r, &err);
+    } else if (in->mode == MIMIC_COLOR_PARTS) {
+        in->values = mimic_calloc((size_t)nv, sizeof(float));
+        if (!in->values || mimic_labels_components(m, in->values) < 0)
+            return cli_report(in->mesh, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
+    }
+    in->nactors = 0;
+    if (in->src_mesh) {
+        if (in->src_m.up == MIMIC_UP_UNKNOWN) in->src_m.up = in->tgt_m.up;
+        rc = cli_load_motion(in->src_mesh, &in->src_m, &in->src, &in->src_a);
+        if (rc) return rc;
+        if (in->src_m.up) in->src.up = in->src_m.up;
+        mimic_actor *s = &in->actors[in->nactors++];
+        *s = (mimic_actor){.mesh = &in->src.mesh, .frames = in->src_a.pos, .nframes = in->src_a.frames,
+                           .up = in->src.up};
+        if (in->mode == MIMIC_COLOR_PARTS) {
+            /* Parts files describe the target; the source shows its components. */
+            in->src_values = mimic_calloc((size_t)in->src.mesh.nv, sizeof(float));
+            if (!in->src_values || mimic_labels_components(&in->src.mesh, in->src_values) < 0)
+                return cli_report(in->src_mesh, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
+            s->mode = MIMIC_COLOR_PARTS;
+            s->values = in->src_values;
+        }
+    } else if (in->src_m.anim) {
+        return cli_usage(cmd, "--source-anim needs --source-mesh");
+    }
+    in->actors[in->nactors++] = (mimic_actor){
+        .mesh = m, .frames = in->tgt_a.pos, .nframes = nf, .mode = (mimic_color_mode)in->mode,
+        .values = in->values, .values_per_frame = in->per_frame, .max = in->max, .up = in->tgt.up};
+    return 0;
+}
+
+void render_inputs_free(render_inputs *in) {
+    mimic_character_free(&in->tgt);
+    mimic_character_free(&in->src);
+    mimic_anim_free(&in->tgt_a);
+    mimic_anim_free(&in->src_a);
+    free(in->values);
+    free(in->src_values);
+}
+
+static void sheet_progress(int done, int total) { cli_progress("render", done, total); }
+
+/* The first executable named `name` on PATH, into buf; 0 if none. */
+static int find_on_path(const char *name, char *buf, size_t n) {
+    const char *path = getenv("PATH");
+    if (!path) path = "/usr/bin:/bin";
+    while (*path) {
+        size_t len = strcspn(path, ":");
+        if (len && (size_t)snprintf(buf, n, "%.*s/%s", (int)len, path, name) < n && access(buf, X_OK) == 0)
+            return 1;
+        path += len + (path[len] == ':');
+    }
+    return 0;
+}
+
+/* Pipes every frame (raw RGB, padded to even sizes as H.264 needs) to
+ * ffmpeg writing a temporary file beside out, renamed over out on success. */
+static int write_mp4(mimic_scene *sc, const char *out, double fps) {
+    char ffmpeg[4096];
+    if (!find_on_path("ffmpeg", ffmpeg, sizeof ffmpeg))
+        return cli_report(out, MIMIC_ERR_USAGE,
+                          &(mimic_error){"--mp4 needs ffmpeg on PATH (Debian: apt-get install ffmpeg)"});
+    int w, h;
+    mimic_scene_frame_size(sc, &w, &h);
+    int W = w + (w & 1), H = h + (h & 1);
+    size_t tn = strlen(out) + 32;
+    char *tmp = malloc(tn);
+    if (!tmp) return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
+    snprintf(tmp, tn, "%s.tmp-XXXXXX", out);
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        mimic_error e;
+        mimic_fail(&e, MIMIC_ERR_INPUT, "cannot create output: %s", strerror(errno));
+        free(tmp);
+        return cli_report(out, MIMIC_ERR_INPUT, &e);
+    }
+    close(fd);
+    char size[32], rate[32];
+    snprintf(size, sizeof size, "%dx%d", W, H);
+    snprintf(rate, sizeof rate, "%g", fps > 0 && fps <= 1000 ? fps : 30.0);
+    char *args[] = {ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+                    "-s", size, "-r", rate, "-i", "pipe:0", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+                    "-f", "mp4", tmp, NULL};
+    int pfd[2];
+    if (pipe(pfd)) { unlink(tmp); free(tmp); return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"pipe failed"}); }
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, pfd[0], 0);
+    posix_spawn_file_actions_addclose(&fa, pfd[1]);
+    pid_t pid;
+    int sr = posix_spawn(&pid, ffmpeg, &fa, NULL, args, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(pfd[0]);
+    if (sr) {
+        close(pfd[1]); unlink(tmp); free(tmp);
+        return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"cannot start ffmpeg"});
+    }
+    /* A dying ffmpeg must surface as a write error, not kill us. */
+    void (*old)(int) = signal(SIGPIPE, SIG_IGN);
+    FILE *f = fdopen(pfd[1], "wb");
+    int ok = f != NULL;
+    unsigned char *row = calloc((size_t)W, 3);
+    mimic_error err = {{0}};
+    mimic_result r = row ? MIMIC_OK : mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
+    for (int k = 0; ok && !r && k < sc->nframes; k++) {
+        mimic_image im;
+        r = mimic_render_frame(sc, k, 1, &im, &err);
+        if (r) break;
+        for (int y = 0; y < H && ok; y++) {
+            const unsigned char *src = im.rgb + (size_t)(y < h ? y : h - 1) * w * 3;
+            memcpy(row, src, (size_t)w * 3);
+            if (W > w) memcpy(row + (size_t)w * 3, mimic_render_bg, 3);
+            ok = fwrite(row, 3, (size_t)W, f) == (size_t)W;
+        }
+        mimic_image_free(&im);
+        cli_progress("mp4", k + 1, sc->nframes);
+    }
+    free(row);
+    if (f) { if (fclose(f)) ok = 0; } else close(pfd[1]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    signal(SIGPIPE, old);
+    if (!r && (!ok || !WIFEXITED(status) || WEXITSTATUS(status)))
+        r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "ffmpeg failed (exit %d)", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    if (!r && rename(tmp, out)) r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "cannot rename: %s", strerror(errno));
+    if (r) unlink(tmp);
+    free(tmp);
+    return r ? cli_report(out, r, &err) : 0;
+}
+
+static int parse_size(const char *v, int *w, int *h) {
+    char x;
+    return sscanf(v, "%d%c%d", w, &x, h) == 3 && (x == 'x' || x == 'X') && *w >= 8 && *h >= 8 &&
+           *w <= 8192 && *h <= 8192;
+}
+
+int cmd_render(int argc, char **argv) {
+    render_inputs in;
+    memset(&in, 0, sizeof in);
+    const char *out = NULL, *mp4 = NULL, *v;
+    int frame = -1, sheet = 0, w = 0, h = 0, smooth = 0, views = MIMIC_VIEW_FRONT | MIMIC_VIEW_SIDE;
+    for (int i = 1; i < argc; i++) {
+        if (cli_is_help(argv[i])) { fputs(help, stdout); return 0; }
+        else if (render_inputs_opt(argc, argv, &i, &in)) {}
+        else if ((v = cli_opt(argc, argv, &i, "-o"))) out = v;
+        else if ((v = cli_opt(argc, argv, &i, "--mp4"))) mp4 = v;
+        else if ((v = cli_opt(argc, argv, &i, "--frame"))) frame = cli_int("--frame", v);
+        else if ((v = cli_opt(argc, argv, &i, "--sheet"))) sheet = cli_int("--sheet", v);
+        else if ((v = cli_opt(argc, argv, &i, "--size"))) {
+            if (!parse_size(v, &w, &h)) return cli_usage("render", "--size takes WxH (8..8192 each), not '%s'", v);
+        } else if ((v = cli_opt(argc, argv, &i, "--view"))) {
+            if (!strcmp(v, "front")) views = MIMIC_VIEW_FRONT;
+            else if (!strcmp(v, "side")) views = MIMIC_VIEW_SIDE;
+            else if (!strcmp(v, "both")) views = MIMIC_VIEW_FRONT | MIMIC_VIEW_SIDE;
+            else return cli_usage("render", "--view takes front, side or both, not '%s'", v);
+        } else if (!strcmp(argv[i], "--smooth")) smooth = 1;
+        else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
+        else return cli_usage("render", "unknown argument %s", argv[i]);
+    }
+    if (!out && !mp4) return cli_usage("render", "missing -o OUT.png (or --mp4 OUT.mp4)");
+    if (frame >= 0 && sheet) return cli_usage("render", "--frame and --sheet exclude each other");
+    if (sheet < 0 || frame < -1) return cli_usage("render", "--frame and --sheet take numbers >= 0");
+    int rc = render_inputs_load(&in, "render");
+    if (rc) { render_inputs_free(&in); return rc; }
+    char maxlabel[64];
+    render_max_label(&in, maxlabel, sizeof maxlabel);
+    mimic_render_options ro = {.panel_w = w ? w : sheet ? 160 : 320, .panel_h = h ? h : sheet ? 200 : 400,
+                               .up = in.tgt.up, .views = views, .smooth = smooth,
+                               .scale_max_label = maxlabel};
+    mimic_scene sc;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_scene_init(&sc, in.actors, in.nactors, &ro, &err);
+    if (r) { render_inputs_free(&in); return cli_report(in.mesh, r, &err); }
+    rc = 0;
+    if (out) {
+        mimic_image im = {0};
+        if (sheet) r = mimic_render_sheet(&sc, sheet, &im, sheet_progress, &err);
+        else r = mimic_render_frame(&sc, frame < 0 ? 0 : frame, 0, &im, &err);
+        if (!r) r = mimic_png_write(out, im.w, im.h, im.rgb, &err);
+        mimic_image_free(&im);
+        if (r) rc = cli_report(r == MIMIC_ERR_USAGE ? in.mesh : out, r, &err);
+    }
+    if (!rc && mp4) rc = write_mp4(&sc, mp4, in.tgt_a.fps);
+    mimic_scene_free(&sc);
+    render_inputs_free(&in);
+    return rc;
+}
