@@ -1,0 +1,149 @@
+/* mimic segment: body parts of a calibration surface, as a coloured PLY. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "context/segment.h"
+#include "util/util.h"
+
+static const char *help =
+    "usage: mimic segment MESH [--joints J.json] -o PARTS.ply [--up y|z]\n\n"
+    "Splits MESH into 14 body parts around its skeleton (head, torso, upper arms,\n"
+    "forearms, hands, thighs, shins, feet; left and right) and writes PARTS.ply:\n"
+    "MESH's polygons, per-vertex colours (uchar red green blue) and an int\n"
+    "property \"part\" per vertex. Prints each part's name and vertex count.\n"
+    "Joints come from J.json, or from MESH's own bind pose when it is rigged\n"
+    "(joints without skin weights, such as IK targets, are then left out).\n\n"
+    "  --joints J   joints file (see mimic info) in MESH's space\n"
+    "  -o PATH      output PLY (written atomically)\n"
+    "  --up y|z     override the up axis\n";
+
+/* Distinct colours, one per part (head, torso, then L/R pairs). */
+static const unsigned char palette[MIMIC_PART_COUNT][3] = {
+    { 230, 200, 60 }, { 150, 150, 150 }, { 220, 60, 60 }, { 60, 90, 220 }, { 240, 130, 90 },
+    { 90, 160, 240 }, { 250, 190, 170 }, { 170, 210, 250 }, { 60, 170, 60 }, { 160, 60, 170 },
+    { 130, 220, 110 }, { 210, 120, 220 }, { 30, 100, 40 }, { 100, 30, 110 }
+};
+
+static void put_le32(unsigned char *b, uint32_t x) {
+    b[0] = (unsigned char)x; b[1] = (unsigned char)(x >> 8);
+    b[2] = (unsigned char)(x >> 16); b[3] = (unsigned char)(x >> 24);
+}
+static void put_f32(unsigned char *b, float f) {
+    uint32_t x;
+    memcpy(&x, &f, 4);
+    put_le32(b, x);
+}
+
+/* Binary little-endian PLY; polygons with more than 255 corners are written
+ * as their fan triangles (the list count is a uchar). */
+static mimic_result write_parts_ply(const char *path, const mimic_mesh *m, const mimic_parts *p,
+                                    mimic_error *err) {
+    int big = 0;
+    for (int f = 0; f < m->npoly; f++)
+        if (m->poly_start[f + 1] - m->poly_start[f] > 255) big = 1;
+    int nfaces = big ? m->ntri : m->npoly;
+    char tmp[4096];
+    if (strlen(path) + 32 > sizeof tmp) return mimic_fail(err, MIMIC_ERR_USAGE, "output path too long");
+    FILE *f = mimic_atomic_open(path, tmp, sizeof tmp, err);
+    if (!f) return MIMIC_ERR_INTERNAL;
+    fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment mimic body parts:");
+    for (int k = 0; k < MIMIC_PART_COUNT; k++) fprintf(f, " %d=%s", k, mimic_part_name(k));
+    fprintf(f, "\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+               "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int part\n"
+               "element face %d\nproperty list uchar int vertex_indices\nend_header\n",
+            m->nv, nfaces);
+    unsigned char b[19];
+    for (int i = 0; i < m->nv; i++) {
+        for (int k = 0; k < 3; k++) put_f32(b + 4 * k, (float)m->v[3 * (size_t)i + k]);
+        memcpy(b + 12, palette[p->vertex_part[i]], 3);
+        put_le32(b + 15, (uint32_t)p->vertex_part[i]);
+        fwrite(b, 1, 19, f);
+    }
+    for (int t = 0; t < nfaces; t++) {
+        const int *idx = big ? m->tri + 3 * (size_t)t : m->poly_idx + m->poly_start[t];
+        int cnt = big ? 3 : m->poly_start[t + 1] - m->poly_start[t];
+        unsigned char c = (unsigned char)cnt;
+        fwrite(&c, 1, 1, f);
+        for (int k = 0; k < cnt; k++) {
+            put_le32(b, (uint32_t)idx[k]);
+            fwrite(b, 1, 4, f);
+        }
+    }
+    return mimic_atomic_commit(f, tmp, path, err);
+}
+
+int cmd_segment(int argc, char **argv) {
+    const char *path = NULL, *joints = NULL, *outp = NULL, *v;
+    mimic_load_options opt = { 0 };
+    for (int i = 1; i < argc; i++) {
+        if (cli_is_help(argv[i])) {
+            fputs(help, stdout);
+            return 0;
+        } else if ((v = cli_opt(argc, argv, &i, "--joints"))) joints = v;
+        else if ((v = cli_opt(argc, argv, &i, "-o"))) outp = v;
+        else if ((v = cli_opt(argc, argv, &i, "--up"))) {
+            if (!strcmp(v, "y")) opt.up = MIMIC_UP_Y;
+            else if (!strcmp(v, "z")) opt.up = MIMIC_UP_Z;
+            else return cli_usage("segment", "--up takes y or z, not '%s'", v);
+        } else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("segment", "unknown option %s", argv[i]);
+        else if (path) return cli_usage("segment", "one MESH only");
+        else path = argv[i];
+    }
+    if (!path) return cli_usage("segment", "missing MESH");
+    if (!outp) return cli_usage("segment", "missing -o PARTS.ply");
+
+    mimic_character c;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_load(path, &opt, &c, &err);
+    if (r) return cli_report(path, r, &err);
+    if (c.mesh.ntri == 0) {
+        mimic_character_free(&c);
+        mimic_fail(&err, MIMIC_ERR_INPUT, "no triangles to segment");
+        return cli_report(path, MIMIC_ERR_INPUT, &err);
+    }
+    unsigned char *def = NULL;
+    if (joints) {
+        mimic_skeleton s = { 0 };
+        mimic_up jup = MIMIC_UP_UNKNOWN;
+        if ((r = mimic_read_joints(joints, &s, &jup, &err))) {
+            mimic_character_free(&c);
+            return cli_report(joints, r, &err);
+        }
+        mimic_skeleton_free(&c.skel);
+        mimic_skin_free(&c.skin);
+        c.skel = s;
+    } else if (c.skel.njoints == 0) {
+        mimic_character_free(&c);
+        mimic_fail(&err, MIMIC_ERR_INPUT, "no joints: pass --joints J.json");
+        return cli_report(path, MIMIC_ERR_INPUT, &err);
+    }
+    def = mimic_calloc((size_t)c.skel.njoints, 1);
+    if (!def) {
+        mimic_character_free(&c);
+        mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
+        return cli_report(path, MIMIC_ERR_INTERNAL, &err);
+    }
+    mimic_deforming_joints(&c, def);
+    mimic_parts parts;
+    r = mimic_segment(&c.mesh, &c.skel, def, c.up, &parts, &err);
+    free(def);
+    if (r) {
+        mimic_character_free(&c);
+        return cli_report(path, r, &err);
+    }
+    r = write_parts_ply(outp, &c.mesh, &parts, &err);
+    if (r) {
+        mimic_parts_free(&parts);
+        mimic_character_free(&c);
+        return cli_report(outp, r, &err);
+    }
+    printf("%s: %d vertices in %d parts (%s)\n", outp, c.mesh.nv, MIMIC_PART_COUNT,
+           parts.from_names ? "from joint names" : "from skeleton topology");
+    for (int k = 0; k < MIMIC_PART_COUNT; k++)
+        printf("  %-12s %d\n", mimic_part_name(k), parts.counts[k]);
+    mimic_parts_free(&parts);
+    mimic_character_free(&c);
+    return 0;
+}
