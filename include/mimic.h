@@ -319,6 +319,73 @@ int mimic_apose(const mimic_character *c, double *globals, double *verts);
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
 
+/* ------------------------------------------------------------------ retargeting */
+
+typedef enum mimic_calibration {
+    MIMIC_CALIB_AUTO = 0,   /* rigged: A-pose through the rig; else the mesh as is */
+    MIMIC_CALIB_BIND = 1,   /* the mesh as loaded (bind pose) */
+    MIMIC_CALIB_APOSE = 2   /* A-pose through the rig (an error without one) */
+} mimic_calibration;
+
+/* Options of mimic_retarget_create; zero means "default" for every field. */
+typedef struct mimic_retarget_options {
+    int singularities;      /* Na per character */
+    double offset;          /* singularity offset, fraction of the height */
+    double svd_cutoff;      /* relative singular-value cutoff */
+    double w_smooth, w_pos, w_bone;      /* < 0 turns a term off */
+    double w_spatial, w_volume;          /* Context Graph; < 0 turns a term off */
+    int no_context;         /* 1: no Context Graph */
+    int bone_points;        /* Jacobian points per bone besides the joints */
+    mimic_calibration calibration;
+    int threads;            /* 0: 2 */
+    int analysis_only;      /* 1: only the source's analysis (no joints needed;
+                               tgt may be NULL; frames give fit_out only) */
+    /* Joint correspondence: pairs[2k] a source joint name, pairs[2k+1] the
+     * target's. NULL: by equal names. */
+    const char *const *joint_map;
+    int joint_map_pairs;
+} mimic_retarget_options;
+
+typedef struct mimic_retarget mimic_retarget;
+
+/* What calibration decided and measured, for reports. */
+typedef struct mimic_retarget_info {
+    int matched;                    /* joints matched by name (or map) */
+    int source_unmatched, target_unmatched;
+    char unmatched[1024];           /* "side:name, …" of the unmatched joints */
+    int source_limbs_reposed, target_limbs_reposed;   /* A-pose limbs, 0: none */
+    int source_na, target_na;       /* singularity points placed */
+    int source_nc, target_nc;       /* collocation points */
+    int analysis_rank;              /* singular values kept */
+    double source_height, target_height;   /* model units */
+    double calib_s;                 /* seconds of one-time work */
+} mimic_retarget_info;
+
+/* Prepares retargeting from src's motion onto tgt: calibration meshes (the
+ * A-pose for rigged characters, see mimic_calibration), joint matching (each
+ * needs a skeleton: from its rig or a joints file put in c->skel), both
+ * harmonic bases, the analysis pseudo-inverse and the factored synthesis.
+ * Fails with MIMIC_ERR_INPUT naming the missing joints when fewer than 4 are
+ * matched or the root is unmatched. Both characters must outlive *rt. */
+mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
+                                   const mimic_character *tgt, const mimic_retarget_options *opt,
+                                   mimic_error *err);
+
+void mimic_retarget_get_info(const mimic_retarget *rt, mimic_retarget_info *info);
+
+/* The calibration mesh of a side (0 source, 1 target): nv×3 positions. */
+const double *mimic_retarget_calibration(const mimic_retarget *rt, int side);
+
+/* One frame: src_frame (source nv×3 float, raw order, a frame of src's
+ * motion) → tgt_out (target nv×3 float, raw order). fit_out, when not NULL,
+ * receives the analysis map evaluated at the source calibration vertices
+ * (source nv×3) — the fit error of column (a) of `mimic eval self`.
+ * tgt_out may be NULL (and must be, with analysis_only). */
+mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
+                                  float *fit_out, mimic_error *err);
+
+void mimic_retarget_destroy(mimic_retarget *rt);
+
 #ifdef __cplusplus
 }
 #endif

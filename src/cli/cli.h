@@ -49,6 +49,28 @@ int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, m
 /* Writes a by OUT's extension (.pc2 .mdd .glb, else a folder of OBJ). */
 int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a);
 
+/* Options shared by retarget and eval: what `mimic retarget --help` lists. */
+typedef struct cli_pair {
+    cli_motion motion;
+    const char *source_joints, *target_joints, *joint_map_file;
+    mimic_up target_up;
+    int frame_a, frame_b;           /* --frames A:B, half-open; b < 0: to the end */
+    int json;
+    mimic_retarget_options ro;
+    char **map;                     /* joint map storage: 2·pairs names */
+    int map_pairs;
+} cli_pair;
+
+/* The help text of the options above. */
+extern const char *cli_pair_help;
+/* Consumes one of the shared options at argv[*i] into p; returns 1 if so. */
+int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p);
+/* Loads the source (with its motion, cut to --frames) and the target, applies
+ * joints files and the joint map. Returns 0 or an exit code (error printed). */
+int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
+                  mimic_anim *anim, mimic_character *tgt);
+void cli_pair_free(cli_pair *p);
+
 int cmd_info(int argc, char **argv);
 int cmd_bake(int argc, char **argv);
 int cmd_convert(int argc, char **argv);

@@ -12,6 +12,8 @@ static const struct {
     {"info", cmd_info, "describe a mesh, rig, clips or animation"},
     {"bake", cmd_bake, "bake a skeletal clip to a vertex animation"},
     {"convert", cmd_convert, "convert meshes, caches and joints between formats"},
+    {"retarget", cmd_retarget, "retarget a motion onto another character's surface"},
+    {"eval", cmd_eval, "measure the method: self-retarget errors (Table 1)"},
 };
 
 static void usage(FILE *f)

@@ -1,0 +1,117 @@
+/* mimic retarget: the source's motion onto the target's surface. */
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli/cli.h"
+#include "util/util.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+int cmd_retarget(int argc, char **argv)
+{
+    const char *in[2] = {NULL, NULL}, *out = NULL, *v;
+    cli_pair p = {0};
+    p.frame_b = -1;
+    for (int i = 1; i < argc; i++) {
+        if (cli_is_help(argv[i])) {
+            printf("usage: mimic retarget SOURCE TARGET -o OUT [options]\n\n"
+                   "Moves TARGET's surface the way SOURCE moves: a harmonic map is fitted from\n"
+                   "SOURCE's calibration mesh to each of its frames, and the target's harmonic\n"
+                   "map with the same Jacobians at the matched joints (plus smoothness, root\n"
+                   "position and bone lengths) is evaluated on every target vertex.\n\n"
+                   "SOURCE  a rigged character (its clip, or --anim), or a mesh with\n"
+                   "        --source-joints and --anim\n"
+                   "TARGET  a rigged character (joints from its bind pose), or a mesh with\n"
+                   "        --target-joints\n"
+                   "OUT     .pc2, .mdd, .glb, or a folder of OBJ frames, in TARGET's raw\n"
+                   "        vertex order\n\noptions:\n%s", cli_pair_help);
+            return 0;
+        } else if (cli_pair_opt(argc, argv, &i, &p)) continue;
+        else if ((v = cli_opt(argc, argv, &i, "-o"))) out = v;
+        else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("retarget", "unknown option %s", argv[i]);
+        else if (!in[0]) in[0] = argv[i];
+        else if (!in[1]) in[1] = argv[i];
+        else return cli_usage("retarget", "too many arguments");
+    }
+    if (!in[1]) return cli_usage("retarget", "need SOURCE and TARGET");
+    if (!out) return cli_usage("retarget", "missing -o OUT");
+    mimic_character src, tgt;
+    mimic_anim a, res = {0};
+    int rc = cli_pair_load(&p, in[0], in[1], &src, &a, &tgt);
+    if (rc) {
+        cli_pair_free(&p);
+        return rc;
+    }
+    mimic_retarget *rt = NULL;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_retarget_create(&rt, &src, &tgt, &p.ro, &err);
+    if (r) {
+        rc = cli_report(r == MIMIC_ERR_INPUT ? in[0] : "retarget", r, &err);
+        goto done;
+    }
+    mimic_retarget_info info;
+    mimic_retarget_get_info(rt, &info);
+    if (!cli_quiet && (info.source_unmatched || info.target_unmatched))
+        fprintf(stderr, "mimic: %d joints matched; unmatched: %s\n", info.matched, info.unmatched);
+    if ((r = mimic_anim_alloc(&res, a.frames, tgt.mesh.nv, &err))) {
+        rc = cli_report("retarget", r, &err);
+        goto done;
+    }
+    res.fps = a.fps;
+    snprintf(res.name, sizeof res.name, "%s", a.name);
+    double t0 = now_s();
+    for (int k = 0; k < a.frames; k++) {
+        r = mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, res.pos + (size_t)k * 3 * res.nv,
+                                 NULL, &err);
+        if (r) {
+            rc = cli_report(in[0], r, &err);
+            goto done;
+        }
+        cli_progress("retarget", k + 1, a.frames);
+    }
+    double per_frame_ms = 1e3 * (now_s() - t0) / a.frames;
+    if ((rc = cli_write_anim(out, &tgt.mesh, &res))) goto done;
+    if (p.json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "source", in[0]);
+        cJSON_AddStringToObject(o, "target", in[1]);
+        cJSON_AddStringToObject(o, "output", out);
+        cJSON_AddStringToObject(o, "clip", a.name);
+        cJSON_AddNumberToObject(o, "frames", a.frames);
+        cJSON_AddNumberToObject(o, "fps", a.fps);
+        cJSON_AddNumberToObject(o, "source_vertices", src.mesh.nv);
+        cJSON_AddNumberToObject(o, "target_vertices", tgt.mesh.nv);
+        cJSON_AddNumberToObject(o, "joints_matched", info.matched);
+        cJSON_AddStringToObject(o, "joints_unmatched", info.unmatched);
+        cJSON_AddNumberToObject(o, "source_singularities", info.source_na);
+        cJSON_AddNumberToObject(o, "target_singularities", info.target_na);
+        cJSON_AddNumberToObject(o, "source_limbs_reposed", info.source_limbs_reposed);
+        cJSON_AddNumberToObject(o, "target_limbs_reposed", info.target_limbs_reposed);
+        cJSON_AddNumberToObject(o, "calib_s", info.calib_s);
+        cJSON_AddNumberToObject(o, "frame_ms", per_frame_ms);
+        char *s = cJSON_PrintUnformatted(o);
+        puts(s ? s : "{}");
+        free(s);
+        cJSON_Delete(o);
+    } else if (!cli_quiet) {
+        fprintf(stderr, "mimic: retargeted %d frames of '%s' onto %d vertices (%d joints, "
+                "calibration %.2f s, %.2f ms/frame) -> %s\n", a.frames, a.name, tgt.mesh.nv,
+                info.matched, info.calib_s, per_frame_ms, out);
+    }
+done:
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&res);
+    mimic_anim_free(&a);
+    mimic_character_free(&src);
+    mimic_character_free(&tgt);
+    cli_pair_free(&p);
+    return rc;
+}

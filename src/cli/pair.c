@@ -1,0 +1,180 @@
+/* The source/target pair of retarget and eval: loading, joints files, joint
+ * map, frame range, and the method's options. */
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "util/util.h"
+
+const char *cli_pair_help =
+    "  --clip NAME            the source clip (default: its first)\n"
+    "  --anim FILE            an animation-only .iqm on the source's rig, or a vertex\n"
+    "                         cache (.pc2 .mdd .md2, folder of .obj) of the source mesh\n"
+    "  --source-joints J      joints file for an unrigged source\n"
+    "  --target-joints J      joints file for an unrigged target\n"
+    "  --joint-map FILE       JSON {\"source name\": \"target name\", …} for rigs whose\n"
+    "                         names differ (default: joints matched by equal names)\n"
+    "  --fps R                sampling rate of a skeletal clip (default: native)\n"
+    "  --frames A:B           source frames A (inclusive) to B (exclusive), 0-based\n"
+    "  --up y|z, --target-up y|z   override detected up axes\n"
+    "  --singularities N      singularity points per character (default 384)\n"
+    "  --offset D             their offset from the surface, fraction of height (0.04)\n"
+    "  --svd-cutoff R         relative singular-value cutoff of the analysis (1e-6)\n"
+    "  --w-smooth W --w-pos W --w-bone W     synthesis weights (height-1 units;\n"
+    "                         a negative weight turns the term off)\n"
+    "  --w-spatial W --w-volume W            Context Graph weights\n"
+    "  --no-context           without the Context Graph\n"
+    "  --bone-points N        Jacobian points inside each bone besides its joints (2)\n"
+    "  --calibration bind|apose|auto   calibration pose (default auto: rigged\n"
+    "                         characters are re-posed into an A-pose through the rig)\n"
+    "  --threads N            threads (default 2)\n"
+    "  --json                 print a JSON summary of what was done and measured\n"
+    "  --quiet                no progress on stderr\n";
+
+int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
+{
+    const char *v;
+    mimic_retarget_options *o = &p->ro;
+    if (cli_motion_opt(argc, argv, i, &p->motion)) return 1;
+    if ((v = cli_opt(argc, argv, i, "--source-joints"))) p->source_joints = v;
+    else if ((v = cli_opt(argc, argv, i, "--target-joints"))) p->target_joints = v;
+    else if ((v = cli_opt(argc, argv, i, "--joint-map"))) p->joint_map_file = v;
+    else if ((v = cli_opt(argc, argv, i, "--target-up"))) {
+        if (cli_parse_up(v, &p->target_up)) exit(cli_usage(argv[0], "--target-up takes y or z"));
+    } else if ((v = cli_opt(argc, argv, i, "--frames"))) {
+        char *colon = strchr(v, ':');
+        char *end;
+        p->frame_a = (int)strtol(v, &end, 10);
+        if (!colon || end != colon || p->frame_a < 0)
+            exit(cli_usage(argv[0], "--frames takes A:B (0-based, half-open), not '%s'", v));
+        p->frame_b = colon[1] ? (int)strtol(colon + 1, &end, 10) : -1;
+        if (colon[1] && (*end || p->frame_b <= p->frame_a))
+            exit(cli_usage(argv[0], "--frames A:B needs B > A, got '%s'", v));
+    } else if ((v = cli_opt(argc, argv, i, "--singularities"))) {
+        o->singularities = cli_int("--singularities", v);
+        if (o->singularities < 8 || o->singularities > 4000)
+            exit(cli_usage(argv[0], "--singularities must be in [8, 4000]"));
+    } else if ((v = cli_opt(argc, argv, i, "--offset"))) {
+        o->offset = cli_num("--offset", v);
+        if (!(o->offset > 0 && o->offset < 1)) exit(cli_usage(argv[0], "--offset must be in (0, 1)"));
+    } else if ((v = cli_opt(argc, argv, i, "--svd-cutoff"))) {
+        o->svd_cutoff = cli_num("--svd-cutoff", v);
+        if (!(o->svd_cutoff > 0 && o->svd_cutoff < 1)) exit(cli_usage(argv[0], "--svd-cutoff must be in (0, 1)"));
+    } else if ((v = cli_opt(argc, argv, i, "--w-smooth"))) o->w_smooth = cli_num("--w-smooth", v);
+    else if ((v = cli_opt(argc, argv, i, "--w-pos"))) o->w_pos = cli_num("--w-pos", v);
+    else if ((v = cli_opt(argc, argv, i, "--w-bone"))) o->w_bone = cli_num("--w-bone", v);
+    else if ((v = cli_opt(argc, argv, i, "--w-spatial"))) o->w_spatial = cli_num("--w-spatial", v);
+    else if ((v = cli_opt(argc, argv, i, "--w-volume"))) o->w_volume = cli_num("--w-volume", v);
+    else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
+    else if ((v = cli_opt(argc, argv, i, "--bone-points"))) {
+        o->bone_points = cli_int("--bone-points", v);
+        if (o->bone_points < 0 || o->bone_points > 16) exit(cli_usage(argv[0], "--bone-points must be in [0, 16]"));
+        if (o->bone_points == 0) o->bone_points = -1; /* explicit none */
+    } else if ((v = cli_opt(argc, argv, i, "--calibration"))) {
+        if (!strcmp(v, "auto")) o->calibration = MIMIC_CALIB_AUTO;
+        else if (!strcmp(v, "bind")) o->calibration = MIMIC_CALIB_BIND;
+        else if (!strcmp(v, "apose")) o->calibration = MIMIC_CALIB_APOSE;
+        else exit(cli_usage(argv[0], "--calibration takes bind, apose or auto"));
+    } else if ((v = cli_opt(argc, argv, i, "--threads"))) {
+        o->threads = cli_int("--threads", v);
+        if (o->threads < 1 || o->threads > 256) exit(cli_usage(argv[0], "--threads must be in [1, 256]"));
+    } else if (!strcmp(argv[*i], "--json")) p->json = 1;
+    else if (!strcmp(argv[*i], "--quiet")) cli_quiet = 1;
+    else return 0;
+    return 1;
+}
+
+static int load_joint_map(cli_pair *p)
+{
+    unsigned char *buf;
+    size_t len;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_read_file(p->joint_map_file, 1 << 20, 0, &buf, &len, &err);
+    if (r) return cli_report(p->joint_map_file, r, &err);
+    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    if (!cJSON_IsObject(o)) {
+        cJSON_Delete(o);
+        return cli_report(p->joint_map_file, MIMIC_ERR_INPUT,
+                          &(mimic_error){"not a JSON object of source name -> target name"});
+    }
+    int n = cJSON_GetArraySize(o);
+    p->map = calloc(2 * (size_t)n + 1, sizeof(char *));
+    for (cJSON *e = o->child; e && p->map; e = e->next) {
+        if (!cJSON_IsString(e) || !e->string) {
+            cJSON_Delete(o);
+            return cli_report(p->joint_map_file, MIMIC_ERR_INPUT,
+                              &(mimic_error){"every value must be a target joint name"});
+        }
+        p->map[2 * p->map_pairs] = strdup(e->string);
+        p->map[2 * p->map_pairs + 1] = strdup(e->valuestring);
+        p->map_pairs++;
+    }
+    cJSON_Delete(o);
+    p->ro.joint_map = (const char *const *)p->map;
+    p->ro.joint_map_pairs = p->map_pairs;
+    return 0;
+}
+
+void cli_pair_free(cli_pair *p)
+{
+    for (int k = 0; k < 2 * p->map_pairs; k++) free(p->map[k]);
+    free(p->map);
+    p->map = NULL;
+    p->map_pairs = 0;
+}
+
+static int apply_joints(const char *file, mimic_character *c)
+{
+    mimic_skeleton s = {0};
+    mimic_up up = MIMIC_UP_UNKNOWN;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_read_joints(file, &s, &up, &err);
+    if (r) return cli_report(file, r, &err);
+    mimic_skeleton_free(&c->skel);
+    mimic_skin_free(&c->skin); /* the rig no longer matches these joints */
+    c->skel = s;
+    if (up) c->up = up;
+    return 0;
+}
+
+int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
+                  mimic_anim *anim, mimic_character *tgt)
+{
+    int rc;
+    memset(tgt, 0, sizeof *tgt);
+    if (p->joint_map_file && (rc = load_joint_map(p))) return rc;
+    if ((rc = cli_load_motion(source, &p->motion, src, anim))) return rc;
+    if (p->source_joints && (rc = apply_joints(p->source_joints, src))) goto fail;
+    mimic_load_options to = {.up = p->target_up};
+    mimic_error err = {{0}};
+    mimic_result r = mimic_load(target, &to, tgt, &err);
+    if (r) {
+        rc = cli_report(target, r, &err);
+        goto fail;
+    }
+    if (p->target_joints && (rc = apply_joints(p->target_joints, tgt))) goto fail;
+    int a = p->frame_a, b = p->frame_b < 0 || p->frame_b > anim->frames ? anim->frames : p->frame_b;
+    if (a >= b) {
+        char msg[128];
+        snprintf(msg, sizeof msg, "--frames %d:%d is outside the clip's %d frames", p->frame_a,
+                 p->frame_b, anim->frames);
+        mimic_error e2;
+        snprintf(e2.msg, sizeof e2.msg, "%s", msg);
+        rc = cli_report(source, MIMIC_ERR_INPUT, &e2);
+        goto fail;
+    }
+    if (a > 0 || b < anim->frames) {
+        size_t fs = 3 * (size_t)anim->nv;
+        memmove(anim->pos, anim->pos + (size_t)a * fs, (size_t)(b - a) * fs * sizeof(float));
+        anim->frames = b - a;
+    }
+    return 0;
+fail:
+    mimic_anim_free(anim);
+    mimic_character_free(src);
+    mimic_character_free(tgt);
+    return rc;
+}

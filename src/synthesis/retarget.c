@@ -1,0 +1,331 @@
+/* The whole per-pair pipeline: calibration poses, joint matching, source
+ * analysis and target synthesis (METHOD.md §1–4), one frame at a time. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "geometry/winding_number.h"
+#include "harmonic/analysis.h"
+#include "harmonic/singularities.h"
+#include "synthesis/synthesis.h"
+#include "util/util.h"
+
+struct mimic_retarget {
+    const mimic_character *src, *tgt;
+    double *calib[2];           /* nv×3 calibration meshes */
+    mimic_harmonic_basis basis[2];
+    mimic_analysis an;
+    mimic_synthesis syn;
+    mimic_mfs_eval fit;         /* source map at the source calibration vertices */
+    int fit_ready;
+    double *W, *G, *fp;
+    mimic_retarget_info info;
+    int analysis_only;
+};
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* Calibration mesh and joint positions (m×3) of one character. */
+static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, double *verts,
+                              double *joints, int *reposed, mimic_error *err)
+{
+    int m = c->skel.njoints;
+    int rigged = m > 0 && c->skin.nv == c->mesh.nv;
+    *reposed = 0;
+    if (mode == MIMIC_CALIB_APOSE && !rigged)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs a rigged character");
+    if (mode != MIMIC_CALIB_BIND && rigged) {
+        double *g = mimic_calloc((size_t)m * 16, sizeof(double));
+        if (!g) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        *reposed = mimic_apose(c, g, verts);
+        for (int j = 0; j < m; j++)
+            for (int k = 0; k < 3; k++) joints[3 * j + k] = g[16 * j + 4 * k + 3];
+        free(g);
+        if (mode == MIMIC_CALIB_APOSE && !*reposed)
+            return mimic_fail(err, MIMIC_ERR_INPUT, "no arm or leg joints recognised for the A-pose");
+        return MIMIC_OK;
+    }
+    memcpy(verts, c->mesh.v, 3 * (size_t)c->mesh.nv * sizeof(double));
+    for (int j = 0; j < m; j++) memcpy(joints + 3 * j, c->skel.joints[j].pos, 3 * sizeof(double));
+    return MIMIC_OK;
+}
+
+static const char *mapped_name(const mimic_retarget_options *o, const char *src_name)
+{
+    if (!o || !o->joint_map) return src_name;
+    for (int k = 0; k < o->joint_map_pairs; k++)
+        if (!strcmp(o->joint_map[2 * k], src_name)) return o->joint_map[2 * k + 1];
+    return src_name;
+}
+
+static void append(char *buf, size_t n, const char *side, const char *name)
+{
+    size_t k = strlen(buf);
+    if (k + strlen(name) + 12 < n) snprintf(buf + k, n - k, "%s%s:%s", k ? ", " : "", side, name);
+}
+
+static void basis_options(const mimic_character *c, const double *calib,
+                          const mimic_retarget_options *o, mimic_basis_options *bo)
+{
+    *bo = (mimic_basis_options){.na = o->singularities, .offset = o->offset,
+                                .height = mimic_height(calib, c->mesh.nv, c->up),
+                                .threads = o->threads > 0 ? o->threads : 2};
+}
+
+/* The source side alone: calibration, basis, analysis without points. */
+static mimic_result analysis_only(mimic_retarget **out, const mimic_character *src,
+                                  const mimic_retarget_options *o, mimic_error *err)
+{
+    double t0 = now_s();
+    if (!src->mesh.nv || !src->mesh.ntri)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "the source has no mesh");
+    mimic_retarget *rt = calloc(1, sizeof *rt);
+    if (!rt) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    rt->src = src;
+    rt->analysis_only = 1;
+    int m = src->skel.njoints;
+    double *js = mimic_calloc(3 * (size_t)(m ? m : 1), sizeof(double));
+    rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
+    mimic_result r = !js || !rt->calib[0] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
+                                          : calibrate(src, o->calibration, rt->calib[0], js,
+                                                      &rt->info.source_limbs_reposed, err);
+    free(js);
+    mimic_basis_options bo;
+    if (!r) {
+        basis_options(src, rt->calib[0], o, &bo);
+        r = mimic_harmonic_basis_build(&rt->basis[0], rt->calib[0], src->mesh.nv, src->mesh.tri,
+                                       src->mesh.ntri, &bo, err);
+    }
+    mimic_harmonic_set_threads(bo.threads);
+    if (!r) r = mimic_analysis_prepare(&rt->an, &rt->basis[0], NULL, 0, o->svd_cutoff, err);
+    if (!r && !(rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double))))
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (r) {
+        mimic_retarget_destroy(rt);
+        return r;
+    }
+    rt->info.source_na = rt->basis[0].na;
+    rt->info.source_nc = rt->basis[0].nc;
+    rt->info.analysis_rank = rt->an.rank;
+    rt->info.source_height = rt->basis[0].height;
+    rt->info.calib_s = now_s() - t0;
+    *out = rt;
+    return MIMIC_OK;
+}
+
+mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
+                                   const mimic_character *tgt, const mimic_retarget_options *o,
+                                   mimic_error *err)
+{
+    double t0 = now_s();
+    mimic_retarget_options def = {0};
+    if (!o) o = &def;
+    *out = NULL;
+    if (o->analysis_only) return analysis_only(out, src, o, err);
+    const mimic_character *side[2] = {src, tgt};
+    for (int s = 0; s < 2; s++) {
+        if (!side[s]->mesh.nv || !side[s]->mesh.ntri)
+            return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no mesh", s ? "target" : "source");
+        if (side[s]->skel.njoints == 0)
+            return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give a rigged "
+                              "character or a joints file)", s ? "target" : "source");
+    }
+    mimic_retarget *rt = calloc(1, sizeof *rt);
+    if (!rt) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    rt->src = src;
+    rt->tgt = tgt;
+    mimic_result r = MIMIC_OK;
+    int ms = src->skel.njoints, mt = tgt->skel.njoints;
+    double *js = mimic_calloc(3 * (size_t)ms, sizeof(double));
+    double *jt = mimic_calloc(3 * (size_t)mt, sizeof(double));
+    int *match = mimic_calloc((size_t)ms, sizeof(int));     /* source joint -> target joint */
+    int *used = mimic_calloc((size_t)ms, sizeof(int));      /* source joint -> matched index */
+    double *ps = NULL, *pt = NULL, *wn = NULL, *points_s = NULL, *points_t = NULL;
+    int *parent = NULL, *bones = NULL, *bones_t = NULL;
+    rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
+    rt->calib[1] = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(double));
+    if (!js || !jt || !match || !used || !rt->calib[0] || !rt->calib[1]) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    if ((r = calibrate(src, o->calibration, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
+        (r = calibrate(tgt, o->calibration, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
+        goto done;
+
+    /* Joints by name; a joint is used only when it lies inside both bodies
+     * (winding number ≥ 1/2): IK goals and weapon sockets outside the mesh
+     * would pin the map next to its singularities. */
+    wn = mimic_calloc((size_t)(ms > mt ? ms : mt), sizeof(double));
+    if (!wn) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < ms; j++) match[j] = mimic_skeleton_find(&tgt->skel, mapped_name(o, src->skel.joints[j].name));
+    double *wt = mimic_calloc((size_t)mt, sizeof(double));
+    if (!wt) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    int threads = o->threads > 0 ? o->threads : 2;
+    r = mimic_winding_numbers(rt->calib[0], src->mesh.tri, src->mesh.ntri, js, ms, threads, wn, err);
+    if (!r) r = mimic_winding_numbers(rt->calib[1], tgt->mesh.tri, tgt->mesh.ntri, jt, mt, threads, wt, err);
+    if (r) {
+        free(wt);
+        goto done;
+    }
+    int m = 0, outside = 0;
+    for (int j = 0; j < ms; j++) {
+        used[j] = -1;
+        if (match[j] < 0) {
+            rt->info.source_unmatched++;
+            append(rt->info.unmatched, sizeof rt->info.unmatched, "source", src->skel.joints[j].name);
+        } else if (wn[j] < 0.5 || wt[match[j]] < 0.5) {
+            outside++;
+        } else {
+            used[j] = m++;
+        }
+    }
+    for (int j = 0; j < mt; j++) {
+        int found = 0;
+        for (int i = 0; i < ms && !found; i++) found = match[i] == j;
+        if (!found) {
+            rt->info.target_unmatched++;
+            append(rt->info.unmatched, sizeof rt->info.unmatched, "target", tgt->skel.joints[j].name);
+        }
+    }
+    free(wt);
+    rt->info.matched = m;
+    if (m < 4) {
+        r = mimic_fail(err, MIMIC_ERR_INPUT, "only %d joints matched inside both meshes (%d outside "
+                       "a mesh); unmatched: %s", m, outside,
+                       rt->info.unmatched[0] ? rt->info.unmatched : "none");
+        goto done;
+    }
+    ps = mimic_calloc(3 * (size_t)m, sizeof(double));
+    pt = mimic_calloc(3 * (size_t)m, sizeof(double));
+    parent = mimic_calloc((size_t)m, sizeof(int));
+    if (!ps || !pt || !parent) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < ms; j++) {
+        int k = used[j];
+        if (k < 0) continue;
+        memcpy(ps + 3 * k, js + 3 * j, 3 * sizeof(double));
+        memcpy(pt + 3 * k, jt + 3 * match[j], 3 * sizeof(double));
+        int a = src->skel.joints[j].parent;
+        while (a >= 0 && used[a] < 0) a = src->skel.joints[a].parent;
+        parent[k] = a >= 0 ? used[a] : -1;
+    }
+
+    /* Bases: each character normalised by its own height. */
+    for (int s = 0; s < 2; s++) {
+        const mimic_character *c = side[s];
+        mimic_basis_options bo;
+        basis_options(c, rt->calib[s], o, &bo);
+        r = mimic_harmonic_basis_build(&rt->basis[s], rt->calib[s], c->mesh.nv, c->mesh.tri,
+                                       c->mesh.ntri, &bo, err);
+        if (r) goto done;
+    }
+    mimic_harmonic_set_threads(threads);
+    int per_bone = o->bone_points > 0 ? o->bone_points : 2;
+    int np, nbones, np2, nb2;
+    if ((r = mimic_bone_points(ps, parent, m, per_bone, &points_s, &np, &bones, &nbones, err)) ||
+        (r = mimic_bone_points(pt, parent, m, per_bone, &points_t, &np2, &bones_t, &nb2, err)))
+        goto done;
+    if ((r = mimic_analysis_prepare(&rt->an, &rt->basis[0], points_s, np, o->svd_cutoff, err)))
+        goto done;
+    mimic_synthesis_weights w = {.smooth = o->w_smooth, .pos = o->w_pos, .bone = o->w_bone};
+    mimic_synthesis_setup st = {.basis = &rt->basis[1], .rest = rt->calib[1], .nv = tgt->mesh.nv,
+                                .points = points_t, .np = np, .bones = bones, .nbones = nbones,
+                                .root = 0, .up = tgt->up == MIMIC_UP_Z ? 2 : 1};
+    if ((r = mimic_synthesis_prepare(&rt->syn, &st, &rt->an, &w, err))) goto done;
+    if ((r = mimic_synthesis_factor(&rt->syn, err))) goto done;
+    rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double));
+    rt->G = mimic_calloc((size_t)np * 9, sizeof(double));
+    rt->fp = mimic_calloc((size_t)np * 3, sizeof(double));
+    if (!rt->W || !rt->G || !rt->fp) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    rt->info.source_na = rt->basis[0].na;
+    rt->info.target_na = rt->basis[1].na;
+    rt->info.source_nc = rt->basis[0].nc;
+    rt->info.target_nc = rt->basis[1].nc;
+    rt->info.analysis_rank = rt->an.rank;
+    rt->info.source_height = rt->basis[0].height;
+    rt->info.target_height = rt->basis[1].height;
+    rt->info.calib_s = now_s() - t0;
+done:
+    free(js);
+    free(jt);
+    free(match);
+    free(used);
+    free(wn);
+    free(ps);
+    free(pt);
+    free(parent);
+    free(points_s);
+    free(points_t);
+    free(bones);
+    free(bones_t);
+    if (r) {
+        mimic_retarget_destroy(rt);
+        return r;
+    }
+    *out = rt;
+    return MIMIC_OK;
+}
+
+void mimic_retarget_get_info(const mimic_retarget *rt, mimic_retarget_info *info) { *info = rt->info; }
+
+const double *mimic_retarget_calibration(const mimic_retarget *rt, int side)
+{
+    return rt->calib[side ? 1 : 0];
+}
+
+mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
+                                  float *fit_out, mimic_error *err)
+{
+    if (!mimic_all_finite_f(src_frame, 3 * (size_t)rt->src->mesh.nv))
+        return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
+    mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
+    if (fit_out) {
+        if (!rt->fit_ready) {
+            mimic_result r = mimic_mfs_eval_prepare(&rt->fit, &rt->basis[0], rt->calib[0],
+                                                    rt->src->mesh.nv, err);
+            if (r) return r;
+            rt->fit_ready = 1;
+        }
+        mimic_mfs_eval_apply(&rt->fit, rt->W, fit_out);
+    }
+    if (!tgt_out || rt->analysis_only) return MIMIC_OK;
+    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->G, rt->fp, NULL, tgt_out, err);
+    if (r) return r;
+    if (!mimic_all_finite_f(tgt_out, 3 * (size_t)rt->tgt->mesh.nv))
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");
+    return MIMIC_OK;
+}
+
+void mimic_retarget_destroy(mimic_retarget *rt)
+{
+    if (!rt) return;
+    free(rt->calib[0]);
+    free(rt->calib[1]);
+    mimic_harmonic_basis_free(&rt->basis[0]);
+    mimic_harmonic_basis_free(&rt->basis[1]);
+    mimic_analysis_free(&rt->an);
+    mimic_synthesis_free(&rt->syn);
+    if (rt->fit_ready) mimic_mfs_eval_free(&rt->fit);
+    free(rt->W);
+    free(rt->G);
+    free(rt->fp);
+    free(rt);
+}
