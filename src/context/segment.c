@@ -304,22 +304,37 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
         on_spine[a] = 1;
         if (a == root) break;
     }
-    /* Limbs: children of spine joints that are not on the spine. Score by
-     * reach: lowest point (legs) and lateral extent (arms). */
-    int limb[64], nl = 0;
+    /* Limbs: subtrees hanging off the spine. A subtree reaching both sides
+     * (a lower pelvis carrying both legs) is torso: its children are the
+     * candidates instead. Score by reach: lowest point (legs) and lateral
+     * extent (arms). */
+    double hmax = -DBL_MAX;
+    for (int j = 0; j < n; j++) hmax = fmax(hmax, s->joints[j].pos[upax]);
+    double side_tol = 0.03 * (hmax - floor_h);
+    int limb[64], nl = 0, stack[64], ns = 0;
     double low[64], reach[64], offs[64];
-    for (int c = 0; c < n && nl < 64; c++) {
+    for (int c = 0; c < n && ns < 64; c++) {
         int p = parent_of(s, c);
-        if (p < 0 || !on_spine[p] || on_spine[c]) continue;
-        double lo = DBL_MAX, rc = 0, off = 0;
+        if (p >= 0 && on_spine[p] && !on_spine[c]) stack[ns++] = c;
+    }
+    while (ns > 0 && nl < 64) {
+        int c = stack[--ns];
+        double lo = DBL_MAX, rc = 0, off = 0, neg = 0, pos = 0;
         int cnt = 0;
         for (int d = c; d < n; d++) {
             if (!descends(s, d, c)) continue;
             lo = fmin(lo, s->joints[d].pos[upax]);
             double o = s->joints[d].pos[lat] - s->joints[root].pos[lat];
             rc = fmax(rc, fabs(o));
+            neg = fmin(neg, o);
+            pos = fmax(pos, o);
             off += o;
             cnt++;
+        }
+        if (neg < -side_tol && pos > side_tol) {
+            for (int d = c + 1; d < n && ns < 64; d++)
+                if (parent_of(s, d) == c) stack[ns++] = d;
+            continue;
         }
         limb[nl] = c; low[nl] = lo; reach[nl] = rc; offs[nl] = off / cnt; nl++;
     }
