@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Blender interop: builds tests/interop/gen_fixtures.c against build/libmimic.a,
+# writes a real baked clip (mrfixit.iqm) as OBJ + PC2 + MDD + GLB, and has
+# Debian's Blender import and play them (blender_check.py). The last line is
+# "interop: N passed, N failed".
+set -u
+cd "$(dirname "$0")/../.."
+pass=0; fail=0
+finish() { echo "interop: $pass passed, $fail failed"; [ "$fail" -eq 0 ]; exit; }
+if ! command -v blender >/dev/null; then
+  scripts/deps.sh interop || true
+fi
+if ! command -v blender >/dev/null; then
+  echo "blender is not installed (scripts/deps.sh interop installs it)"; fail=1; finish
+fi
+tmp=$(mktemp -d /tmp/mimic-interop-XXXXXX)
+[ -n "${MIMIC_INTEROP_KEEP:-}" ] && echo "fixtures kept in $tmp" || trap 'rm -rf "$tmp"' EXIT
+# The link line of the Makefile (LDLIBS), for a program outside src/.
+if ! make -s --no-print-directory build/libmimic.a >&2 ||
+   ! cc -std=c11 -O2 -Wall -Wextra -Werror -Iinclude tests/interop/gen_fixtures.c build/libmimic.a \
+        $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lm -pthread \
+        -o "$tmp/gen_fixtures"; then
+  echo "FAIL cannot build tests/interop/gen_fixtures"; fail=1; finish
+fi
+if ! "$tmp/gen_fixtures" "$tmp" "${MIMIC_ASSIMP_MODELS:-/usr/share/assimp/models}/IQM/mrfixit.iqm"; then
+  echo "FAIL gen_fixtures"; fail=1; finish
+fi
+out=$(timeout 600 blender -b --factory-startup --python-exit-code 1 \
+        -P tests/interop/blender_check.py -- "$tmp" 2>&1); rc=$?
+printf '%s\n' "$out" | grep -E '^(ok  |FAIL) '
+line=$(printf '%s\n' "$out" | grep -E '^blender: [0-9]+ passed, [0-9]+ failed$' | tail -n 1)
+if [ -z "$line" ]; then
+  printf '%s\n' "$out" | tail -n 30
+  echo "FAIL blender crashed or printed no result (exit $rc)"; fail=$((fail + 1)); finish
+fi
+pass=$(sed -E 's/^blender: ([0-9]+) passed.*/\1/' <<<"$line")
+fail=$(sed -E 's/.*passed, ([0-9]+) failed$/\1/' <<<"$line")
+if [ "$rc" -ne 0 ] && [ "$fail" -eq 0 ]; then fail=1; fi
+finish
