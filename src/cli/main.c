@@ -14,6 +14,7 @@ static const struct {
     {"convert", cmd_convert, "convert meshes, caches and joints between formats"},
     {"retarget", cmd_retarget, "retarget a motion onto another character's surface"},
     {"eval", cmd_eval, "measure the method: self-retarget errors (Table 1)"},
+    {"render", cmd_render, "render frames or a contact sheet to PNG (software, no GPU)"},
 };
 
 static void usage(FILE *f)

@@ -26,7 +26,7 @@ const char *cli_pair_help =
     "                         a negative weight turns the term off)\n"
     "  --w-spatial W --w-volume W            Context Graph weights\n"
     "  --no-context           without the Context Graph\n"
-    "  --bone-points N        Jacobian points inside each bone besides its joints (2)\n"
+    "  --bone-points N        Jacobian points inside each bone besides its joints (8)\n"
     "  --calibration bind|apose|auto   calibration pose (default auto: rigged\n"
     "                         characters are re-posed into an A-pose through the rig)\n"
     "  --threads N            threads (default 2)\n"

@@ -235,7 +235,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         if (r) goto done;
     }
     mimic_harmonic_set_threads(threads);
-    int per_bone = o->bone_points > 0 ? o->bone_points : 2;
+    int per_bone = o->bone_points < 0 ? 0 : o->bone_points > 0 ? o->bone_points : 8;
     int np, nbones, np2, nb2;
     if ((r = mimic_bone_points(ps, parent, m, per_bone, &points_s, &np, &bones, &nbones, err)) ||
         (r = mimic_bone_points(pt, parent, m, per_bone, &points_t, &np2, &bones_t, &nb2, err)))
