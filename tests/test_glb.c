@@ -344,6 +344,43 @@ TEST(pca_md2)
     CHECK(validate(p) <= 0);
 }
 
+/* More frames than coordinates (one triangle of sydney over 40 frames): the
+ * PCA takes the 9×9 covariance instead of the 40×40 Gram matrix, and at
+ * most 9 components reproduce every frame up to float rounding. */
+TEST(pca_more_frames_than_coordinates)
+{
+    const mimic_anim *src = &sydney.anims[0];
+    const int *t = sydney.mesh.tri;
+    int tri[3] = {0, 1, 2};
+    mimic_mesh m = {0};
+    m.nv = 3;
+    m.ntri = 1;
+    m.tri = tri;
+    mimic_anim a = {0};
+    CHECK_OK(mimic_anim_alloc(&a, src->frames, 3, &e_));
+    a.fps = src->fps;
+    for (int f = 0; f < src->frames; f++)
+        for (int j = 0; j < 3; j++)
+            memcpy(a.pos + 9 * f + 3 * j, src->pos + ((size_t)f * src->nv + t[j]) * 3,
+                   3 * sizeof(float));
+    const char *p = out_path("triangle.glb");
+    mimic_glb_options tight = {0, 1e-6, 0};
+    double rms, h = extent(a.pos, 3);
+    CHECK_OK(mimic_write_glb(p, &m, &a, &tight, &rms, &e_));
+    decoded d = check_decode(p, &m, &a, 1);
+    CHECK(d.k >= 1 && d.k <= 9);
+    /* The residual is exactly 0 at K = 9; what is left is float rounding of
+     * coordinates of magnitude maxabs (a few ulps through base + Σ w·t). */
+    double maxabs = 0;
+    for (int i = 0; i < 9 * a.frames; i++) maxabs = fmax(maxabs, fabs(a.pos[i]));
+    double tol = 1e-6 * h + 8 * FLT_EPSILON * maxabs;
+    CHECK(rms <= tol && d.max <= tol);
+    printf("sydney triangle (3 vertices, %d frames): K=%d, RMS %.3g·h, max %.3g·h\n",
+           a.frames, d.k, d.rms / h, d.max / h);
+    CHECK(validate(p) <= 0);
+    mimic_anim_free(&a);
+}
+
 /* Without an animation: the mesh alone, positions as given. */
 TEST(static_mesh)
 {
@@ -406,6 +443,7 @@ int main(void)
     RUN(pca_baked_clip);
     RUN(pca_component_choice);
     RUN(pca_md2);
+    RUN(pca_more_frames_than_coordinates);
     RUN(static_mesh);
     RUN(rejects_bad_input);
     mimic_anim_free(&fixit_idle);

@@ -15,19 +15,22 @@
  *  - one_per_frame: base = frame 0, target k−1 = frame(k) − frame(0), one-hot
  *    weights; kept to compare against.
  *
- * Measured on sydney.md2 (1304 vertices, 198 frames, height 53.8 model
- * units; tests/test_glb.c prints these):
- *    PCA, max_error 1e-3:  K = 27 targets, 432 KiB, RMS 0.00094·height,
- *                          max 0.0071·height
- *    PCA, max_error 1e-4:  K = 83 (explicit cap lifted), see test output
- *    one per frame:        197 targets, 3.0 MiB, RMS 1.3e-9·height
- * PCA is 7× smaller at an error under one part in a thousand of the height
- * (about 1 mm on a 1.8 m character), far below what the MD2 format's own
- * 8-bit vertex quantisation already introduced (1/255 of the bounding box),
- * and the file no longer grows with the clip length times the vertex count:
- * one morph target per frame costs F·nv·12 bytes and F² weights, and F
- * morph targets are slow to blend in three.js (every target is fetched per
- * vertex per frame on the GPU, zero weight or not).
+ * Measured (tests/test_glb.c prints these; h = largest bounding-box extent
+ * of frame 0, max = largest vertex distance over all frames):
+ *   mrfixit.iqm "idle" baked, 1861 vertices, 101 frames at 24 fps, h 7.84:
+ *     PCA, max_error 1e-3   K = 11   335 788 bytes  RMS 9.9e-4·h  max 0.012·h
+ *     PCA, max_error 1e-4   K = 26   681 604 bytes  RMS 9.0e-5·h
+ *     one target per frame  K = 100 2 385 916 bytes RMS 7.9e-10·h max 7.7e-9·h
+ *   sydney.md2 "stand", 342 vertices, 40 frames at 10 fps, h 55.0:
+ *     PCA, max_error 1e-3   K = 11    68 108 bytes  RMS 9.2e-4·h  max 0.0067·h
+ *     one target per frame  K = 39   195 384 bytes
+ * PCA is chosen: 7× smaller on the baked clip at an RMS error of a
+ * thousandth of the height (under 2 mm on a 1.8 m character), and its size
+ * grows with the motion's complexity, not with frames × vertices as one
+ * target per frame does (F·nv·12 bytes plus F² weights). Viewers hold all
+ * targets in memory (three.js: one morph texture of K·nv texels, looped over
+ * per vertex), so K ≪ F also loads and plays lighter. One target per frame
+ * wins only on exactness (float rounding), hence the option.
  *
  * The PCA uses the smaller of the two Gram matrices: X·Xᵀ (F×F) when there
  * are fewer frames than coordinates, else Xᵀ·X (3nv×3nv), where X holds the
