@@ -15,9 +15,12 @@ if ! command -v blender >/dev/null; then
 fi
 tmp=$(mktemp -d /tmp/mimic-interop-XXXXXX)
 [ -n "${MIMIC_INTEROP_KEEP:-}" ] && echo "fixtures kept in $tmp" || trap 'rm -rf "$tmp"' EXIT
+# Built by `make` (the Makefile's test targets build it first).
+if [ ! -f build/libmimic.a ]; then
+  echo "FAIL build/libmimic.a is missing: run make first"; fail=1; finish
+fi
 # The link line of the Makefile (LDLIBS), for a program outside src/.
-if ! make -s --no-print-directory build/libmimic.a >&2 ||
-   ! cc -std=c11 -O2 -Wall -Wextra -Werror -Iinclude tests/interop/gen_fixtures.c build/libmimic.a \
+if ! cc -std=c11 -O2 -Wall -Wextra -Werror -Iinclude tests/interop/gen_fixtures.c build/libmimic.a \
         $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lm -pthread \
         -o "$tmp/gen_fixtures"; then
   echo "FAIL cannot build tests/interop/gen_fixtures"; fail=1; finish
