@@ -359,6 +359,9 @@ typedef struct mimic_retarget_info {
     int analysis_rank;              /* singular values kept */
     double source_height, target_height;   /* model units */
     double calib_s;                 /* seconds of one-time work */
+    int frames;                     /* frames retargeted so far */
+    double analysis_s, synthesis_s; /* their total time: source frame → joint
+                                       Jacobians; Jacobians → target vertices */
 } mimic_retarget_info;
 
 /* Prepares retargeting from src's motion onto tgt: calibration meshes (the

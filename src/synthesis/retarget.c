@@ -296,7 +296,11 @@ mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, fl
 {
     if (!mimic_all_finite_f(src_frame, 3 * (size_t)rt->src->mesh.nv))
         return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
+    double t0 = now_s();
     mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
+    double t1 = now_s();
+    rt->info.analysis_s += t1 - t0;
+    rt->info.frames++;
     if (fit_out) {
         if (!rt->fit_ready) {
             mimic_result r = mimic_mfs_eval_prepare(&rt->fit, &rt->basis[0], rt->calib[0],
@@ -307,7 +311,9 @@ mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, fl
         mimic_mfs_eval_apply(&rt->fit, rt->W, fit_out);
     }
     if (!tgt_out || rt->analysis_only) return MIMIC_OK;
+    t1 = now_s();
     mimic_result r = mimic_synthesis_frame(&rt->syn, rt->G, rt->fp, NULL, tgt_out, err);
+    rt->info.synthesis_s += now_s() - t1;
     if (r) return r;
     if (!mimic_all_finite_f(tgt_out, 3 * (size_t)rt->tgt->mesh.nv))
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");

@@ -1,0 +1,177 @@
+/* The whole pipeline on real characters: self-retargeting reproduces the
+ * clip (the paper's Table 1 set-up), rigid motions are exact, bad pairs are
+ * refused. */
+#include "check.h"
+
+
+static double mean_error(const mimic_character *c, const float *a, const float *b, double h)
+{
+    double s = 0;
+    for (int i = 0; i < c->mesh.nv; i++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) d2 += (a[3 * i + k] - b[3 * i + k]) * (a[3 * i + k] - b[3 * i + k]);
+        s += sqrt(d2);
+    }
+    return s / c->mesh.nv / h;
+}
+
+/* BCN_Epileptic onto itself: measured 0.15% (analysis) and 0.23% (full
+ * retarget) of the height over the clip; bars 0.5% and 1.0%. Every 10th
+ * frame keeps the test short (and under ASan). */
+TEST(self_retarget_bcn)
+{
+    mimic_character c;
+    mimic_anim a;
+    CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &c, &e_));
+    CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, NULL, &e_));
+    if (!rt) return;
+    mimic_retarget_info info;
+    mimic_retarget_get_info(rt, &info);
+    CHECK(info.matched >= 40);
+    CHECK(info.source_limbs_reposed == 4);
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+    float *out = malloc(sizeof(float) * 3 * c.mesh.nv), *fit = malloc(sizeof(float) * 3 * c.mesh.nv);
+    double ea = 0, eb = 0;
+    int n = 0;
+    for (int k = 0; k < a.frames; k += 10, n++) {
+        const float *f = a.pos + (size_t)k * 3 * a.nv;
+        CHECK_OK(mimic_retarget_frame(rt, f, out, fit, &e_));
+        ea += mean_error(&c, fit, f, h);
+        eb += mean_error(&c, out, f, h);
+    }
+    ea /= n;
+    eb /= n;
+    fprintf(stderr, "BCN self: analysis %.4f%%, retarget %.4f%% of height\n", 100 * ea, 100 * eb);
+    CHECK(ea < 0.005);
+    CHECK(eb < 0.010);
+    /* Doing nothing would score the clip's own motion: far above the bar. */
+    CHECK(mean_error(&c, a.pos, a.pos + (size_t)(a.frames / 2) * 3 * a.nv, h) > 0.02);
+    free(out);
+    free(fit);
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
+}
+
+/* A rigid motion of the whole source (a turn about the up axis and a
+ * translation) is represented exactly by the analysis (linear terms in the
+ * basis), and the target follows it. */
+TEST(rigid_motion_is_exact)
+{
+    mimic_character c;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, NULL, &e_));
+    if (!rt) return;
+    const double *cal = mimic_retarget_calibration(rt, 0);
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+    float *f = malloc(sizeof(float) * 3 * c.mesh.nv), *fit = malloc(sizeof(float) * 3 * c.mesh.nv);
+    float *out = malloc(sizeof(float) * 3 * c.mesh.nv);
+    double th = 0.7, cs = cos(th), sn = sin(th);
+    for (int i = 0; i < c.mesh.nv; i++) { /* z-up: rotate about z */
+        const double *p = cal + 3 * i;
+        f[3 * i] = (float)(cs * p[0] - sn * p[1] + 0.3 * h);
+        f[3 * i + 1] = (float)(sn * p[0] + cs * p[1]);
+        f[3 * i + 2] = (float)(p[2] + 0.1 * h);
+    }
+    CHECK_OK(mimic_retarget_frame(rt, f, out, fit, &e_));
+    double emax = 0;
+    for (int i = 0; i < 3 * c.mesh.nv; i++) emax = fmax(emax, fabs(fit[i] - f[i]));
+    /* float output: a few ulps of the coordinates */
+    CHECK(emax < 1e-5 * h);
+    fprintf(stderr, "rigid: analysis max %.3g of height, retarget mean %.3g\n", emax / h,
+            mean_error(&c, out, f, h));
+    CHECK(mean_error(&c, out, f, h) < 0.01);
+    free(f);
+    free(fit);
+    free(out);
+    mimic_retarget_destroy(rt);
+    mimic_character_free(&c);
+}
+
+TEST(refuses_without_joints)
+{
+    mimic_character s, t;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("MD2/sydney.md2"), NULL, &t, &e_));
+    mimic_retarget *rt = NULL;
+    mimic_error err = {{0}};
+    CHECK(mimic_retarget_create(&rt, &s, &t, NULL, &err) == MIMIC_ERR_INPUT);
+    CHECK(strstr(err.msg, "joints") != NULL);
+    CHECK(rt == NULL);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
+/* Another frame and size: mrfixit onto a copy of itself scaled by 1.3 and
+ * moved (mesh + joints, no rig; bind calibration on both sides). The output
+ * must be the source's motion scaled by 1.3 about the root's path:
+ * measured 0.89% of the height on snoutx10k's punch, bound 1.5%. */
+TEST(scaled_copy_target)
+{
+    mimic_character s, t;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    const double k = 1.3, off[3] = {2, -1, 0.5};
+    for (int i = 0; i < t.mesh.nv; i++)
+        for (int c = 0; c < 3; c++) t.mesh.v[3 * i + c] = k * t.mesh.v[3 * i + c] + off[c];
+    for (int j = 0; j < t.skel.njoints; j++)
+        for (int c = 0; c < 3; c++) t.skel.joints[j].pos[c] = k * t.skel.joints[j].pos[c] + off[c];
+    mimic_skin_free(&t.skin);
+    mimic_clip *clips = NULL;
+    int n = 0;
+    CHECK_OK(mimic_load_iqm_clips(cube2_model("snoutx10k/punch.md5anim.iqm"), &s.skel, &clips, &n, &e_));
+    if (n < 1) return;
+    mimic_anim a;
+    CHECK_OK(mimic_bake_clip(&s, &clips[0], 0, &a, &e_));
+    mimic_retarget_options o = {.calibration = MIMIC_CALIB_BIND};
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
+    if (!rt) return;
+    double h = mimic_height(s.mesh.v, s.mesh.nv, s.up);
+    float *out = malloc(sizeof(float) * 3 * t.mesh.nv);
+    double e = 0;
+    int frames = 0;
+    for (int f = 0; f < a.frames; f += 5, frames++) {
+        const float *src = a.pos + (size_t)f * 3 * a.nv;
+        CHECK_OK(mimic_retarget_frame(rt, src, out, NULL, &e_));
+        /* Compare shapes: both centred on their mean, the output unscaled. */
+        double ms[3] = {0}, mo[3] = {0};
+        for (int i = 0; i < a.nv; i++)
+            for (int c = 0; c < 3; c++) {
+                ms[c] += src[3 * i + c] / a.nv;
+                mo[c] += out[3 * i + c] / a.nv;
+            }
+        double sum = 0;
+        for (int i = 0; i < a.nv; i++) {
+            double d2 = 0;
+            for (int c = 0; c < 3; c++) {
+                double d = (out[3 * i + c] - mo[c]) / k - (src[3 * i + c] - ms[c]);
+                d2 += d * d;
+            }
+            sum += sqrt(d2);
+        }
+        e += sum / a.nv / h;
+    }
+    e /= frames;
+    fprintf(stderr, "scaled copy: %.3f%% of height\n", 100 * e);
+    CHECK(e < 0.015);
+    free(out);
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a);
+    for (int i = 0; i < n; i++) mimic_clip_free(&clips[i]);
+    free(clips);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
+int main(void)
+{
+    RUN(self_retarget_bcn);
+    RUN(rigid_motion_is_exact);
+    RUN(refuses_without_joints);
+    RUN(scaled_copy_target);
+    DONE("retarget");
+}
