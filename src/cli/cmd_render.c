@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -214,6 +215,10 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
         free(tmp);
         return cli_report(out, MIMIC_ERR_INPUT, &e);
     }
+    /* mkstemp makes 0600 files; a video should be as readable as any output. */
+    mode_t um = umask(0);
+    umask(um);
+    fchmod(fd, 0666 & ~um);
     close(fd);
     char size[32], rate[32];
     snprintf(size, sizeof size, "%dx%d", W, H);

@@ -137,7 +137,7 @@ static mimic_result ply_labels(const unsigned char *buf, size_t len, int nv, flo
     body++;
     int binary = -1, in_vertex = 0, elements = 0, nprops = 0, rgb[3] = {-1, -1, -1};
     long count = -1;
-    char types[PLY_MAX_PROPS][16];
+    char types[PLY_MAX_PROPS][64];
     const char *line = (const char *)buf;
     while (line < hdr_end) {
         const char *eol = strchr(line, '\n');

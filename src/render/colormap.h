@@ -20,7 +20,7 @@ void mimic_color_label(int k, unsigned char rgb[3]);
 
 /* The error colour map (as the paper's Figure 3: blue = exact, red = at or
  * beyond max): t = value / max clamped to [0, 1] through the middle of jet,
- * 0: pure blue (0,0,255), 1/6: (0,128,255)... 1/2: green-yellow, 1: pure red
+ * 0: pure blue (0,0,255), 1/6: (0,128,255), 1/2: (128,255,128), 1: pure red
  * (255,0,0); i.e. jet(0.125 + 0.75 t) with jet(s) = clamp(1.5 − |4s − c|) for
  * c = 3, 2, 1 (r, g, b). Non-finite values map to max. */
 void mimic_color_error(double value, double max, unsigned char rgb[3]);
