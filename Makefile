@@ -40,7 +40,7 @@ $(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
 	@$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
 
 deps:
-	@scripts/deps.sh test
+	@scripts/deps.sh test && scripts/npm-deps.sh
 data: deps
 	@scripts/fetch-data.sh
 
@@ -75,6 +75,8 @@ install: all
 	install -m 644 $(BUILD)/libmimic.a $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(BUILD)/libmimic.so $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(BUILD)/mimic $(DESTDIR)$(PREFIX)/bin/
+	install -d $(DESTDIR)$(PREFIX)/share/mimic/viewer
+	install -m 644 viewer/index.html viewer/viewer.js $(DESTDIR)$(PREFIX)/share/mimic/viewer/
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|0.1.0|' mimic.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mimic.pc
 
 clean:

@@ -15,6 +15,7 @@ static const struct {
     {"retarget", cmd_retarget, "retarget a motion onto another character's surface"},
     {"eval", cmd_eval, "measure the method: self-retarget errors (Table 1)"},
     {"render", cmd_render, "render frames or a contact sheet to PNG (software, no GPU)"},
+    {"view", cmd_view, "write an offline WebGL viewer folder of an animation (--serve serves it)"},
 };
 
 static void usage(FILE *f)
