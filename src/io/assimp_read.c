@@ -10,7 +10,9 @@
  * applied on top). With inv_bind(j) = G(j)⁻¹ the rest pose then reproduces
  * the bind mesh exactly, and any pose G'(j) gives G'·G⁻¹·(G·offset·v) =
  * G'·offset·v, assimp's own result, whenever the bones of a vertex agree on
- * G·offset (they do when the file's rest pose is its bind pose; then it is M). */
+ * G·offset. They do when the file's rest pose is its bind pose: the common
+ * value is then M for most exporters, and the identity (to 3e-6) for
+ * X/BCN_Epileptic.X, whose mesh nodes carry a -90° rotation the skin ignores. */
 #include <assimp/cimport.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -480,8 +482,28 @@ static void scene_up(const struct aiScene *sc, const char *path, mimic_character
     }
 }
 
+/* 1 if the file is OFF by name or by its first keyword (OFF, COFF, NOFF,
+ * STOFF…). assimp's OFF loader allocates whatever vertex count the header
+ * claims (invalid/OutOfMemory.off: 16 GB and 100 s), so OFF stays with
+ * mimic_read_off. */
+static int is_off(const char *path) {
+    char ext[16], head[16] = {0};
+    if (!strcmp(mimic_path_ext(path, ext, sizeof ext), "off")) return 1;
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t n = fread(head, 1, sizeof head - 1, f);
+    fclose(f);
+    size_t i = 0, k;
+    while (i < n && (head[i] == ' ' || head[i] == '\t' || head[i] == '\r' || head[i] == '\n')) i++;
+    for (k = i; k < n && head[k] > ' '; k++) {}
+    return k - i >= 3 && k - i <= 6 && !memcmp(head + k - 3, "OFF", 3);
+}
+
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
+    if (is_off(path))
+        return mimic_fail(err, MIMIC_ERR_INPUT,
+                          "OFF files are read by mimic's own OFF reader, not through assimp");
     const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
     if (!sc) {
         const char *e = aiGetErrorString();
