@@ -18,8 +18,8 @@ static double dist3(const double *a, const double *b) {
                 (a[2] - b[2]) * (a[2] - b[2]));
 }
 
-/* Under ASan the schedule is cut short: the checks then only bound errors
- * loosely (see the callers). */
+/* Under ASan the exact cases run a short schedule (their answer is exact
+ * after any number of steps). */
 static int asan(void) { return getenv("MIMIC_ASAN") != NULL; }
 
 /* Applies the similarity M (4×4) to a mesh's positions and joints. */
@@ -62,15 +62,17 @@ static void self_case(int with_joints) {
         mean += d / a.mesh.nv;
         worst = fmax(worst, d);
     }
-    /* The exact answer is a fixed point of every step (zero residual, zero
-     * stiffness), so the error is what the initial alignment leaves. */
-    CHECK(mean < 0.005 * h);
-    CHECK(r.rms < 0.005 * h);
+    /* The initial alignment is exact here (heights, floors, area centroids
+     * and the 90° facing step all commute with the similarity), and the
+     * exact answer is a fixed point of every step (zero residuals, zero
+     * stiffness energy): only rounding remains. */
+    CHECK(mean < 1e-6 * h);
+    CHECK(r.rms < 1e-6 * h);
     mimic_skeleton out = { 0 };
     CHECK_OK(mimic_nicp_transfer_joints(&r, &a.mesh, &a.skel, &out, &e_));
     double jmean = 0;
     for (int j = 0; j < out.njoints; j++) jmean += dist3(out.joints[j].pos, b.skel.joints[j].pos) / out.njoints;
-    CHECK(jmean < 0.005 * h);
+    CHECK(jmean < 1e-6 * h);
     /* A source surface point maps onto the image of itself. */
     int tri;
     double bary[3], p[3], third[3] = { 1.0 / 3, 1.0 / 3, 1.0 / 3 };
@@ -183,12 +185,10 @@ static void truth_case(int landmarks) {
     for (int j = 0; j < n; j++)
         if (def[j]) { copy_err += dist3(s.skel.joints[j].pos, truth + 3 * j); ndef++; }
     copy_err /= ndef * h;
-    mimic_nicp_options o = { 0 };
-    if (asan()) { o.nstages = 2; o.alpha[0] = 20; o.alpha[1] = 2; o.steps = 1; }
     mimic_nicp r = { 0 };
     double t0 = now();
     CHECK_OK(mimic_nicp_register(&s.mesh, s.up, landmarks ? &s.skel : NULL, &t.mesh, t.up,
-                                 landmarks ? &tj : NULL, &o, &r, &e_));
+                                 landmarks ? &tj : NULL, NULL, &r, &e_));
     double secs = now() - t0;
     mimic_skeleton out = { 0 };
     if (r.pos) CHECK_OK(mimic_nicp_transfer_joints(&r, &s.mesh, &s.skel, &out, &e_));
@@ -208,7 +208,9 @@ static void truth_case(int landmarks) {
                     "surface rms %.4f (fractions of height), %.2f s\n",
                     landmarks ? "with" : "without", r.used_landmarks, mean, worst,
                     s.skel.joints[wj].name, all, copy_err, r.rms / h, secs);
-        CHECK(mean <= (asan() ? 0.05 : 0.02));
+        /* Onto the unmodified snoutx10k the transfer is off by 0.0128: the
+         * surfaces differ around the same joints, a floor for this pair. */
+        CHECK(mean <= (landmarks ? 0.005 : 0.02));
         CHECK(mean < copy_err);
         CHECK(r.rms / h < 0.02);
         if (landmarks) CHECK(r.used_landmarks > 20);

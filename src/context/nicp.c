@@ -470,9 +470,9 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         o.nstages = (int)(sizeof default_alpha / sizeof *default_alpha);
         memcpy(o.alpha, default_alpha, sizeof default_alpha);
     }
-    if (o.steps <= 0) o.steps = 3;
+    if (o.steps <= 0) o.steps = 5;
     if (o.gamma <= 0) o.gamma = 1;
-    if (o.beta == 0) o.beta = 1;
+    if (o.beta == 0) o.beta = 10;
     if (o.max_dist <= 0) o.max_dist = 0.1;
     if (o.max_angle <= 0) o.max_angle = 60;
     int sax = up_axis(src, src_up), dax = up_axis(dst, dst_up);

@@ -38,7 +38,18 @@
  * floors (lowest point along up) and horizontal area centroids made to
  * coincide, and the facing (rotation about up, 8 steps of 45°) chosen by the
  * smallest symmetric mean closest-point distance — extremities (feet
- * pointing forward, hands, head) decide it. A mirror is never applied. */
+ * pointing forward, hands, head) decide it. A mirror is never applied.
+ *
+ * Measured (tests/test_nicp.c; mrfixit onto snoutx10k, same skeleton,
+ * different surfaces; errors in fractions of the target's height, mean over
+ * the 41 deforming joints): onto snoutx10k itself, joints transferred
+ * without landmarks are off by 0.0128 (the two surfaces do not sit alike
+ * around the same joints: the neck 0.061); onto snoutx10k with legs 20%
+ * longer and arms 15% shorter, copying the joints is off by 0.0329, the
+ * transfer without landmarks by 0.0147 (3 steps a stage: 0.0183; Amberg's
+ * one-way data term: 0.0153 but a worse surface fit), with landmarks β = 10
+ * by 0.0007 (β = 1: 0.0117, β = 3: 0.0043) at a surface RMS of 0.0064
+ * (without: 0.0054). About 1 s for 1504 → 1812 welded vertices. */
 #ifndef MIMIC_CONTEXT_NICP_H
 #define MIMIC_CONTEXT_NICP_H
 #include "mimic.h"
@@ -50,9 +61,9 @@
 typedef struct mimic_nicp_options {
     int nstages;            /* 0: the default schedule α = 50, 20, 5, 2, 0.8 */
     double alpha[MIMIC_NICP_MAX_STAGES];
-    int steps;              /* steps per stage (0: 3) */
+    int steps;              /* steps per stage (0: 5) */
     double gamma;           /* weight of the translation column (0: 1) */
-    double beta;            /* landmark weight (0: 1; < 0: landmarks off) */
+    double beta;            /* landmark weight (0: 10; < 0: landmarks off) */
     double max_dist;        /* correspondence cut-off, fraction of height (0: 0.1) */
     double max_angle;       /* normal cut-off in degrees (0: 60) */
     int one_way;            /* 1: source → target data term only (Amberg's) */
