@@ -120,7 +120,7 @@ static void fuzz_file(const char *src, kind k, const mimic_skeleton *skel, size_
 }
 
 TEST(fuzz_mrfixit) {
-    fuzz_file(assimp_model("IQM/mrfixit.iqm"), K_IQM, NULL, 997, 400, "mrfixit.iqm");
+    fuzz_file(assimp_model("IQM/mrfixit.iqm"), K_IQM, NULL, 1499, 300, "mrfixit.iqm");
 }
 
 TEST(fuzz_iqm_clip) {
