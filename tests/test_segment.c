@@ -79,6 +79,30 @@ static void check_character(const char *path, const char *hand_l, const char *ha
     for (int a = 0; a < MIMIC_PART_COUNT; a++)
         for (int b = 0; b < MIMIC_PART_COUNT; b++) CHECK(ADJ(a, b) == ADJ(b, a));
 #undef ADJ
+    /* The PLY reads back: same vertices and polygons; its part column. */
+    char out[512];
+    snprintf(out, sizeof out, "%s/parts.ply", test_tmpdir());
+    CHECK_OK(mimic_parts_write_ply(out, &c.mesh, &p, &e_));
+    mimic_mesh back = { 0 };
+    CHECK_OK(mimic_read_ply(out, &back, &e_));
+    CHECK(back.nv == c.mesh.nv && back.npoly == c.mesh.npoly);
+    unsigned char *buf = NULL;
+    size_t len = 0;
+    CHECK_OK(mimic_read_file(out, 1 << 26, 0, &buf, &len, &e_));
+    if (buf) {
+        const char *end = strstr((const char *)buf, "end_header\n");
+        CHECK(end != NULL);
+        size_t off = end ? (size_t)(end - (const char *)buf) + 11 : len;
+        int same = off + 19 * (size_t)c.mesh.nv <= len;
+        for (int i = 0; same && i < c.mesh.nv; i++) {
+            const unsigned char *r = buf + off + 19 * (size_t)i;
+            int part = (int)(r[15] | r[16] << 8 | r[17] << 16 | (unsigned)r[18] << 24);
+            same = part == p.vertex_part[i] && !memcmp(r + 12, mimic_part_colors[part], 3);
+        }
+        CHECK(same);
+    }
+    free(buf);
+    mimic_mesh_free(&back);
     if (getenv("VERBOSE")) {
         fprintf(stderr, "%s:", path);
         for (int k = 0; k < MIMIC_PART_COUNT; k++) fprintf(stderr, " %s=%d", mimic_part_name(k), p.counts[k]);

@@ -2,6 +2,7 @@
  * growing → parts by joint names (or skeleton topology). See segment.h. */
 #include "context/segment.h"
 #include <ctype.h>
+#include <stdio.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -534,8 +535,9 @@ mimic_result mimic_segment(const mimic_mesh *m, const mimic_skeleton *s,
     out->from_names = mimic_joint_parts(s, up, 0, out->joint_part);
     int nb = make_bones(s, deforming, bones);
     if (nb == 0) { r = mimic_fail(err, MIMIC_ERR_INPUT, "segment: no deforming bones"); goto done; }
-    if ((r = welded_graph(m, &wv, &start, &nbr, err)) != MIMIC_OK) goto done;
+    /* The BVH build validates the triangles' indices before they are used. */
     if ((r = mimic_bvh_build(&bvh, m->v, m->nv, m->tri, m->ntri, err)) != MIMIC_OK) goto done;
+    if ((r = welded_graph(m, &wv, &start, &nbr, err)) != MIMIC_OK) goto done;
     label = mimic_calloc((size_t)nw, sizeof *label);
     dist = mimic_calloc((size_t)nw, sizeof *dist);
     heap = mimic_calloc(6 * (size_t)m->ntri + (size_t)nw + 1, sizeof *heap);
@@ -597,6 +599,63 @@ done:
     mimic_bvh_free(&bvh);
     free(bones); free(wv); free(start); free(nbr); free(label); free(dist); free(heap);
     return r;
+}
+
+/* ------------------------------------------------------------ output */
+
+/* Distinct colours, one per part (head, torso, then L/R pairs). */
+const unsigned char mimic_part_colors[MIMIC_PART_COUNT][3] = {
+    { 230, 200, 60 }, { 150, 150, 150 }, { 220, 60, 60 }, { 60, 90, 220 }, { 240, 130, 90 },
+    { 90, 160, 240 }, { 250, 190, 170 }, { 170, 210, 250 }, { 60, 170, 60 }, { 160, 60, 170 },
+    { 130, 220, 110 }, { 210, 120, 220 }, { 30, 100, 40 }, { 100, 30, 110 }
+};
+
+static void put_le32(unsigned char *b, uint32_t x) {
+    b[0] = (unsigned char)x; b[1] = (unsigned char)(x >> 8);
+    b[2] = (unsigned char)(x >> 16); b[3] = (unsigned char)(x >> 24);
+}
+static void put_f32(unsigned char *b, float f) {
+    uint32_t x;
+    memcpy(&x, &f, 4);
+    put_le32(b, x);
+}
+
+/* Polygons with more than 255 corners go out as their fan triangles (the
+ * list count is a uchar). */
+mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const mimic_parts *p,
+                                    mimic_error *err) {
+    int big = 0;
+    for (int f = 0; f < m->npoly; f++)
+        if (m->poly_start[f + 1] - m->poly_start[f] > 255) big = 1;
+    int nfaces = big ? m->ntri : m->npoly;
+    char tmp[4096];
+    if (strlen(path) + 32 > sizeof tmp) return mimic_fail(err, MIMIC_ERR_USAGE, "output path too long");
+    FILE *f = mimic_atomic_open(path, tmp, sizeof tmp, err);
+    if (!f) return MIMIC_ERR_INTERNAL;
+    fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment mimic body parts:");
+    for (int k = 0; k < MIMIC_PART_COUNT; k++) fprintf(f, " %d=%s", k, mimic_part_name(k));
+    fprintf(f, "\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+               "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int part\n"
+               "element face %d\nproperty list uchar int vertex_indices\nend_header\n",
+            m->nv, nfaces);
+    unsigned char b[19];
+    for (int i = 0; i < m->nv; i++) {
+        for (int k = 0; k < 3; k++) put_f32(b + 4 * k, (float)m->v[3 * (size_t)i + k]);
+        memcpy(b + 12, mimic_part_colors[p->vertex_part[i]], 3);
+        put_le32(b + 15, (uint32_t)p->vertex_part[i]);
+        fwrite(b, 1, 19, f);
+    }
+    for (int t = 0; t < nfaces; t++) {
+        const int *idx = big ? m->tri + 3 * (size_t)t : m->poly_idx + m->poly_start[t];
+        int cnt = big ? 3 : m->poly_start[t + 1] - m->poly_start[t];
+        unsigned char c = (unsigned char)cnt;
+        fwrite(&c, 1, 1, f);
+        for (int k = 0; k < cnt; k++) {
+            put_le32(b, (uint32_t)idx[k]);
+            fwrite(b, 1, 4, f);
+        }
+    }
+    return mimic_atomic_commit(f, tmp, path, err);
 }
 
 /* ------------------------------------------------------------ adjacency */

@@ -90,4 +90,15 @@ mimic_result mimic_segment(const mimic_mesh *m, const mimic_skeleton *s,
 mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
                                    const mimic_skeleton *s, double frac,
                                    unsigned char *adj, mimic_error *err);
+
+/* Per-part colours (RGB), distinct for neighbouring parts. */
+extern const unsigned char mimic_part_colors[MIMIC_PART_COUNT][3];
+
+/* Writes m with its parts as a binary little-endian PLY, atomically: per
+ * vertex float x y z, uchar red green blue (mimic_part_colors) and int part;
+ * m's polygons as "list uchar int vertex_indices" (fan triangles instead
+ * when a polygon has more than 255 corners). The header comment lists the
+ * part names by id. */
+mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const mimic_parts *p,
+                                   mimic_error *err);
 #endif
