@@ -264,7 +264,7 @@ TEST(affine_motions_are_exact)
                 fr[3 * i + r] = (float)y;
             }
         mimic_analysis_frame(&an, fr, W, G, fp);
-        double *y = ev.tmp;   /* the normalized fit before float rounding */
+        double *y = ev.y;   /* the normalized fit before float rounding */
         mimic_mfs_eval_apply(&ev, W, fit);
         double emax = 0;
         for (int i = 0; i < s.nv; i++)

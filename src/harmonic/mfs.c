@@ -75,42 +75,61 @@ mimic_result mimic_mfs_eval_prepare(mimic_mfs_eval *ev, const mimic_harmonic_bas
                                     const double *pts, int n, mimic_error *err)
 {
     memset(ev, 0, sizeof *ev);
-    if (n < 0 || n > MIMIC_MAX_COUNT || b->nb != b->na + 4)
+    if (n < 0 || n > MIMIC_MAX_COUNT || b->na < 1 || b->nb != b->na + 4)
         return mimic_fail(err, MIMIC_ERR_USAGE, "harmonic evaluation: bad sizes");
-    ev->K = mimic_calloc((size_t)n * (size_t)b->nb, sizeof *ev->K);
+    int na = b->na;
+    ev->K = mimic_calloc((size_t)n * (size_t)na, sizeof *ev->K);
+    ev->x = mimic_calloc((size_t)n * 3, sizeof *ev->x);
+    ev->Wk = mimic_calloc((size_t)na * 3, sizeof *ev->Wk);
     ev->tmp = mimic_calloc((size_t)n * 3, sizeof *ev->tmp);
-    if (!ev->K || !ev->tmp) {
+    ev->y = mimic_calloc((size_t)n * 3, sizeof *ev->y);
+    double *row = mimic_calloc((size_t)b->nb, sizeof *row);
+    if (!ev->K || !ev->x || !ev->Wk || !ev->tmp || !ev->y || !row) {
+        free(row);
         mimic_mfs_eval_free(ev);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (%d×%d evaluation matrix)", n,
-                          b->nb);
+                          na);
     }
     ev->n = n;
-    ev->nb = b->nb;
+    ev->na = na;
     memcpy(ev->center, b->center, sizeof ev->center);
     ev->scale = b->scale;
     for (int i = 0; i < n; i++) {
-        double x[3];
-        mimic_harmonic_normalize(b, pts + 3 * i, x);
-        mimic_mfs_values(b->q, b->na, x, ev->K + (size_t)i * b->nb);
+        mimic_harmonic_normalize(b, pts + 3 * i, ev->x + 3 * i);
+        mimic_mfs_values(b->q, na, ev->x + 3 * i, row);
+        for (int j = 0; j < na; j++) ev->K[(size_t)i * na + j] = (float)row[j];
     }
+    free(row);
     return MIMIC_OK;
 }
 
 void mimic_mfs_eval_apply(mimic_mfs_eval *ev, const double *W, float *out)
 {
     if (ev->n == 0) return;
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ev->n, 3, ev->nb, 1.0, ev->K, ev->nb,
-                W, 3, 0.0, ev->tmp, 3);
+    int na = ev->na;
+    for (int i = 0; i < 3 * na; i++) ev->Wk[i] = (float)W[i];
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ev->n, 3, na, 1.0f, ev->K, na,
+                ev->Wk, 3, 0.0f, ev->tmp, 3);
+    const double *L = W + 3 * na;   /* rows: 1, x, y, z */
     double inv = 1.0 / ev->scale;
-    for (int i = 0; i < ev->n; i++)
-        for (int k = 0; k < 3; k++)
-            out[3 * i + k] = (float)(ev->tmp[3 * i + k] * inv + ev->center[k]);
+    for (int i = 0; i < ev->n; i++) {
+        const double *x = ev->x + 3 * i;
+        for (int k = 0; k < 3; k++) {
+            double y = L[k] + x[0] * L[3 + k] + x[1] * L[6 + k] + x[2] * L[9 + k] +
+                       (double)ev->tmp[3 * i + k];
+            ev->y[3 * i + k] = y;
+            if (out) out[3 * i + k] = (float)(y * inv + ev->center[k]);
+        }
+    }
 }
 
 void mimic_mfs_eval_free(mimic_mfs_eval *ev)
 {
     if (!ev) return;
     free(ev->K);
+    free(ev->x);
+    free(ev->Wk);
     free(ev->tmp);
+    free(ev->y);
     memset(ev, 0, sizeof *ev);
 }

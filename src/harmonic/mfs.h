@@ -55,12 +55,18 @@ void mimic_mfs_hessians(const double *q, int na, const double x[3], double *rows
  * leaves OpenBLAS's own choice). */
 void mimic_harmonic_set_threads(int threads);
 
-/* Precomputed evaluation of maps of one basis at fixed points: K (n×nb,
- * values at the normalized points), so each map costs one matrix product. */
+/* Precomputed evaluation of maps of one basis at fixed points, so each map
+ * costs one matrix product. The kernel values are stored in float (halves the
+ * memory traffic that bounds this product; their contribution is the small,
+ * non-affine part of the motion, so float's 6e-8 relative rounding is far
+ * below the fit's error) and the linear terms are applied in double, so an
+ * affine map is still evaluated to double rounding. */
 typedef struct mimic_mfs_eval {
-    int n, nb;
-    double *K;          /* n×nb */
-    double *tmp;        /* n×3 scratch */
+    int n, na;
+    float *K;           /* n×na kernel values */
+    double *x;          /* n×3 normalized points (the linear terms) */
+    float *Wk, *tmp;    /* scratch: na×3 kernel weights, n×3 kernel part */
+    double *y;          /* n×3: the last map's normalized output, in double */
     double center[3], scale;    /* of the basis whose map's output is written */
 } mimic_mfs_eval;
 
@@ -69,8 +75,9 @@ typedef struct mimic_mfs_eval {
 mimic_result mimic_mfs_eval_prepare(mimic_mfs_eval *ev, const mimic_harmonic_basis *b,
                                     const double *pts, int n, mimic_error *err);
 
-/* out (n×3 float, model units) = denormalized K·W for weights W (nb×3).
- * Uses ev's scratch: one call at a time per evaluator. */
+/* out (n×3 float, model units) = the map of weights W (nb×3) at the points,
+ * denormalized; ev->y keeps it normalized in double. out may be NULL. Uses
+ * ev's scratch: one call at a time per evaluator. */
 void mimic_mfs_eval_apply(mimic_mfs_eval *ev, const double *W, float *out);
 
 void mimic_mfs_eval_free(mimic_mfs_eval *ev);
