@@ -64,6 +64,8 @@ mimic_result mimic_analysis_prepare(mimic_analysis *an, const mimic_harmonic_bas
     if (svd_cutoff <= 0.0) svd_cutoff = 1e-6;
     if (b->nc < 1 || b->na < 1 || b->nb != b->na + 4 || np < 0 || np > MIMIC_MAX_COUNT)
         return mimic_fail(err, MIMIC_ERR_USAGE, "analysis: empty basis or bad point count");
+    if (!mimic_all_finite_d(points, (size_t)np * 3))
+        return mimic_fail(err, MIMIC_ERR_INPUT, "analysis: non-finite joint or point position");
     int nc = b->nc, na = b->na, nb = b->nb;
     an->nb = nb;
     an->nc = nc;

@@ -59,6 +59,7 @@ mimic_result mimic_synthesis_prepare(mimic_synthesis *s, const mimic_synthesis_s
     if (s->w.ridge <= 0.0) s->w.ridge = d.ridge;
     if (s->w.bone_iters <= 0) s->w.bone_iters = d.bone_iters;
     if (!b || b->na < 1 || b->nb != b->na + 4 || st->np < 1 || st->np != an->np ||
+        !mimic_all_finite_d(st->points, (size_t)st->np * 3) ||
         st->nbones < 0 || st->nbones > MIMIC_MAX_COUNT || st->nv < 0 || st->root < 0 ||
         st->root >= st->np || st->up < 0 || st->up > 2)
         return mimic_fail(err, MIMIC_ERR_USAGE, "synthesis: inconsistent setup (%d target "
@@ -151,12 +152,7 @@ mimic_result mimic_synthesis_add_rows(mimic_synthesis *s, const double *R, int n
     if (!nbk) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (synthesis rows)");
     s->blocks = nbk;
     double *copy = mimic_calloc((size_t)nr * s->nb, sizeof *copy);
-    double *T = mimic_realloc(s->T, (size_t)(nr > s->nbones ? nr : s->nbones) * 3, sizeof *T);
-    if (T) s->T = T;
-    if (!copy || !T) {
-        free(copy);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (synthesis rows)");
-    }
+    if (!copy) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (synthesis rows)");
     memcpy(copy, R, (size_t)nr * s->nb * sizeof *copy);
     s->blocks[s->nblocks] = (mimic_synthesis_block){nr, w, copy};
     if (id) *id = s->nblocks;

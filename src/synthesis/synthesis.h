@@ -67,7 +67,7 @@ typedef struct mimic_synthesis {
     int factored;
     int nblocks;
     mimic_synthesis_block *blocks;
-    double *rhs, *rhs0, *T, *dir;   /* scratch: nb×3, nb×3, max(nbones,rows)×3, nbones×3 */
+    double *rhs, *rhs0, *T, *dir;   /* scratch: nb×3, nb×3, nbones×3, nbones×3 */
     double *Wt;         /* nb×3: the last frame's solution */
     mimic_mfs_eval eval;    /* K(V, U) at the target rest vertices */
 } mimic_synthesis;
