@@ -357,8 +357,6 @@ typedef struct mimic_retarget_info {
     int source_na, target_na;       /* singularity points placed */
     int source_nc, target_nc;       /* collocation points */
     int analysis_rank;              /* singular values kept */
-    int points_dropped;             /* bone points outside a body or too
-                                       near its singularities */
     double source_height, target_height;   /* model units */
     double calib_s;                 /* seconds of one-time work */
     int frames;                     /* frames retargeted so far */

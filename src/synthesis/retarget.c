@@ -120,59 +120,6 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
     return MIMIC_OK;
 }
 
-/* Drops the points (joints but the root, and points inside bones) that
- * leave either body or come closer than the offset distance to either
- * side's singularities: a Jacobian asked for there is one the map can only
- * meet with huge kernel weights, which then show as spikes on the surface.
- * points_s / points_t (np×3) are compacted in place; bones (nbones×2 joint
- * indices) are renumbered, and those losing an end dropped. */
-static mimic_result keep_clear_points(mimic_retarget *rt, double *ps, double *pt, int *np,
-                                      int *bones, int *nbones, int threads, mimic_error *err)
-{
-    int n = *np, kept = 0;
-    int *map = mimic_calloc((size_t)n, sizeof(int));
-    double *w0 = mimic_calloc((size_t)n, sizeof(double)), *w1 = mimic_calloc((size_t)n, sizeof(double));
-    mimic_result r = !w0 || !w1 || !map ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory") : MIMIC_OK;
-    if (!r) r = mimic_winding_numbers(rt->calib[0], rt->src->mesh.tri, rt->src->mesh.ntri, ps, n, threads, w0, err);
-    if (!r) r = mimic_winding_numbers(rt->calib[1], rt->tgt->mesh.tri, rt->tgt->mesh.ntri, pt, n, threads, w1, err);
-    for (int p = 0; p < n && !r; p++) {
-        int ok = p == 0 || (w0[p] >= 0.5 && w1[p] >= 0.5);
-        map[p] = -1;
-        for (int s = 0; s < 2 && ok; s++) {
-            const mimic_harmonic_basis *b = &rt->basis[s];
-            double x[3];
-            mimic_harmonic_normalize(b, (s ? pt : ps) + 3 * p, x);
-            for (int q = 0; q < b->na && ok; q++) {
-                double d2 = 0;
-                for (int k = 0; k < 3; k++) d2 += (x[k] - b->q[3 * q + k]) * (x[k] - b->q[3 * q + k]);
-                ok = p == 0 || d2 >= b->offset * b->offset;
-            }
-        }
-        if (!ok) continue;
-        map[p] = kept;
-        memmove(ps + 3 * kept, ps + 3 * p, 3 * sizeof(double));
-        memmove(pt + 3 * kept, pt + 3 * p, 3 * sizeof(double));
-        kept++;
-    }
-    int nb = 0;
-    for (int i = 0; i < *nbones && !r; i++) {
-        int a = map[bones[2 * i]], b = map[bones[2 * i + 1]];
-        if (a < 0 || b < 0) continue;
-        bones[2 * nb] = a;
-        bones[2 * nb + 1] = b;
-        nb++;
-    }
-    free(w0);
-    free(w1);
-    free(map);
-    if (!r) {
-        rt->info.points_dropped = n - kept;
-        *np = kept;
-        *nbones = nb;
-    }
-    return r;
-}
-
 mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *o,
                                    mimic_error *err)
@@ -293,7 +240,6 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     if ((r = mimic_bone_points(ps, parent, m, per_bone, &points_s, &np, &bones, &nbones, err)) ||
         (r = mimic_bone_points(pt, parent, m, per_bone, &points_t, &np2, &bones_t, &nb2, err)))
         goto done;
-    if ((r = keep_clear_points(rt, points_s, points_t, &np, bones, &nbones, threads, err))) goto done;
     if ((r = mimic_analysis_prepare(&rt->an, &rt->basis[0], points_s, np, o->svd_cutoff, err)))
         goto done;
     mimic_synthesis_weights w = {.smooth = o->w_smooth, .pos = o->w_pos, .bone = o->w_bone};
