@@ -29,11 +29,14 @@ $(BUILD)/obj/%.o: %.c include/mimic.h
 
 $(BUILD)/libmimic.a: $(LIB_OBJ)
 	@rm -f $@
-	ar rcs $@ $^
+	@echo "  AR  $@"
+	@ar rcs $@ $^
 $(BUILD)/libmimic.so: $(LIB_OBJ)
-	$(CC) -shared -o $@ $^ $(LDLIBS)
+	@echo "  LD  $@"
+	@$(CC) -shared -o $@ $^ $(LDLIBS)
 $(BUILD)/mimic: $(CLI_OBJ) $(BUILD)/libmimic.a
-	$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libmimic.a $(LDLIBS)
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libmimic.a $(LDLIBS)
 $(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
 	@mkdir -p $(dir $@)
 	@echo "  LD  $@"

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "cli/render_inputs.h"
 #include "render/png_write.h"
 #include "render/raster.h"
 #include "util/util.h"
@@ -50,25 +51,6 @@ static const char *help =
     "                   video through ffmpeg\n"
     "  --clip/--fps/--source-clip  pick and sample a skeletal clip\n";
 
-/* The options render and view share, and what they load. */
-typedef struct render_inputs {
-    cli_motion tgt_m, src_m;
-    const char *mesh, *src_mesh, *reference, *parts, *penetration;
-    int mode;
-    double max;
-    mimic_character tgt, src;
-    mimic_anim tgt_a, src_a;
-    float *values, *src_values;
-    int per_frame;
-    double height;
-    mimic_actor actors[2];
-    int nactors;
-} render_inputs;
-
-int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in);
-int render_inputs_load(render_inputs *in, const char *cmd);
-void render_inputs_free(render_inputs *in);
-void render_max_label(const render_inputs *in, char *buf, size_t n);
 
 int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in) {
     const char *v;

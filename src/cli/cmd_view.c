@@ -19,28 +19,12 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "cli/render_inputs.h"
 #include "render/colormap.h"
 #include "render/raster.h"
 #include "util/util.h"
 
 /* Defined in cmd_render.c: the options and inputs render and view share. */
-typedef struct render_inputs {
-    cli_motion tgt_m, src_m;
-    const char *mesh, *src_mesh, *reference, *parts, *penetration;
-    int mode;
-    double max;
-    mimic_character tgt, src;
-    mimic_anim tgt_a, src_a;
-    float *values, *src_values;
-    int per_frame;
-    double height;
-    mimic_actor actors[2];
-    int nactors;
-} render_inputs;
-int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in);
-int render_inputs_load(render_inputs *in, const char *cmd);
-void render_inputs_free(render_inputs *in);
-void render_max_label(const render_inputs *in, char *buf, size_t n);
 
 static const char *help =
     "usage: mimic view --mesh MESH [--anim ANIM] [--source-mesh M [--source-anim A]]\n"
