@@ -423,13 +423,7 @@ static mimic_result write_file(const char *path, const char *json, const unsigne
         put_le32(h + 4, 0x004E4942u);   /* "BIN\0"; binlen is a multiple of 4 */
         bad = fwrite(h, 1, 8, f) != 8 || fwrite(bin, 1, binlen, f) != binlen;
     }
-    mimic_result rc;
-    if (bad) {
-        mimic_atomic_abort(f, tmp);
-        rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
-    } else {
-        rc = mimic_atomic_commit(f, tmp, path, err);
-    }
+    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
     free(tmp);
     return rc;
 }

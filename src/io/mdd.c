@@ -117,13 +117,7 @@ mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mimic_error 
         for (size_t i = 0; i < row; i++) put_bef32(b + 4 * i, p[i]);
         bad = fwrite(b, 4, row, f) != row;
     }
-    mimic_result rc;
-    if (bad) {
-        mimic_atomic_abort(f, tmp);
-        rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
-    } else {
-        rc = mimic_atomic_commit(f, tmp, path, err);
-    }
+    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
     free(tmp);
     free(b);
     return rc;

@@ -385,13 +385,7 @@ mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float 
         fputc('\n', f);
     }
     free(label);
-    mimic_result rc;
-    if (ferror(f)) {
-        mimic_atomic_abort(f, tmp);
-        rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
-    } else {
-        rc = mimic_atomic_commit(f, tmp, path, err);
-    }
+    mimic_result rc = mimic_atomic_finish(f, tmp, path, ferror(f), err);
     free(tmp);
     return rc;
 }

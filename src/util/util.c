@@ -126,6 +126,14 @@ void mimic_atomic_abort(FILE *f, const char *tmp)
     unlink(tmp);
 }
 
+mimic_result mimic_atomic_finish(FILE *f, const char *tmp, const char *path, int failed,
+                                 mimic_error *err)
+{
+    if (!failed) return mimic_atomic_commit(f, tmp, path, err);
+    mimic_atomic_abort(f, tmp);
+    return mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
+}
+
 int mimic_natural_cmp(const char *a, const char *b)
 {
     while (*a && *b) {

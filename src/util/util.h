@@ -27,6 +27,9 @@ mimic_result mimic_read_file(const char *path, size_t max_bytes, int allow_empty
 FILE *mimic_atomic_open(const char *path, char *tmp, size_t tmpsize, mimic_error *err);
 mimic_result mimic_atomic_commit(FILE *f, const char *tmp, const char *path, mimic_error *err);
 void mimic_atomic_abort(FILE *f, const char *tmp);
+/* Commits, or aborts with "write error" when `failed` (a short fwrite). */
+mimic_result mimic_atomic_finish(FILE *f, const char *tmp, const char *path, int failed,
+                                 mimic_error *err);
 
 /* strcmp-like natural order: "f2" < "f10". */
 int mimic_natural_cmp(const char *a, const char *b);
