@@ -26,6 +26,17 @@ $mimic retarget "$bcn" "$bcn" -o "$out/bcn_self.pc2" --quiet
 $mimic render --mesh "$bcn" --anim "$out/bcn_self.pc2" --reference "$out/bcn_source.pc2" \
   --color error --max 1% --sheet 6 --view front -o "$out/bcn_self_error.png" --quiet
 
+echo "== BCN_Epileptic's clip onto the MakeHuman body (joints: data/human.joints.json)"
+human=$models/Collada/human.zae
+$mimic retarget "$bcn" "$human" --target-joints data/human.joints.json -o "$out/bcn_human.pc2" \
+  --json --quiet > "$out/bcn_human.json"
+$mimic retarget "$bcn" "$human" --target-joints data/human.joints.json -o "$out/bcn_human.glb" --quiet
+$mimic render --mesh "$human" --anim "$out/bcn_human.pc2" --source-mesh "$bcn" \
+  --source-anim "$out/bcn_source.pc2" --sheet 6 --view front -o "$out/bcn_human_sheet.png" --quiet
+rm -rf "$out/viewer_human"
+$mimic view --mesh "$human" --anim "$out/bcn_human.pc2" --source-mesh "$bcn" \
+  --source-anim "$out/bcn_source.pc2" -o "$out/viewer_human" --quiet
+
 echo "== snoutx10k's punch onto mrfixit (another body, the same rig)"
 $mimic bake "$snout" --anim "$punch" -o "$out/punch_source.pc2" --quiet
 $mimic retarget "$snout" "$mrfixit" --anim "$punch" -o "$out/punch_mrfixit.pc2" --json --quiet \
@@ -38,11 +49,12 @@ $mimic view --mesh "$mrfixit" --anim "$out/punch_mrfixit.pc2" --source-mesh "$sn
   --source-anim "$out/punch_source.pc2" -o "$out/viewer" --quiet
 
 mean=$(awk '/Epileptisch/ {print $9}' "$out/bcn_self.txt")
-ms=$(sed -E 's/.*"frame_ms":([0-9.]+).*/\1/' "$out/punch_mrfixit.json")
+ms=$(sed -E 's/.*"frame_ms":([0-9.]+).*/\1/' "$out/bcn_human.json")
 echo
 echo "wrote:"
-for f in bcn_self.pc2 bcn_self_error.png punch_mrfixit.pc2 punch_mrfixit.glb punch_sheet.png viewer/index.html; do
+for f in bcn_self.pc2 bcn_self_error.png bcn_human.pc2 bcn_human.glb bcn_human_sheet.png \
+    viewer_human/index.html punch_mrfixit.pc2 punch_mrfixit.glb punch_sheet.png viewer/index.html; do
   echo "  $out/$f"
 done
-printf 'summary: BCN self-retarget mean error %s%% of height; punch onto mrfixit %.1f ms/frame\n' \
+printf 'summary: BCN self-retarget mean error %s%% of height; onto the MakeHuman body (57,592 vertices) %.1f ms/frame\n' \
   "$mean" "$ms"

@@ -16,6 +16,7 @@ static const struct {
     {"eval", cmd_eval, "measure the method: self-retarget errors (Table 1)"},
     {"render", cmd_render, "render frames or a contact sheet to PNG (software, no GPU)"},
     {"view", cmd_view, "write an offline WebGL viewer folder of an animation (--serve serves it)"},
+    {"joints", cmd_joints, "place a rig's joints inside an unrigged mesh by registration"},
     {"segment", cmd_segment, "split a mesh into body parts (coloured PLY)"},
 };
 
