@@ -1,0 +1,168 @@
+/* The command line as users and scripts see it: exit codes, one-line errors,
+ * no partial output, the JSON contracts. Runs build/mimic (or the ASan
+ * build's binary when MIMIC_ASAN is set). */
+#include <cjson/cJSON.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "check.h"
+
+static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
+
+/* Runs "mimic ARGS", capturing stdout and stderr; returns the exit code. */
+static int run(const char *args, char *out, size_t nout, char *errbuf, size_t nerr)
+{
+    char cmd[4096], ef[512];
+    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
+    FILE *p = popen(cmd, "r");
+    if (!p) return -1;
+    size_t n = fread(out, 1, nout - 1, p);
+    out[n] = 0;
+    while (fgetc(p) != EOF) {}
+    int st = pclose(p);
+    FILE *e = fopen(ef, "r");
+    size_t m = e ? fread(errbuf, 1, nerr - 1, e) : 0;
+    errbuf[m] = 0;
+    if (e) fclose(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int lines(const char *s)
+{
+    int n = 0;
+    for (; *s; s++) n += *s == '\n';
+    return n;
+}
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static char out[1 << 20], err[1 << 16];
+
+TEST(help_for_every_command)
+{
+    static const char *cmds[] = {"info", "bake", "convert", "retarget", "eval self", "render",
+                                 "view", "joints", "segment"};
+    CHECK(run("--help", out, sizeof out, err, sizeof err) == 0);
+    CHECK(strstr(out, "usage: mimic") != NULL);
+    for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
+        char a[64];
+        snprintf(a, sizeof a, "%s --help", cmds[i]);
+        CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+        CHECK(strstr(out, "usage: mimic") != NULL);
+    }
+    CHECK(run("frobnicate", out, sizeof out, err, sizeof err) == 1);
+    CHECK(run("bake", out, sizeof out, err, sizeof err) == 1);
+}
+
+TEST(bad_input_is_one_line_and_exit_2)
+{
+    char a[1024];
+    snprintf(a, sizeof a, "info %s", assimp_model("invalid/empty.obj"));
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(lines(err) == 1);
+    CHECK(strncmp(err, "mimic: ", 7) == 0);
+    CHECK(run("info /nonexistent/file.obj", out, sizeof out, err, sizeof err) == 2);
+    CHECK(lines(err) == 1 && strstr(err, "/nonexistent/file.obj") != NULL);
+    /* An unknown clip: the error names what there is, and nothing is written. */
+    char dst[512];
+    snprintf(dst, sizeof dst, "%s/nope.pc2", test_tmpdir());
+    snprintf(a, sizeof a, "bake %s --clip nope -o %s", assimp_model("IQM/mrfixit.iqm"), dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(strstr(err, "idle") != NULL);
+    CHECK(!exists(dst));
+    /* A vertex cache of another mesh. */
+    snprintf(a, sizeof a, "bake %s --anim %s -o %s", assimp_model("IQM/mrfixit.iqm"),
+             assimp_model("MD2/sydney.md2"), dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(strstr(err, "vertices") != NULL && lines(err) == 1);
+    CHECK(!exists(dst));
+    /* A target with no joints. */
+    snprintf(a, sizeof a, "retarget %s %s -o %s", assimp_model("IQM/mrfixit.iqm"),
+             assimp_model("MD2/sydney.md2"), dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(strstr(err, "joints") != NULL && lines(err) == 1);
+    CHECK(!exists(dst));
+    /* Usage errors are exit 1. */
+    snprintf(a, sizeof a, "retarget %s %s -o %s --frames 5:2", assimp_model("IQM/mrfixit.iqm"),
+             assimp_model("IQM/mrfixit.iqm"), dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 1);
+}
+
+TEST(info_json_contract)
+{
+    char a[1024];
+    snprintf(a, sizeof a, "info %s --json", assimp_model("X/BCN_Epileptic.X"));
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    cJSON *o = cJSON_Parse(out);
+    CHECK(o != NULL);
+    if (!o) return;
+    CHECK(cJSON_GetObjectItem(o, "vertices_raw")->valueint == 15378);
+    CHECK(cJSON_GetObjectItem(o, "vertices_welded")->valueint == 2632);
+    CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(o, "meshes")) == 3);
+    CHECK(cJSON_GetObjectItem(o, "faces")->valueint == 5126);
+    CHECK(cJSON_GetObjectItem(o, "nonmanifold_edges")->valueint == 0);
+    CHECK(cJSON_GetArraySize(cJSON_GetObjectItem(o, "joints")) == 54);
+    cJSON *clip = cJSON_GetArrayItem(cJSON_GetObjectItem(o, "clips"), 0);
+    CHECK(clip && cJSON_GetObjectItem(clip, "frames")->valueint == 100);
+    CHECK_NEAR(cJSON_GetObjectItem(o, "height")->valuedouble, 1.8144, 1e-3);
+    CHECK(!strcmp(cJSON_GetObjectItem(o, "up")->valuestring, "y"));
+    cJSON_Delete(o);
+}
+
+/* retarget --frames cuts the clip; the output plays on the target mesh. */
+TEST(retarget_frames_and_json)
+{
+    char a[2048], dst[512];
+    snprintf(dst, sizeof dst, "%s/part.mdd", test_tmpdir());
+    snprintf(a, sizeof a, "retarget %s %s --frames 10:20 -o %s --json --quiet",
+             assimp_model("IQM/mrfixit.iqm"), assimp_model("IQM/mrfixit.iqm"), dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    cJSON *o = cJSON_Parse(out);
+    CHECK(o && cJSON_GetObjectItem(o, "frames")->valueint == 10);
+    CHECK(o && cJSON_GetObjectItem(o, "target_vertices")->valueint == 1861);
+    cJSON_Delete(o);
+    snprintf(a, sizeof a, "info %s --json", dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    o = cJSON_Parse(out);
+    CHECK(o && cJSON_GetObjectItem(o, "frames")->valueint == 10);
+    CHECK(o && cJSON_GetObjectItem(o, "vertices_raw")->valueint == 1861);
+    cJSON_Delete(o);
+}
+
+/* eval self --json: the Table 1 keys, and a bound on BCN_Epileptic
+ * (measured 0.149% / 0.217%). */
+TEST(eval_self_json)
+{
+    if (getenv("MIMIC_ASAN")) return; /* 100 frames × 15K vertices: too slow at -O1 */
+    char a[1024];
+    snprintf(a, sizeof a, "eval self %s --json --quiet", assimp_model("X/BCN_Epileptic.X"));
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    cJSON *o = cJSON_Parse(out);
+    cJSON *c = o ? cJSON_GetArrayItem(cJSON_GetObjectItem(o, "clips"), 0) : NULL;
+    CHECK(c != NULL);
+    if (c) {
+        CHECK(cJSON_GetObjectItem(c, "frames")->valueint == 100);
+        CHECK(cJSON_GetObjectItem(c, "vertices")->valueint == 2632);
+        double ma = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "analysis"), "mean")->valuedouble;
+        double mb = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "retarget"), "mean")->valuedouble;
+        CHECK(ma > 0 && ma < 0.005);
+        CHECK(mb > 0 && mb < 0.010);
+        CHECK(cJSON_GetObjectItem(cJSON_GetObjectItem(c, "analysis"), "max")->valuedouble >= ma);
+    }
+    cJSON_Delete(o);
+}
+
+int main(void)
+{
+    RUN(help_for_every_command);
+    RUN(bad_input_is_one_line_and_exit_2);
+    RUN(info_json_contract);
+    RUN(retarget_frames_and_json);
+    RUN(eval_self_json);
+    DONE("cli");
+}
