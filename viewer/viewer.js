@@ -1,8 +1,9 @@
-// mimic view: WebGL 2 player for the data.js that `mimic view` writes.
-// Cameras, lighting and colours follow src/render/raster.c, so a frame here
-// matches `mimic render --frame K --size WxH --view V` pixel for pixel in
-// silhouette. Test hooks: window.mimicSetFrame(k), mimicPause(), mimicPlay(),
-// mimicPixels() (RGBA of the canvas, top row first, base64).
+// mimic view: three.js player for the data.js that `mimic view` writes
+// (three.js is the three.js beside it: window.THREE). Cameras, lighting and
+// colours follow src/render/raster.c, so a frame here matches
+// `mimic render --frame K --size WxH --view V` in silhouette. Test hooks:
+// window.mimicSetFrame(k), mimicPause(), mimicPlay(), mimicSetView(v),
+// mimicPixels() (RGBA of the canvas, top row first, base64), mimicRenderer.
 'use strict';
 (function () {
   const D = window.MIMIC_DATA;
@@ -19,62 +20,54 @@
   // platform a browser runs on.
   const words = (b64, T) => { const b = bytes(b64); return new T(b.buffer, 0, b.length / 4); };
 
+  if (!window.THREE || !THREE.WebGLRenderer) fail('three.js did not load (three.js beside index.html)');
   const canvas = $('view');
-  const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true });
-  if (!gl) fail('WebGL 2 is not available in this browser');
+  // Colours are raster.c's sRGB bytes times its shade factor: no colour
+  // management, no tone mapping, no antialiasing (the silhouette must match).
+  THREE.ColorManagement.enabled = false;
+  let renderer;
+  try {
+    renderer = new THREE.WebGLRenderer({ canvas, antialias: false, preserveDrawingBuffer: true });
+  } catch (e) { fail('WebGL is not available in this browser: ' + e.message); }
+  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
+  renderer.setPixelRatio(1);
+  renderer.setClearColor(0xffffff, 1);
+  renderer.autoClear = false;
 
-  const VS = `#version 300 es
-  in vec3 pos; in vec3 nrm; in vec3 col;
-  uniform vec3 center, right, up, back; uniform vec2 halfSize; uniform float scale, depth;
-  out vec3 vWorld; out vec3 vN; out vec3 vCol;
-  void main() {
-    vec3 d = pos - center;
-    gl_Position = vec4(scale * dot(d, right) / halfSize.x, scale * dot(d, up) / halfSize.y,
-                       -dot(d, back) / depth, 1.0);
-    vWorld = pos; vN = nrm; vCol = col;
-  }`;
-  const FS = `#version 300 es
-  precision highp float;
-  in vec3 vWorld; in vec3 vN; in vec3 vCol;
-  uniform vec3 light; uniform int smoothN; uniform int lines;
-  out vec4 color;
-  void main() {
-    if (lines == 1) { color = vec4(0.15, 0.15, 0.15, 1.0); return; }
-    vec3 n = smoothN == 1 ? normalize(vN) : normalize(cross(dFdx(vWorld), dFdy(vWorld)));
-    float shade = 0.2 + 0.8 * abs(dot(n, light));
-    color = vec4(min(vCol * shade, vec3(1.0)), 1.0);
-  }`;
-  const compile = (type, src) => {
-    const s = gl.createShader(type);
-    gl.shaderSource(s, src); gl.compileShader(s);
-    if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) fail(gl.getShaderInfoLog(s));
-    return s;
-  };
-  const prog = gl.createProgram();
-  gl.attachShader(prog, compile(gl.VERTEX_SHADER, VS));
-  gl.attachShader(prog, compile(gl.FRAGMENT_SHADER, FS));
-  gl.bindAttribLocation(prog, 0, 'pos'); gl.bindAttribLocation(prog, 1, 'nrm'); gl.bindAttribLocation(prog, 2, 'col');
-  gl.linkProgram(prog);
-  if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) fail(gl.getProgramInfoLog(prog));
-  const U = {};
-  for (const n of ['center', 'right', 'up', 'back', 'halfSize', 'scale', 'depth', 'light', 'smoothN', 'lines'])
-    U[n] = gl.getUniformLocation(prog, n);
-
+  // raster.c's light: 0.2 ambient + 0.8 |n·L|, L = (-0.25, 0.35, 0.9) in
+  // camera axes. three's Lambert divides irradiance by π, hence the π; a
+  // DoubleSide material faces each normal to the viewer, hence the |·|.
+  const AMBIENT = 0.2 * Math.PI, KEY = 0.8 * Math.PI, LIGHT = [-0.25, 0.35, 0.9];
   const GREY = [190, 190, 190];
+  const fillMaterial = new THREE.MeshLambertMaterial({
+    vertexColors: true, side: THREE.DoubleSide, flatShading: true,
+    // Lines drawn over the fill must win the depth test.
+    polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+  });
+  const lineMaterial = new THREE.LineBasicMaterial({ color: 0x262626 });
+
   const actors = D.actors.map((a) => {
     const A = {
       a, nv: a.nv, frames: a.frames,
       index: words(a.index, Uint32Array), pos: words(a.pos, Float32Array),
-      weld: a.weld ? words(a.weld, Uint32Array) : null,
-      colors: {}, vao: gl.createVertexArray(),
-      bPos: gl.createBuffer(), bNrm: gl.createBuffer(), bCol: gl.createBuffer(),
-      bIdx: gl.createBuffer(), bEdge: gl.createBuffer(),
+      weld: a.weld ? words(a.weld, Uint32Array) : null, colors: {},
     };
     for (const [k, c] of Object.entries(a.colors)) A.colors[k] = { perFrame: c.perFrame, rgb: bytes(c.rgb) };
     const plain = new Uint8Array(3 * a.nv);
     for (let i = 0; i < plain.length; i++) plain[i] = GREY[i % 3];
     A.colors.plain = { perFrame: false, rgb: plain };
-    // Unique edges for the wireframe.
+    // One geometry per actor; each frame rewrites its position (and, when
+    // they change, normal and colour) attributes in place.
+    const dyn = (T, normalized) => new THREE.BufferAttribute(new T(3 * a.nv), 3, normalized).setUsage(THREE.DynamicDrawUsage);
+    A.position = dyn(Float32Array, false);
+    A.normal = dyn(Float32Array, false);
+    A.color = dyn(Uint8Array, true);
+    const geo = new THREE.BufferGeometry();
+    geo.setIndex(new THREE.BufferAttribute(A.index, 1));
+    geo.setAttribute('position', A.position);
+    geo.setAttribute('normal', A.normal);
+    geo.setAttribute('color', A.color);
+    // Unique edges for the wireframe, over the same position attribute.
     const seen = new Set(), edges = [];
     for (let t = 0; t < a.ntri; t++)
       for (let e = 0; e < 3; e++) {
@@ -83,14 +76,32 @@
         const key = i * a.nv + j;
         if (!seen.has(key)) { seen.add(key); edges.push(i, j); }
       }
-    A.nedge = edges.length;
-    gl.bindVertexArray(A.vao);
-    gl.bindBuffer(gl.ARRAY_BUFFER, A.bPos); gl.enableVertexAttribArray(0); gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
-    gl.bindBuffer(gl.ARRAY_BUFFER, A.bNrm); gl.enableVertexAttribArray(1); gl.vertexAttribPointer(1, 3, gl.FLOAT, false, 0, 0);
-    gl.bindBuffer(gl.ARRAY_BUFFER, A.bCol); gl.enableVertexAttribArray(2); gl.vertexAttribPointer(2, 3, gl.UNSIGNED_BYTE, true, 0, 0);
-    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, A.bIdx); gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, A.index, gl.STATIC_DRAW);
-    gl.bindVertexArray(null);
-    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, A.bEdge); gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, new Uint32Array(edges), gl.STATIC_DRAW);
+    const lineGeo = new THREE.BufferGeometry();
+    lineGeo.setIndex(new THREE.BufferAttribute(new Uint32Array(edges), 1));
+    lineGeo.setAttribute('position', A.position);
+    A.mesh = new THREE.Mesh(geo, fillMaterial);
+    A.lines = new THREE.LineSegments(lineGeo, lineMaterial);
+    // The bounds move every frame; the cameras already frame all frames.
+    A.mesh.frustumCulled = A.lines.frustumCulled = false;
+    A.scene = new THREE.Scene();
+    A.key = new THREE.DirectionalLight(0xffffff, KEY);
+    A.scene.add(A.mesh, A.lines, new THREE.AmbientLight(0xffffff, AMBIENT), A.key);
+    // The two cameras of data.js (front, side): orthographic along -back,
+    // s pixels per unit, depth bounding |d·back| of every vertex of every
+    // frame, as src/render/raster.c projects.
+    const [pw, ph] = D.panel;
+    A.cameras = a.cameras.map((c) => {
+      const hw = pw / 2 / c.scale, hh = ph / 2 / c.scale;
+      const cam = new THREE.OrthographicCamera(-hw, hw, hh, -hh, 0, 2 * c.depth);
+      const v = (x) => new THREE.Vector3(...x);
+      cam.matrixAutoUpdate = false;
+      cam.matrix.makeBasis(v(c.right), v(c.up), v(c.back))
+        .setPosition(v(c.back).multiplyScalar(c.depth).add(v(c.center)));
+      cam.updateMatrixWorld(true);
+      cam.light = v([0, 1, 2].map((d) => LIGHT[0] * c.right[d] + LIGHT[1] * c.up[d] + LIGHT[2] * c.back[d])).normalize();
+      return cam;
+    });
+    A.shown = { frame: -1, color: null, smooth: null };
     return A;
   });
 
@@ -138,49 +149,41 @@
     $('scale').style.display = state.color === 'error' ? 'flex' : 'none';
   };
 
+  // Loads frame f's positions (and normals, colours when they change) into
+  // the actor's attributes.
+  const update = (A, f) => {
+    const S = A.shown, nv = A.nv, c = A.colors[state.color] || A.colors.plain;
+    if (S.frame === f && S.color === state.color && S.smooth === state.smooth) return;
+    const p = A.pos.subarray(3 * nv * f, 3 * nv * (f + 1));
+    if (S.frame !== f) { A.position.array.set(p); A.position.needsUpdate = true; }
+    if (state.smooth && (S.frame !== f || !S.smooth)) { A.normal.array.set(normals(A, p)); A.normal.needsUpdate = true; }
+    if (S.color !== state.color || (c.perFrame && S.frame !== f)) {
+      A.color.array.set(c.perFrame ? c.rgb.subarray(3 * nv * f, 3 * nv * (f + 1)) : c.rgb);
+      A.color.needsUpdate = true;
+    }
+    Object.assign(S, { frame: f, color: state.color, smooth: state.smooth });
+  };
+
   const draw = () => {
     layout();
     const [pw, ph] = D.panel;
-    gl.disable(gl.SCISSOR_TEST);
-    gl.viewport(0, 0, canvas.width, canvas.height);
-    gl.clearColor(1, 1, 1, 1); gl.clearDepth(1);
-    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-    gl.enable(gl.DEPTH_TEST); gl.depthFunc(gl.LESS);
-    gl.useProgram(prog);
+    if (renderer.domElement.width !== canvas.width || renderer.domElement.height !== canvas.height)
+      renderer.setSize(canvas.width, canvas.height);
+    renderer.setScissorTest(false);
+    renderer.clear();
+    renderer.setScissorTest(true);
+    if (fillMaterial.flatShading === state.smooth) { fillMaterial.flatShading = !state.smooth; fillMaterial.needsUpdate = true; }
     let slot = 0;
     for (const A of actors) {
-      const f = Math.min(state.frame, A.frames - 1), nv = A.nv;
-      const p = A.pos.subarray(3 * nv * f, 3 * nv * (f + 1));
-      gl.bindBuffer(gl.ARRAY_BUFFER, A.bPos); gl.bufferData(gl.ARRAY_BUFFER, p, gl.DYNAMIC_DRAW);
-      gl.bindBuffer(gl.ARRAY_BUFFER, A.bNrm); gl.bufferData(gl.ARRAY_BUFFER, state.smooth ? normals(A, p) : new Float32Array(3 * nv), gl.DYNAMIC_DRAW);
-      const c = A.colors[state.color] || A.colors.plain;
-      const rgb = c.perFrame ? c.rgb.subarray(3 * nv * f, 3 * nv * (f + 1)) : c.rgb;
-      gl.bindBuffer(gl.ARRAY_BUFFER, A.bCol); gl.bufferData(gl.ARRAY_BUFFER, rgb, gl.DYNAMIC_DRAW);
+      update(A, Math.min(state.frame, A.frames - 1));
+      A.lines.visible = state.wire;
       for (const v of views()) {
-        const cam = A.a.cameras[v];
-        gl.viewport(slot * pw, 0, pw, ph);
-        gl.scissor(slot * pw, 0, pw, ph);
+        const cam = A.cameras[v];
+        renderer.setViewport(slot * pw, 0, pw, ph);
+        renderer.setScissor(slot * pw, 0, pw, ph);
         slot++;
-        gl.uniform3fv(U.center, cam.center); gl.uniform3fv(U.right, cam.right);
-        gl.uniform3fv(U.up, cam.up); gl.uniform3fv(U.back, cam.back);
-        gl.uniform2f(U.halfSize, pw / 2, ph / 2); gl.uniform1f(U.scale, cam.scale); gl.uniform1f(U.depth, cam.depth);
-        // The key light of raster.c: (-0.25, 0.35, 0.9) in camera axes.
-        const L = [0, 1, 2].map((d) => -0.25 * cam.right[d] + 0.35 * cam.up[d] + 0.9 * cam.back[d]);
-        const ll = Math.hypot(...L);
-        gl.uniform3f(U.light, L[0] / ll, L[1] / ll, L[2] / ll);
-        gl.uniform1i(U.smoothN, state.smooth ? 1 : 0);
-        gl.bindVertexArray(A.vao);
-        gl.uniform1i(U.lines, 0);
-        gl.enable(gl.POLYGON_OFFSET_FILL); gl.polygonOffset(1, 1);
-        gl.drawElements(gl.TRIANGLES, A.index.length, gl.UNSIGNED_INT, 0);
-        gl.disable(gl.POLYGON_OFFSET_FILL);
-        if (state.wire) {
-          gl.uniform1i(U.lines, 1);
-          gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, A.bEdge);
-          gl.drawElements(gl.LINES, A.nedge, gl.UNSIGNED_INT, 0);
-          gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, A.bIdx);
-        }
-        gl.bindVertexArray(null);
+        A.key.position.copy(cam.light);
+        renderer.render(A.scene, cam);
       }
     }
     $('frame').textContent = String(state.frame);
@@ -211,9 +214,11 @@
   window.mimicSetFrame = (k) => { setPlaying(false); setFrame(k); return state.frame; };
   window.mimicPause = () => setPlaying(false);
   window.mimicPlay = () => setPlaying(true);
+  window.mimicRenderer = renderer;
   window.mimicSetView = (v) => { state.view = v; $('viewsel').value = v; draw(); };
   window.mimicPixels = () => {
     draw();
+    const gl = renderer.getContext();
     const w = canvas.width, h = canvas.height, px = new Uint8Array(4 * w * h), row = 4 * w;
     gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
     const flip = new Uint8Array(px.length);

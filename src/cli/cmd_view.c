@@ -1,5 +1,6 @@
 /* mimic view: writes a self-contained folder (index.html, viewer.js,
- * data.js) that plays the animation in a browser with WebGL, offline and
+ * three.js, data.js) that plays the animation in a browser with three.js
+ * (from npm, copied in), offline and
  * from file:// (the data is a classic script of base64 arrays, not fetched:
  * browsers refuse fetch and ES modules on file://). --serve serves the
  * folder on 127.0.0.1 with a tiny GET-only HTTP server. */
@@ -31,7 +32,7 @@ static const char *help =
     "                  [--color parts|error|penetration|plain] [--reference REF]\n"
     "                  [--max E] [--parts FILE] [--penetration FILE] [--up y|z]\n"
     "                  [--size WxH] -o DIR [--serve [--port P]]\n\n"
-    "Writes DIR/index.html, viewer.js and data.js: open index.html in a browser\n"
+    "Writes DIR/index.html, viewer.js, three.js and data.js: open index.html in a browser\n"
     "(file:// works, no network needed) to play MESH animated by ANIM beside\n"
     "the source: play/pause, scrub, speed, frame counter, wireframe, smooth\n"
     "shading, front/side views and the colour modes available (parts always;\n"
@@ -63,6 +64,8 @@ static void ob_put(outbuf *o, const char *s, size_t n) {
     memcpy(o->p + o->n, s, n);
     o->n += n;
 }
+
+static void ob_str(outbuf *o, const char *s) { ob_put(o, s, strlen(s)); }
 
 static void ob_printf(outbuf *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void ob_printf(outbuf *o, const char *fmt, ...) {
@@ -159,50 +162,145 @@ static int write_file(const char *dir, const char *name, const char *data, size_
     return r ? cli_report(path, r, &err) : 0;
 }
 
-/* The viewer's page and script: $MIMIC_VIEWER_DIR, else viewer/ beside the
- * executable's folder (build/mimic -> viewer/), else the installed
- * share/mimic/viewer, else ./viewer. */
-static int find_viewer(char *dir, size_t n) {
-    const char *env = getenv("MIMIC_VIEWER_DIR");
-    char probe[PATH_MAX + 32];
-    if (env && *env) {
-        snprintf(dir, n, "%s", env);
-        return 1;
+/* The first existing folder holding `probe`: $env if set, else each of
+ * cands in order, where "@" at the start stands for the executable's folder
+ * (build/mimic -> build). Writes it into dir (n bytes); 0 if none. */
+static int find_dir(const char *env, const char *const *cands, int nc, const char *probe, char *dir,
+                    size_t n) {
+    const char *e = getenv(env);
+    if (e && *e) {
+        int dn = snprintf(dir, n, "%s", e);
+        return dn > 0 && (size_t)dn < n;
     }
     char exe[PATH_MAX];
     ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len > 0) {
-        exe[len] = 0;
-        char *slash = strrchr(exe, '/');
-        if (slash) {
-            *slash = 0;
-            static const char *rel[] = {"/../viewer", "/../share/mimic/viewer"};
-            for (int i = 0; i < 2; i++) {
-                int pn = snprintf(probe, sizeof probe, "%s%s/index.html", exe, rel[i]);
-                if (pn > 0 && (size_t)pn < sizeof probe && access(probe, R_OK) == 0) {
-                    int dn = snprintf(dir, n, "%s%s", exe, rel[i]);
-                    return dn > 0 && (size_t)dn < n;
-                }
-            }
-        }
-    }
-    if (access("viewer/index.html", R_OK) == 0) {
-        snprintf(dir, n, "viewer");
-        return 1;
+    exe[len > 0 ? len : 0] = 0;
+    char *slash = strrchr(exe, '/');
+    if (slash) *slash = 0;
+    for (int i = 0; i < nc; i++) {
+        int rel = cands[i][0] == '@';
+        if (rel && !slash) continue;
+        char path[PATH_MAX + 64];
+        int dn = snprintf(dir, n, "%s%s", rel ? exe : "", cands[i] + rel);
+        int pn = snprintf(path, sizeof path, "%s/%s", dir, probe);
+        if (dn > 0 && (size_t)dn < n && pn > 0 && (size_t)pn < sizeof path && access(path, R_OK) == 0) return 1;
     }
     return 0;
 }
 
-static int copy_template(const char *from_dir, const char *name, const char *to_dir) {
+/* Reads from_dir/name (at most 64 MiB) into a malloc'd buffer. */
+static int read_template(const char *from_dir, const char *name, unsigned char **buf, size_t *len) {
     char path[PATH_MAX + 64];
     snprintf(path, sizeof path, "%s/%s", from_dir, name);
+    mimic_error err = {{0}};
+    mimic_result r = mimic_read_file(path, 1 << 26, 0, buf, len, &err);
+    return r ? cli_report(path, r, &err) : 0;
+}
+
+static int copy_template(const char *from_dir, const char *name, const char *to_dir) {
     unsigned char *buf;
     size_t len;
-    mimic_error err = {{0}};
-    mimic_result r = mimic_read_file(path, 1 << 24, 0, &buf, &len, &err);
-    if (r) return cli_report(path, r, &err);
-    int rc = write_file(to_dir, name, (const char *)buf, len);
+    int rc = read_template(from_dir, name, &buf, &len);
+    if (rc) return rc;
+    rc = write_file(to_dir, name, (const char *)buf, len);
     free(buf);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- three.js */
+
+static int is_ident(int c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '$';
+}
+
+static const char *skip_blank(const char *s, const char *end) {
+    while (s < end && (*s == ' ' || *s == '\t')) s++;
+    return s;
+}
+
+/* Appends ES module `src` (n bytes) as plain script over the object THREE.
+ * three.js's builds are flat, and their only module syntax is whole lines
+ *   import { a, b } from './three.core.js';   ->  const { a, b } = THREE;
+ *   export { a, b } from './three.core.js';   ->  (dropped: core put them on THREE)
+ *   export { a, b };                          ->  Object.assign(THREE, { a, b });
+ * with plain names (no `as`). Any other line starting with import/export is
+ * refused, so a three.js of another layout fails here, not in the browser.
+ * Returns 0, or -1 with the offending line number in *line. */
+static int join_module(outbuf *o, const char *src, size_t n, int *line) {
+    const char *s = src, *end = src + n;
+    for (*line = 1; s < end; ++*line) {
+        const char *eol = memchr(s, '\n', (size_t)(end - s));
+        if (!eol) eol = end;
+        int imp = eol - s >= 6 && !memcmp(s, "import", 6) && (eol - s == 6 || !is_ident(s[6]));
+        int exp = eol - s >= 6 && !memcmp(s, "export", 6) && (eol - s == 6 || !is_ident(s[6]));
+        if (!imp && !exp) {
+            ob_put(o, s, (size_t)(eol - s));
+        } else {
+            const char *p = skip_blank(s + 6, eol);
+            if (p == eol || *p != '{') return -1;
+            const char *open = p + 1, *close = open;
+            while (close < eol && (is_ident(*close) || *close == ',' || *close == ' ' || *close == '\t')) close++;
+            if (close == eol || *close != '}') return -1;
+            /* Only names: " as " renames would need more than a copy. */
+            for (const char *q = open; q + 4 <= close; q++)
+                if (!memcmp(q, " as ", 4)) return -1;
+            p = skip_blank(close + 1, eol);
+            int from = eol - p >= 4 && !memcmp(p, "from", 4);
+            if (from) {
+                static const char spec[] = "'./three.core.js'";
+                p = skip_blank(p + 4, eol);
+                if (eol - p < (long)sizeof spec - 1 || memcmp(p, spec, sizeof spec - 1)) return -1;
+                p = skip_blank(p + sizeof spec - 1, eol);
+            }
+            if (p == eol || *p != ';' || skip_blank(p + 1, eol) != eol) return -1;
+            if (imp && !from) return -1;
+            if (imp) ob_str(o, "const {");
+            else if (!from) ob_str(o, "Object.assign(THREE, {");
+            if (imp || !from) ob_put(o, open, (size_t)(close - open));
+            if (imp) ob_str(o, "} = THREE;");
+            else if (!from) ob_str(o, "});");
+        }
+        ob_put(o, "\n", 1);
+        s = eol + (eol < end);
+    }
+    return 0;
+}
+
+/* Writes dir/three.js: three.js's two ES modules (tdir/three.module.js
+ * imports tdir/three.core.js) joined into one classic script that sets
+ * window.THREE, since browsers refuse module scripts from file://. */
+static int write_three(const char *tdir, const char *dir) {
+    static const char *const files[] = {"three.core.js", "three.module.js"};
+    outbuf o = {0};
+    ob_str(&o, "/* three.js (MIT, https://threejs.org): build/three.core.js and build/three.module.js\n"
+               " * joined into one classic script by `mimic view`, so the page loads from file://. */\n"
+               "(function () {\n'use strict';\nconst THREE = {};\n");
+    for (int i = 0; i < 2; i++) {
+        unsigned char *buf;
+        size_t len;
+        int rc = read_template(tdir, files[i], &buf, &len);
+        if (rc) { free(o.p); return rc; }
+        ob_str(&o, "(function () {\n");
+        int line;
+        int bad = join_module(&o, (const char *)buf, len, &line);
+        free(buf);
+        if (bad) {
+            free(o.p);
+            char path[PATH_MAX + 64];
+            snprintf(path, sizeof path, "%s/%s", tdir, files[i]);
+            mimic_error err;
+            mimic_fail(&err, MIMIC_ERR_INPUT, "line %d: module syntax this three.js joiner does not handle", line);
+            return cli_report(path, MIMIC_ERR_INPUT, &err);
+        }
+        ob_str(&o, "})();\n");
+    }
+    ob_str(&o, "window.THREE = THREE;\n})();\n");
+    if (o.failed) {
+        free(o.p);
+        return cli_report(dir, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
+    }
+    int rc = write_file(dir, "three.js", o.p, o.n);
+    free(o.p);
     return rc;
 }
 
@@ -360,10 +458,10 @@ static void serve_one(int fd, const char *root) {
         reply(fd, 403, "forbidden");
         return;
     }
-    char full[PATH_MAX + 4096], real[PATH_MAX];
-    snprintf(full, sizeof full, "%s%s%s", root, path, path[k - 1] == '/' ? "index.html" : "");
+    char full[PATH_MAX + sizeof path + 16], real[PATH_MAX];
+    int fl = snprintf(full, sizeof full, "%s%s%s", root, path, path[k - 1] == '/' ? "index.html" : "");
     size_t rl = strlen(root);
-    if (!realpath(full, real)) { reply(fd, 404, "not found"); return; }
+    if (fl < 0 || (size_t)fl >= sizeof full || !realpath(full, real)) { reply(fd, 404, "not found"); return; }
     if (strncmp(real, root, rl) || (real[rl] != '/' && real[rl] != 0)) { reply(fd, 403, "forbidden"); return; }
     FILE *f = fopen(real, "rb");
     struct stat st;
@@ -442,10 +540,20 @@ int cmd_view(int argc, char **argv) {
         else return cli_usage("view", "unknown argument %s", argv[i]);
     }
     if (!out) return cli_usage("view", "missing -o DIR");
+    static const char *const vcands[] = {"@/../viewer", "@/../share/mimic/viewer", "viewer"};
     char tdir[PATH_MAX];
-    if (!find_viewer(tdir, sizeof tdir))
+    if (!find_dir("MIMIC_VIEWER_DIR", vcands, 3, "index.html", tdir, sizeof tdir))
         return cli_report("view", MIMIC_ERR_INTERNAL,
                           &(mimic_error){"viewer templates not found (set MIMIC_VIEWER_DIR to the viewer/ folder)"});
+    /* three.js: $MIMIC_THREE_DIR, else node_modules/three/build beside the
+     * executable's folder or in the working folder, else share/mimic/three. */
+    static const char *const tcands[] = {"@/../node_modules/three/build", "node_modules/three/build",
+                                         "@/../share/mimic/three"};
+    char three[PATH_MAX];
+    if (!find_dir("MIMIC_THREE_DIR", tcands, 3, "three.core.js", three, sizeof three))
+        return cli_report("view", MIMIC_ERR_INTERNAL,
+                          &(mimic_error){"three.js not found: run scripts/npm-deps.sh (or set MIMIC_THREE_DIR "
+                                         "to a folder with three.core.js and three.module.js)"});
     int rc = render_inputs_load(&in, "view");
     if (rc) { render_inputs_free(&in); return rc; }
     mimic_render_options ro = {.panel_w = w, .panel_h = h, .up = in.tgt.up, .views = MIMIC_VIEW_FRONT};
@@ -458,6 +566,7 @@ int cmd_view(int argc, char **argv) {
         rc = cli_report(out, MIMIC_ERR_INPUT, &err);
     }
     if (!rc) rc = write_data(out, &in, &sc);
+    if (!rc) rc = write_three(three, out);
     if (!rc) rc = copy_template(tdir, "viewer.js", out);
     if (!rc) rc = copy_template(tdir, "index.html", out);
     mimic_scene_free(&sc);

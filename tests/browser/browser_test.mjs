@@ -1,5 +1,6 @@
 // Browser test of `mimic view`: loads the written page in headless Chromium
-// (software WebGL) and checks it against `mimic render`.
+// (software WebGL) and checks it against `mimic render`, and that three.js
+// (the folder's three.js, window.THREE) is what draws.
 // usage: node browser_test.mjs VIEW_DIR RENDER_PNG FRAME [SERVE_URL]
 // Prints one line per check and, last, "browser: N passed, N failed".
 import { chromium } from 'playwright-core';
@@ -85,6 +86,15 @@ try {
   await page.waitForFunction(() => typeof window.mimicPixels === 'function', null, { timeout: 20000 });
   console.log(`page ready in ${Date.now() - t0} ms`);
 
+  // three.js, loaded from the folder, is what draws the canvas.
+  const three = await page.evaluate(() => ({
+    revision: window.THREE && window.THREE.REVISION,
+    renderer: !!window.mimicRenderer && window.mimicRenderer instanceof window.THREE.WebGLRenderer &&
+      window.mimicRenderer.domElement === document.getElementById('view'),
+  }));
+  check('three.js draws the canvas', /^\d+$/.test(String(three.revision)) && three.renderer,
+    `THREE.REVISION ${three.revision}, WebGLRenderer on #view: ${three.renderer}`);
+
   const shot = await page.evaluate(() => window.mimicPixels());
   const px = Buffer.from(shot.rgba, 'base64'), n = shot.width * shot.height;
   const fg = mask(px, n, 4).reduce((s, v) => s + v, 0);
@@ -113,6 +123,14 @@ try {
     for (let i = 0; i < vm.length; i++) { inter += vm[i] & rm[i]; uni += vm[i] | rm[i]; }
     const iou = uni ? inter / uni : 0;
     check(`silhouette of frame ${frame} matches mimic render`, iou >= 0.9, `IoU ${iou.toFixed(4)} (${inter}/${uni})`);
+    // Same flat Lambert shading of the same colours where both cover a
+    // pixel; edge pixels may sample a neighbouring face, hence a mean.
+    const vp = Buffer.from(view.rgba, 'base64');
+    let diff = 0;
+    for (let i = 0; i < vm.length; i++)
+      if (vm[i] & rm[i]) for (let k = 0; k < 3; k++) diff += Math.abs(vp[4 * i + k] - ref.rgb[3 * i + k]);
+    const mean = inter ? diff / (3 * inter) : 255;
+    check(`shading of frame ${frame} matches mimic render`, mean < 8, `mean |RGB difference| ${mean.toFixed(2)} of 255`);
   }
 
   for (const sel of ['#wire', '#smooth']) await page.click(sel);

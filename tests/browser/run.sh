@@ -3,7 +3,8 @@
 # folder of an animated character, loads it in headless Chromium (from
 # file:// and over --serve) and compares a frame's silhouette with
 # `mimic render`. Needs /usr/bin/chromium (scripts/deps.sh test) and
-# node_modules/playwright-core (scripts/npm-deps.sh). MIMIC overrides the
+# node_modules/playwright-core and node_modules/three (scripts/npm-deps.sh;
+# `mimic view` joins three into the folder). MIMIC overrides the
 # binary (default build/mimic). Last line: "browser: N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
