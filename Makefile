@@ -69,8 +69,9 @@ bench: all
 	@scripts/fetch-data.sh
 	@$(MAKE) --no-print-directory $(BUILD)/bench_mimic
 	@$(BUILD)/bench_mimic
-$(BUILD)/bench_mimic: bench/bench.c $(BUILD)/libmimic.a
-	$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
+$(BUILD)/bench_mimic: bench/bench.c bench/refine.c bench/refine.h $(BUILD)/libmimic.a
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -o $@ bench/bench.c bench/refine.c $(BUILD)/libmimic.a $(LDLIBS)
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
@@ -80,6 +81,10 @@ install: all
 	install -m 755 $(BUILD)/mimic $(DESTDIR)$(PREFIX)/bin/
 	install -d $(DESTDIR)$(PREFIX)/share/mimic/viewer
 	install -m 644 viewer/index.html viewer/viewer.js $(DESTDIR)$(PREFIX)/share/mimic/viewer/
+	@scripts/npm-deps.sh
+	install -d $(DESTDIR)$(PREFIX)/share/mimic/three
+	install -m 644 node_modules/three/build/three.core.js node_modules/three/build/three.module.js \
+	  node_modules/three/LICENSE $(DESTDIR)$(PREFIX)/share/mimic/three/
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|0.1.0|' mimic.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mimic.pc
 
 clean:

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "mimic.h"
+#include "refine.h"
 
 #define RUNS 3
 
@@ -19,12 +20,27 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static int bench(const char *name, const char *src_path, const char *tgt_path)
+/* NAME: the source (refined to ≥ 20K vertices) retargeted onto the target
+ * (refined likewise; joints from tgt_joints when not NULL). */
+static int bench(const char *name, const char *src_path, const char *tgt_path,
+                 const char *tgt_joints)
 {
     mimic_character src, tgt;
     mimic_error err = {{0}};
     if (mimic_load(src_path, NULL, &src, &err) || mimic_load(tgt_path, NULL, &tgt, &err)) {
         fprintf(stderr, "bench: %s\n", err.msg);
+        return 1;
+    }
+    if (tgt_joints) {
+        mimic_up up;
+        mimic_skeleton_free(&tgt.skel);
+        if (mimic_read_joints(tgt_joints, &tgt.skel, &up, &err)) {
+            fprintf(stderr, "bench: %s: %s\n", tgt_joints, err.msg);
+            return 1;
+        }
+    }
+    if (bench_refine(&src, 20000) || bench_refine(&tgt, 20000)) {
+        fprintf(stderr, "bench: refinement failed\n");
         return 1;
     }
     mimic_anim a;
@@ -71,9 +87,10 @@ static int bench(const char *name, const char *src_path, const char *tgt_path)
 int main(void)
 {
     const char *models = getenv("MIMIC_ASSIMP_MODELS");
-    char bcn[1024];
+    char bcn[1024], human[1024];
     snprintf(bcn, sizeof bcn, "%s/X/BCN_Epileptic.X", models ? models : "/usr/share/assimp/models");
+    snprintf(human, sizeof human, "%s/Collada/human.zae", models ? models : "/usr/share/assimp/models");
     printf("%-12s %8s %8s %6s %8s %10s %11s %9s\n", "config", "src_v", "tgt_v", "frames", "calib_s",
            "analysis_ms", "synthesis_ms", "total_ms");
-    return bench("bcn_stream", bcn, bcn);
+    return bench("bcn_human_stream", bcn, human, "data/human.joints.json");
 }
