@@ -155,6 +155,43 @@ TEST(winding_number_inside_outside_surface_soup)
     shape_free(&b);
 }
 
+/* The tree used for many queries on a large mesh (a real, open soup:
+ * BCN_Epileptic, 5126 triangles) against the exact sum, at points from the
+ * surface outwards: measured max difference 0.014 (order-1 dipoles opened
+ * within 4 node radii), so no point farther than 0.02 from 1/2 changes side. */
+TEST(winding_number_tree_matches_exact)
+{
+    mimic_character c;
+    CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &c, &e_));
+    const mimic_mesh *m = &c.mesh;
+    int nq = getenv("MIMIC_ASAN") ? 200 : 1000;
+    double *q = malloc(sizeof(double) * 3 * nq), *w = malloc(sizeof(double) * nq);
+    double h = mimic_height(m->v, m->nv, c.up);
+    unsigned s = 12345;
+    for (int i = 0; i < nq; i++) {
+        /* vertices pushed by -5%..+5% of the height along a pseudo-random direction */
+        const double *p = m->v + 3 * ((i * 7919) % m->nv);
+        for (int k = 0; k < 3; k++) {
+            s = s * 1103515245u + 12345u;
+            q[3 * i + k] = p[k] + h * 0.05 * ((double)(s >> 8) / (1 << 24) - 0.5) * 2;
+        }
+    }
+    CHECK_OK(mimic_winding_numbers(m->v, m->tri, m->ntri, q, nq, 2, w, &e_));
+    double dmax = 0;
+    int flips = 0;
+    for (int i = 0; i < nq; i++) {
+        double ex = mimic_winding_number(m->v, m->tri, m->ntri, q + 3 * i);
+        dmax = fmax(dmax, fabs(ex - w[i]));
+        if ((ex >= 0.5) != (w[i] >= 0.5) && fabs(ex - 0.5) > 0.02) flips++;
+    }
+    fprintf(stderr, "winding tree: max |tree - exact| = %.3g over %d points\n", dmax, nq);
+    CHECK(dmax < 0.02);
+    CHECK(flips == 0);
+    free(q);
+    free(w);
+    mimic_character_free(&c);
+}
+
 TEST(farthest_point_sampling_is_uniform_and_skips_duplicates)
 {
     /* A 10×10 grid with every point doubled: 100 distinct positions. */
@@ -374,6 +411,7 @@ int main(void)
 {
     RUN(kernel_derivatives_match_finite_differences);
     RUN(winding_number_inside_outside_surface_soup);
+    RUN(winding_number_tree_matches_exact);
     RUN(farthest_point_sampling_is_uniform_and_skips_duplicates);
     RUN(singularities_outside_at_offset);
     RUN(affine_motions_are_exact);

@@ -17,7 +17,12 @@
 double mimic_winding_number(const double *v, const int *tri, int ntri, const double p[3]);
 
 /* Winding numbers of nq query points q (nq×3) into out (nq), split over
- * `threads` POSIX threads (<= 1: the calling thread only). */
+ * `threads` POSIX threads (<= 1: the calling thread only). From 2048
+ * triangles on, a triangle tree with far nodes taken as dipoles (Barill et
+ * al. 2018, order 1) replaces the exact sum: near the surface leaves are
+ * summed exactly; nodes are opened within 4 radii, and the error measured on
+ * a real soup stays below 0.02, far inside the 1/2 margin of an
+ * inside/outside test. */
 mimic_result mimic_winding_numbers(const double *v, const int *tri, int ntri, const double *q,
                                    int nq, int threads, double *out, mimic_error *err);
 #endif
