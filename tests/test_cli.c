@@ -134,6 +134,25 @@ TEST(retarget_frames_and_json)
     cJSON_Delete(o);
 }
 
+/* An unrigged target whose calibration pose has a hand on a thigh is warned
+ * about, naming the parts. */
+TEST(touching_parts_are_named)
+{
+    char a[2048], obj[512], js[512], dst[512];
+    snprintf(obj, sizeof obj, "%s/bcn.obj", test_tmpdir());
+    snprintf(js, sizeof js, "%s/bcn.json", test_tmpdir());
+    snprintf(dst, sizeof dst, "%s/bcn.pc2", test_tmpdir());
+    snprintf(a, sizeof a, "convert %s %s", assimp_model("X/BCN_Epileptic.X"), obj);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "convert %s %s", assimp_model("X/BCN_Epileptic.X"), js);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 -o %s",
+             assimp_model("X/BCN_Epileptic.X"), obj, js, dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(strstr(err, "warning") != NULL);
+    CHECK(strstr(err, "hand_l-thigh_l") != NULL);
+}
+
 /* eval self --json: the Table 1 keys, and a bound on BCN_Epileptic
  * (measured 0.149% / 0.217%). */
 TEST(eval_self_json)
@@ -163,6 +182,7 @@ int main(void)
     RUN(bad_input_is_one_line_and_exit_2);
     RUN(info_json_contract);
     RUN(retarget_frames_and_json);
+    RUN(touching_parts_are_named);
     RUN(eval_self_json);
     DONE("cli");
 }

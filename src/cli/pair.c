@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "context/segment.h"
 #include "util/util.h"
 
 const char *cli_pair_help =
@@ -140,6 +141,37 @@ static int apply_joints(const char *file, mimic_character *c)
     return 0;
 }
 
+/* An unrigged calibration mesh cannot be re-posed: a harmonic map is smooth
+ * across any gap with no singularity in it, so parts closer than the offset
+ * distance move together. Says which parts, on stderr. */
+static void warn_touching(const char *path, const mimic_character *c, double offset)
+{
+    if (cli_quiet || !c->skel.njoints || c->skin.nv == c->mesh.nv) return;
+    mimic_parts parts = {0};
+    mimic_error err = {{0}};
+    unsigned char near[MIMIC_PART_COUNT * MIMIC_PART_COUNT], linked[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
+    if (mimic_segment(&c->mesh, &c->skel, NULL, c->up, &parts, &err) ||
+        mimic_parts_adjacency(&parts, &c->mesh, &c->skel, offset, near, &err) ||
+        mimic_parts_adjacency(&parts, &c->mesh, &c->skel, 1e-9, linked, &err)) {
+        mimic_parts_free(&parts);
+        return;
+    }
+    char list[512] = "";
+    size_t n = 0;
+    for (int a = 0; a < MIMIC_PART_COUNT; a++)
+        for (int b = a + 1; b < MIMIC_PART_COUNT; b++)
+            if (near[a * MIMIC_PART_COUNT + b] && !linked[a * MIMIC_PART_COUNT + b] && n + 64 < sizeof list) {
+                int w = snprintf(list + n, sizeof list - n, "%s%s-%s", n ? ", " : "", mimic_part_name(a),
+                                 mimic_part_name(b));
+                if (w > 0) n += (size_t)w;
+            }
+    if (n)
+        fprintf(stderr, "mimic: warning: %s: parts closer than the singularity offset (%.0f%% of "
+                "height) in its calibration pose will move together: %s; a separated pose (A-pose) "
+                "fits better\n", path, 100 * offset, list);
+    mimic_parts_free(&parts);
+}
+
 int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
                   mimic_anim *anim, mimic_character *tgt)
 {
@@ -156,6 +188,9 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
         goto fail;
     }
     if (p->target_joints && (rc = apply_joints(p->target_joints, tgt))) goto fail;
+    double offset = p->ro.offset > 0 ? p->ro.offset : 0.04;
+    warn_touching(source, src, offset);
+    warn_touching(target, tgt, offset);
     int a = p->frame_a, b = p->frame_b < 0 || p->frame_b > anim->frames ? anim->frames : p->frame_b;
     if (a >= b) {
         char msg[128];
