@@ -256,6 +256,8 @@ typedef struct mimic_glb_options {
     double max_error;       /* relative to height, used when components == 0
                                (0: 1e-3) */
     int one_per_frame;      /* 1: one morph target per frame instead of PCA */
+    mimic_up up;            /* the data's up axis: Z is turned to glTF's y-up
+                               ((x, y, z) -> (x, z, -y)); UNKNOWN or Y: as is */
 } mimic_glb_options;
 
 /* Mesh + animation as a GLB (glTF 2.0 binary). With an animation, morph
@@ -267,9 +269,10 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
                              mimic_error *err);
 
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
- * extension: an OBJ folder. */
+ * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
+ * fixes y-up, turns a z-up character upright; the caches keep the frame). */
 mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
-                                   mimic_error *err);
+                                   mimic_up up, mimic_error *err);
 
 /* ------------------------------------------------------------------ geometry */
 

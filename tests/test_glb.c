@@ -286,7 +286,7 @@ TEST(pca_baked_clip)
     /* A single vertex can carry at most all of the squared residual. */
     CHECK(d.max <= sqrt((double)a->frames * a->nv) * d.rms);
 
-    mimic_glb_options one = {0, 0, 1};
+    mimic_glb_options one = {.one_per_frame = 1};
     CHECK_OK(mimic_write_glb(q, &fixit.mesh, a, &one, &rms1, &e_));
     decoded d1 = check_decode(q, &fixit.mesh, a, 0);
     CHECK(d1.k == a->frames - 1);
@@ -316,7 +316,7 @@ TEST(pca_component_choice)
     const char *p = out_path("fixit_k.glb");
     CHECK_OK(mimic_write_glb(p, &fixit.mesh, a, NULL, &rms_auto, &e_));
     int k_auto = check_decode(p, &fixit.mesh, a, 1).k;
-    mimic_glb_options tight = {0, 1e-4, 0}, three = {3, 0, 0};
+    mimic_glb_options tight = {.max_error = 1e-4}, three = {.components = 3};
     CHECK_OK(mimic_write_glb(p, &fixit.mesh, a, &tight, &rms_tight, &e_));
     decoded dt = check_decode(p, &fixit.mesh, a, 1);
     CHECK(dt.k > k_auto && rms_tight <= 1e-4 * h && rms_tight < rms_auto);
@@ -364,7 +364,7 @@ TEST(pca_more_frames_than_coordinates)
             memcpy(a.pos + 9 * f + 3 * j, src->pos + ((size_t)f * src->nv + t[j]) * 3,
                    3 * sizeof(float));
     const char *p = out_path("triangle.glb");
-    mimic_glb_options tight = {0, 1e-6, 0};
+    mimic_glb_options tight = {.max_error = 1e-6};
     double rms, h = extent(a.pos, 3);
     CHECK_OK(mimic_write_glb(p, &m, &a, &tight, &rms, &e_));
     decoded d = check_decode(p, &m, &a, 1);
@@ -382,6 +382,35 @@ TEST(pca_more_frames_than_coordinates)
 }
 
 /* Without an animation: the mesh alone, positions as given. */
+/* A z-up character is written y-up (glTF's frame): the decoded frames are
+ * the input turned by (x, y, z) -> (x, z, -y), with the error unchanged. */
+TEST(z_up_is_turned_upright)
+{
+    const char *p = out_path("upright.glb");
+    mimic_glb_options o = {.up = MIMIC_UP_Z};
+    double rms_z = -1, rms = -1;
+    CHECK_OK(mimic_write_glb(p, &fixit.mesh, &fixit_idle, &o, &rms_z, &e_));
+    CHECK_OK(mimic_write_glb(out_path("as_is.glb"), &fixit.mesh, &fixit_idle, NULL, &rms, &e_));
+    mimic_anim turned;
+    CHECK_OK(mimic_anim_alloc(&turned, fixit_idle.frames, fixit_idle.nv, &e_));
+    if (!turned.pos) return;
+    memcpy(turned.pos, fixit_idle.pos, sizeof(float) * 3 * (size_t)turned.frames * turned.nv);
+    turned.fps = fixit_idle.fps;
+    mimic_reorient_f(turned.pos, (size_t)turned.frames * turned.nv, MIMIC_UP_Z, MIMIC_UP_Y);
+    decoded d = check_decode(p, &fixit.mesh, &turned, 1);
+    CHECK_NEAR(d.rms, rms, 1e-6 * extent(fixit_idle.pos, fixit_idle.nv));
+    CHECK_NEAR(rms_z, rms, 1e-12);
+    /* Upright: the tallest extent is now along y. */
+    float lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < turned.nv; i++) {
+        lo = fminf(lo, turned.pos[3 * i + 1]);
+        hi = fmaxf(hi, turned.pos[3 * i + 1]);
+    }
+    CHECK(hi - lo > 0.9 * extent(turned.pos, turned.nv));
+    CHECK(validate(p) <= 0);
+    mimic_anim_free(&turned);
+}
+
 TEST(static_mesh)
 {
     const char *p = out_path("static.glb");
@@ -444,6 +473,7 @@ int main(void)
     RUN(pca_component_choice);
     RUN(pca_md2);
     RUN(pca_more_frames_than_coordinates);
+    RUN(z_up_is_turned_upright);
     RUN(static_mesh);
     RUN(rejects_bad_input);
     mimic_anim_free(&fixit_idle);

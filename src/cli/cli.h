@@ -46,8 +46,9 @@ int cli_motion_opt(int argc, char **argv, int *i, cli_motion *m);
 /* Loads `path` into c and bakes the selected motion into a (the first clip
  * when none is named). Returns 0 or an exit code after printing the error. */
 int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, mimic_anim *a);
-/* Writes a by OUT's extension (.pc2 .mdd .glb, else a folder of OBJ). */
-int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a);
+/* Writes a by OUT's extension (.pc2 .mdd .glb, else a folder of OBJ); up is
+ * the data's up axis (a GLB is written y-up). */
+int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a, mimic_up up);
 
 /* Options shared by retarget and eval: what `mimic retarget --help` lists. */
 typedef struct cli_pair {

@@ -48,7 +48,7 @@ int cmd_bake(int argc, char **argv)
         mimic_reorient_f(a.pos, (size_t)a.frames * a.nv, c.up, out_up);
         mimic_reorient_d(c.mesh.v, (size_t)c.mesh.nv, c.up, out_up);
     }
-    rc = cli_write_anim(out, &c.mesh, &a);
+    rc = cli_write_anim(out, &c.mesh, &a, out_up ? out_up : c.up);
     if (!rc && !cli_quiet)
         fprintf(stderr, "mimic: baked '%s': %d frames of %d vertices at %g fps -> %s\n", a.name,
                 a.frames, a.nv, a.fps, out);

@@ -84,7 +84,7 @@ int cmd_convert(int argc, char **argv)
         mimic_reorient_f(a.pos, (size_t)a.frames * a.nv, c.up, out_up);
         mimic_reorient_d(c.mesh.v, (size_t)c.mesh.nv, c.up, out_up);
     }
-    rc = cli_write_anim(out, &c.mesh, &a);
+    rc = cli_write_anim(out, &c.mesh, &a, out_up ? out_up : c.up);
     mimic_anim_free(&a);
     mimic_character_free(&c);
     return rc;

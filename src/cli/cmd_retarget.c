@@ -78,7 +78,7 @@ int cmd_retarget(int argc, char **argv)
         cli_progress("retarget", k + 1, a.frames);
     }
     double per_frame_ms = 1e3 * (now_s() - t0) / a.frames;
-    if ((rc = cli_write_anim(out, &tgt.mesh, &res))) goto done;
+    if ((rc = cli_write_anim(out, &tgt.mesh, &res, tgt.up))) goto done;
     if (p.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "source", in[0]);

@@ -131,9 +131,9 @@ int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, m
     return 0;
 }
 
-int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a)
+int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a, mimic_up up)
 {
     mimic_error err = {{0}};
-    mimic_result r = mimic_write_anim_auto(out, mesh, a, &err);
+    mimic_result r = mimic_write_anim_auto(out, mesh, a, up, &err);
     return r ? cli_report(out, r, &err) : 0;
 }

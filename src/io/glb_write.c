@@ -490,6 +490,13 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
     if (!animated) e.k = 0;
     rc = smooth_normals(m, a && a->frames > 0 ? a->pos : e.base, normals, err);
     if (rc != MIMIC_OK) goto done;
+    /* glTF is y-up: a z-up character is turned upright. The encoding is
+     * linear, so base, targets and normals rotate alike after it. */
+    if (opt && opt->up == MIMIC_UP_Z) {
+        mimic_reorient_f(e.base, (size_t)m->nv, MIMIC_UP_Z, MIMIC_UP_Y);
+        mimic_reorient_f(e.targets, (size_t)e.k * m->nv, MIMIC_UP_Z, MIMIC_UP_Y);
+        mimic_reorient_f(normals, (size_t)m->nv, MIMIC_UP_Z, MIMIC_UP_Y);
+    }
     for (size_t i = 0; i < (size_t)m->ntri * 3; i++) idx[i] = (uint32_t)m->tri[i];
     double fps = animated && a->fps > 0 ? a->fps : 30;
     for (int f = 0; f < F; f++) times[f] = (float)(f / fps);

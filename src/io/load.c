@@ -94,7 +94,7 @@ mimic_result mimic_load_anim(const char *path, int nv, double fps, mimic_anim *o
 }
 
 mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
-                                   mimic_error *err)
+                                   mimic_up up, mimic_error *err)
 {
     char ext[16];
     mimic_path_ext(path, ext, sizeof ext);
@@ -103,7 +103,10 @@ mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const 
         return mimic_fail(err, MIMIC_ERR_USAGE, "animation has %d vertices, mesh %d", a->nv, m->nv);
     if (!strcmp(ext, "pc2")) return mimic_write_pc2(path, a, err);
     if (!strcmp(ext, "mdd")) return mimic_write_mdd(path, a, err);
-    if (!strcmp(ext, "glb")) return mimic_write_glb(path, m, a, NULL, NULL, err);
+    if (!strcmp(ext, "glb")) {
+        mimic_glb_options o = {.up = up};
+        return mimic_write_glb(path, m, a, &o, NULL, err);
+    }
     if ((n && path[n - 1] == '/') || !ext[0] || mimic_is_dir(path))
         return mimic_write_obj_dir(path, m, a, err);
     return mimic_fail(err, MIMIC_ERR_USAGE,
