@@ -1,0 +1,115 @@
+/* The Context Graph (METHOD.md §5, paper §6): E_spatial keeps the spatial
+ * layout of the source's body parts relative to one another (a palm on the
+ * belly, crossed legs), E_volume keeps each target part's own shape. Both
+ * are constant rows R (nr×nb, over the target basis) with a per-frame
+ * right-hand side, the form mimic_synthesis_add_rows takes:
+ *   w ‖R Wt − rhs(k)‖²  summed over the three output coordinates.
+ *
+ * Spatial graph.
+ *  - Nodes: every source singularity point (src_basis->q) projected onto the
+ *    source calibration surface (closest point: triangle + barycentrics, so a
+ *    node follows every deformed source frame exactly), Pa. Target nodes Va:
+ *    the same surface points mapped through the registration (mimic_nicp_map_point).
+ *  - Edges: all pairs, pruned once on the calibration pose (the rows then
+ *    stay constant, so the normal matrix is factored once) when
+ *      1. both nodes lie on the same body part (the source's segmentation);
+ *      2. the edge is longer than max_edge · h_s (default 0.5, the paper's;
+ *         the issue's facts: 0.5 h pruned once gave 26–40% lower error on
+ *         pairs of equal proportions);
+ *      3. the segment passes through the body: it crosses the source surface
+ *         (Embree, ignoring 1e-3 h at both ends) or leaves either node
+ *         towards the inside (its direction against the node triangle's
+ *         outward normal), which catches segments lying wholly inside.
+ *  - Rows: the uniform Laplacian L = I − Deg⁻¹Adj of the target nodes'
+ *    values in the target basis, row i = K(Va_i) − mean_{j~i} K(Va_j), for
+ *    the nodes with at least one edge.
+ *  - Right-hand side of frame k: T · (L P̂a(k))_i, the source Laplacian
+ *    coordinates in the source's normalized coordinates (height 1). Both
+ *    bases are normalized by their own mesh heights h, so the model-unit
+ *    ratio of skeleton heights H_t/H_s becomes T = (H_t/h_t) / (H_s/h_s)
+ *    (1 for characters of equal proportions); H is the extent of the
+ *    calibration joints along the up axis.
+ *
+ * Volume graph.
+ *  - Nodes: a farthest-point sample of the target calibration vertices
+ *    (volume_samples); edges: every pair of samples on the same target part
+ *    (across its interior: the very edges rule 1 removes above).
+ *  - Rows: the uniform Laplacian of those samples' values in the target
+ *    basis; right-hand side of frame k: R_p(k) δ_i, the rest Laplacian
+ *    coordinate δ_i (target normalized) rotated by the polar factor R_p of
+ *    the source Jacobian at the Jacobian point p nearest the sample (the
+ *    synthesis's point list, so G is the analysis's output). */
+#ifndef MIMIC_CONTEXT_GRAPH_H
+#define MIMIC_CONTEXT_GRAPH_H
+#include "context/nicp.h"
+#include "context/segment.h"
+#include "harmonic/mfs.h"
+
+typedef struct mimic_context_options {
+    double max_edge;        /* longest spatial edge, fraction of the source height (0: 0.5) */
+    int volume_samples;     /* target samples of the volume graph (0: 256; < 0: no volume rows) */
+} mimic_context_options;
+
+/* Everything the graph needs, all in the calibration pose of each side. */
+typedef struct mimic_context_input {
+    const mimic_mesh *src_mesh, *tgt_mesh;      /* topology (raw order, tri, weld) */
+    const double *src_calib, *tgt_calib;        /* nv×3 calibration vertices, model units */
+    const mimic_skeleton *src_skel, *tgt_skel;  /* names and parents */
+    const double *src_joints, *tgt_joints;      /* njoints×3 calibration joint positions */
+    const unsigned char *src_deforming, *tgt_deforming; /* per joint, or NULL (all) */
+    mimic_up src_up, tgt_up;
+    const mimic_harmonic_basis *src_basis, *tgt_basis;
+    const double *points;   /* np×3 target Jacobian points, model units (volume rotations) */
+    int np;
+    const mimic_nicp *reg;  /* registration of src_calib onto tgt_calib, or NULL: computed here */
+} mimic_context_input;
+
+typedef struct mimic_context_graph {
+    int nb;                 /* target basis functions (columns of the rows) */
+    /* spatial graph */
+    int nnodes;
+    int *node_tri;          /* nnodes source triangles (index into src_mesh->tri) */
+    double *node_bary;      /* nnodes×3 */
+    double *node_pos;       /* nnodes×3 source calibration positions, model units */
+    int *node_part;         /* nnodes source parts */
+    double *tnode_pos;      /* nnodes×3 target nodes Va, model units */
+    int nedges;
+    int *edges;             /* nedges×2 node indices, i < j */
+    int *adj_start, *adj;   /* CSR neighbours of each node (nnodes+1, 2·nedges) */
+    int nr_spatial;         /* rows: nodes with an edge */
+    int *row_node;          /* nr_spatial node of each row */
+    double *R_spatial;      /* nr_spatial×nb */
+    double T;               /* Laplacian scale (see above) */
+    const mimic_mesh *src_mesh;
+    double src_center[3], src_scale;    /* the source basis's normalization */
+    /* volume graph */
+    int nr_volume;
+    double *R_volume;       /* nr_volume×nb */
+    double *vol_delta;      /* nr_volume×3 rest Laplacian coordinates, target normalized */
+    int *vol_point;         /* nr_volume nearest Jacobian point */
+    int np;
+    double *scratch;        /* nnodes×3 normalized source nodes of a frame */
+    double build_s;         /* seconds spent in mimic_context_graph_build */
+} mimic_context_graph;
+
+/* Builds both graphs and their rows (see above). opt may be NULL. Free with
+ * mimic_context_graph_free. Fails on meshes without triangles, a skeleton
+ * that cannot be segmented, or a failed registration. */
+mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_context_input *in,
+                                       const mimic_context_options *opt, mimic_error *err);
+
+/* Right-hand sides of one frame: src_frame (source nv×3 float, model units,
+ * raw order), G (np×9, mimic_analysis_frame's transposed Jacobians at the
+ * points given to the build; may be NULL when nr_volume is 0). Writes
+ * rhs_spatial (nr_spatial×3) and rhs_volume (nr_volume×3, may be NULL when
+ * nr_volume is 0), target normalized. */
+void mimic_context_graph_rhs(mimic_context_graph *g, const float *src_frame, const double *G,
+                             double *rhs_spatial, double *rhs_volume);
+
+void mimic_context_graph_free(mimic_context_graph *g);
+
+/* The rotation of the polar decomposition F = R S of a 3×3 row-major matrix
+ * (R with det +1: a reflection is negated first; the identity when F is
+ * singular, |det F| <= 1e-12 ‖F‖³). */
+void mimic_polar_rotation(const double F[9], double R[9]);
+#endif
