@@ -9,6 +9,7 @@
 #include "geometry/winding_number.h"
 #include "harmonic/analysis.h"
 #include "harmonic/singularities.h"
+#include "synthesis/correspondence.h"
 #include "synthesis/synthesis.h"
 #include "util/util.h"
 
@@ -24,6 +25,20 @@ struct mimic_retarget {
     mimic_retarget_info info;
     int analysis_only;
 };
+
+/* Depths of the surface Jacobian points: 0.9, 0.8, 0.7 of the way from the
+ * bone to the surface, weighted like the bone points. Measured (mean
+ * error, % of the height; snoutx10k → mrfixit punch / forward, mrfixit →
+ * snoutx10k punch; self mrfixit idle):
+ *   bone points only          10.2 / 11.4 / 22.5;  0.428
+ *   surface (1.0), weight 3    2.10 / 2.95 / 3.58;  0.427
+ *   0.85, weight 3             1.56 / 2.36 / 3.44;  0.438
+ *   0.9 0.8 0.7, weight 1      1.46 / 2.31 / 3.46;  0.430
+ *   0.8 alone 1.48 / 2.33; 0.7 alone 1.59 / 2.49 (max 20–27%) — deeper
+ * points leave the surface freer; at the surface itself the harmonic map's
+ * Jacobian is noisy (median Frobenius error 0.7 against the target's own
+ * fitted map). */
+#define NDEPTH 3
 
 static double now_s(void)
 {
@@ -240,6 +255,42 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     if ((r = mimic_bone_points(ps, parent, m, per_bone, &points_s, &np, &bones, &nbones, err)) ||
         (r = mimic_bone_points(pt, parent, m, per_bone, &points_t, &np2, &bones_t, &nb2, err)))
         goto done;
+    /* Jacobian points inside the target's surface (below its collocation
+       vertices) with their bone-relative correspondents in the source (see
+       correspondence.h for why the bone points alone fail across
+       characters). */
+    {
+        const mimic_harmonic_basis *bt = &rt->basis[1];
+        size_t cap = (size_t)bt->nc * NDEPTH;
+        double *xs = mimic_calloc(3 * (size_t)bt->nc, sizeof(double));
+        double *xt = mimic_calloc(3 * cap, sizeof(double));
+        double *ys = mimic_calloc(3 * cap, sizeof(double));
+        double *gs = mimic_realloc(points_s, (size_t)np + cap, 3 * sizeof(double));
+        if (gs) points_s = gs;
+        double *gt = mimic_realloc(points_t, (size_t)np + cap, 3 * sizeof(double));
+        if (gt) points_t = gt;
+        int ns = 0;
+        if (!xs || !xt || !ys || !gs || !gt) {
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        } else {
+            for (int i = 0; i < bt->nc; i++)
+                memcpy(xs + 3 * i, rt->calib[1] + 3 * (size_t)bt->coll[i], 3 * sizeof(double));
+            mimic_body bs = {rt->calib[0], src->mesh.nv, src->mesh.tri, src->mesh.ntri, ps, parent};
+            mimic_body bd = {rt->calib[1], tgt->mesh.nv, tgt->mesh.tri, tgt->mesh.ntri, pt, parent};
+            static const double depth[NDEPTH] = {0.9, 0.8, 0.7};
+            r = mimic_surface_correspondence(&bd, &bs, m, xs, bt->nc, depth, NDEPTH, xt, ys, &ns,
+                                             err);
+        }
+        if (!r) {
+            memcpy(points_s + 3 * (size_t)np, ys, 3 * (size_t)ns * sizeof(double));
+            memcpy(points_t + 3 * (size_t)np, xt, 3 * (size_t)ns * sizeof(double));
+            np += ns;
+        }
+        free(xs);
+        free(xt);
+        free(ys);
+        if (r) goto done;
+    }
     if ((r = mimic_analysis_prepare(&rt->an, &rt->basis[0], points_s, np, o->svd_cutoff, err)))
         goto done;
     mimic_synthesis_weights w = {.smooth = o->w_smooth, .pos = o->w_pos, .bone = o->w_bone};
