@@ -211,9 +211,12 @@ int cmd_eval(int argc, char **argv)
     if (argc < 2 || cli_is_help(argv[1])) {
         FILE *f = argc < 2 ? stderr : stdout;
         fprintf(f, "usage: mimic eval self CHARACTER [options]   (the paper's Table 1: target = source)\n"
-                   "'mimic eval self --help' for details.\n");
+                   "       mimic eval retarget SOURCE TARGET [options]   (penetration, contacts, …\n"
+                   "                                  against skinning and without the Context Graph)\n"
+                   "'mimic eval self --help', 'mimic eval retarget --help' for details.\n");
         return argc < 2 ? EXIT_USAGE : 0;
     }
     if (!strcmp(argv[1], "self")) return eval_self(argc - 1, argv + 1);
-    return cli_usage("eval", "unknown evaluation '%s' (self)", argv[1]);
+    if (!strcmp(argv[1], "retarget")) return eval_retarget(argc - 1, argv + 1);
+    return cli_usage("eval", "unknown evaluation '%s' (self or retarget)", argv[1]);
 }

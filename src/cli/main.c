@@ -13,7 +13,7 @@ static const struct {
     {"bake", cmd_bake, "bake a skeletal clip to a vertex animation"},
     {"convert", cmd_convert, "convert meshes, caches and joints between formats"},
     {"retarget", cmd_retarget, "retarget a motion onto another character's surface"},
-    {"eval", cmd_eval, "measure the method: self-retarget errors (Table 1)"},
+    {"eval", cmd_eval, "measure the method: self-retarget (Table 1), contacts and penetration"},
     {"render", cmd_render, "render frames or a contact sheet to PNG (software, no GPU)"},
     {"view", cmd_view, "write an offline WebGL viewer folder of an animation (--serve serves it)"},
     {"joints", cmd_joints, "place a rig's joints inside an unrigged mesh by registration"},
