@@ -140,7 +140,7 @@ static rt_result retarget_case(const rt_case *rc)
         double t1 = now_ms();
         mimic_analysis_frame(&an, P, W, G, fp);
         double t2 = now_ms();
-        CHECK_OK(mimic_synthesis_frame(&sy, G, fp, rc->block ? rhs_list : NULL, NULL, &e_));
+        CHECK_OK(mimic_synthesis_frame(&sy, W, fp, rc->block ? rhs_list : NULL, NULL, &e_));
         double t3 = now_ms();
         mimic_mfs_eval_apply(&sy.eval, sy.Wt, out);
         double t4 = now_ms();

@@ -70,6 +70,7 @@ mimic_result mimic_analysis_prepare(mimic_analysis *an, const mimic_harmonic_bas
     an->nb = nb;
     an->nc = nc;
     an->np = np;
+    an->np_frame = np;
     an->nv = b->nv;
     an->scale = b->scale;
     memcpy(an->center, b->center, sizeof an->center);
@@ -141,10 +142,11 @@ void mimic_analysis_frame(mimic_analysis *an, const float *frame, double *W, dou
             an->B[3 * i + k] = ((double)frame[3 * an->coll[i] + k] - an->center[k]) * an->scale;
     cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, an->nb, 3, an->nc, 1.0, an->pinv,
                 an->nc, an->B, 3, 0.0, W, 3);
-    if (an->np == 0) return;
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, 3 * an->np, 3, an->nb, 1.0, an->D,
+    int n = an->np_frame < an->np ? an->np_frame : an->np;
+    if (n <= 0) return;
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, 3 * n, 3, an->nb, 1.0, an->D,
                 an->nb, W, 3, 0.0, G, 3);
     if (fp)
-        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, an->np, 3, an->nb, 1.0, an->Kp,
+        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, n, 3, an->nb, 1.0, an->Kp,
                     an->nb, W, 3, 0.0, fp, 3);
 }

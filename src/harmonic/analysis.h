@@ -7,6 +7,9 @@
 
 typedef struct mimic_analysis {
     int nb, nc, np, nv;
+    int np_frame;       /* points whose G and fp each frame computes: the first
+                           np_frame (mimic_analysis_prepare sets np; lower it
+                           when only some are read per frame) */
     int *coll;          /* nc collocation vertex indices (copied from the basis) */
     double center[3], scale;    /* the basis's normalization */
     double *pinv;       /* nb×nc: W = pinv · B */
@@ -38,8 +41,9 @@ mimic_result mimic_analysis_prepare(mimic_analysis *an, const mimic_harmonic_bas
  * basis mesh's vertex order. Writes
  *   W  (nb×3)  the map's weights (normalized rest → normalized deformed),
  *   G  (np×9)  per point its transposed Jacobian, row-major 3×3:
- *              G[p·9 + c·3 + r] = ∂f_r/∂x_c,
- *   fp (np×3)  the map's image of each point, normalized (may be NULL).
+ *              G[p·9 + c·3 + r] = ∂f_r/∂x_c (the first np_frame points),
+ *   fp (np×3)  the map's image of each point, normalized (the first
+ *              np_frame; may be NULL).
  * Three matrix products; uses an's scratch (one call at a time). */
 void mimic_analysis_frame(mimic_analysis *an, const float *frame, double *W, double *G,
                           double *fp);

@@ -255,6 +255,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     if ((r = mimic_bone_points(ps, parent, m, per_bone, &points_s, &np, &bones, &nbones, err)) ||
         (r = mimic_bone_points(pt, parent, m, per_bone, &points_t, &np2, &bones_t, &nb2, err)))
         goto done;
+    int np_bone = np; /* joints and bone points come first */
     /* Jacobian points inside the target's surface (below its collocation
        vertices) with their bone-relative correspondents in the source (see
        correspondence.h for why the bone points alone fail across
@@ -293,6 +294,9 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     }
     if ((r = mimic_analysis_prepare(&rt->an, &rt->basis[0], points_s, np, o->svd_cutoff, err)))
         goto done;
+    /* Per frame the synthesis reads the source weights, the root's and the
+       bones' images and (Context Graph) the bone points' Jacobians only. */
+    rt->an.np_frame = np_bone;
     mimic_synthesis_weights w = {.smooth = o->w_smooth, .pos = o->w_pos, .bone = o->w_bone};
     mimic_synthesis_setup st = {.basis = &rt->basis[1], .rest = rt->calib[1], .nv = tgt->mesh.nv,
                                 .points = points_t, .np = np, .bones = bones, .nbones = nbones,
@@ -363,7 +367,7 @@ mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, fl
     }
     if (!tgt_out || rt->analysis_only) return MIMIC_OK;
     t1 = now_s();
-    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->G, rt->fp, NULL, tgt_out, err);
+    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, NULL, tgt_out, err);
     rt->info.synthesis_s += now_s() - t1;
     if (r) return r;
     if (!mimic_all_finite_f(tgt_out, 3 * (size_t)rt->tgt->mesh.nv))

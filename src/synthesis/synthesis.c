@@ -27,6 +27,7 @@ void mimic_synthesis_free(mimic_synthesis *s)
 {
     if (!s) return;
     free(s->Dt);
+    free(s->P);
     free(s->Kp);
     free(s->Bm);
     free(s->bones);
@@ -120,6 +121,17 @@ mimic_result mimic_synthesis_prepare(mimic_synthesis *s, const mimic_synthesis_s
     /* AᵀA of the constant rows (upper triangle). */
     cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, nb, 3 * np, 1.0, s->Dt, nb, 0.0, s->M,
                 nb);
+    /* The Jacobian part of Aᵀb is Dtᵀ G = Dtᵀ (D_s W) for the source weights
+     * W: P = Dtᵀ D_s once, and a frame costs nb×nb_s×3 instead of reading
+     * both 3np×nb gradient matrices (np is thousands with surface points). */
+    s->nbs = an->nb;
+    s->P = mimic_calloc((size_t)nb * an->nb, sizeof *s->P);
+    if (!s->P) {
+        rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (synthesis)");
+        goto done;
+    }
+    cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, an->nb, 3 * np, 1.0, s->Dt, nb,
+                an->D, an->nb, 0.0, s->P, an->nb);
     const double *kr = s->Kp + (size_t)st->root * nb;
     cblas_dsyr(CblasRowMajor, CblasUpper, nb, s->w.pos, kr, 1, s->M, nb);
     if (nbo > 0 && s->w.bone > 0.0)
@@ -177,7 +189,7 @@ mimic_result mimic_synthesis_factor(mimic_synthesis *s, mimic_error *err)
     return MIMIC_OK;
 }
 
-mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *G, const double *fp,
+mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *W, const double *fp,
                                    const double *const *block_rhs, float *out,
                                    mimic_error *err)
 {
@@ -185,7 +197,7 @@ mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *G, const do
     if (rc != MIMIC_OK) return rc;
     int nb = s->nb;
     /* Constant part of Aᵀb: Jacobians, root, blocks. */
-    cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, 3, 3 * s->np, 1.0, s->Dt, nb, G, 3,
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, nb, 3, s->nbs, 1.0, s->P, s->nbs, W, 3,
                 0.0, s->rhs0, 3);
     double rt[3];
     for (int k = 0; k < 3; k++)

@@ -56,6 +56,8 @@ typedef struct mimic_synthesis {
     int nb, np, nbones, root, iters;
     mimic_synthesis_weights w;
     double *Dt;         /* 3np×nb gradients at the target points */
+    int nbs;            /* the source basis's functions */
+    double *P;          /* nb×nbs: Dtᵀ D_s, the Jacobian rows' Aᵀb per source weight */
     double *Kp;         /* np×nb values at the target points */
     double *Bm;         /* nbones×nb: K(a) − K(b) */
     int *bones;         /* nbones×2 */
@@ -90,11 +92,13 @@ mimic_result mimic_synthesis_add_rows(mimic_synthesis *s, const double *R, int n
 /* Cholesky-factors AᵀA (dpotrf). Called by the first frame if not before. */
 mimic_result mimic_synthesis_factor(mimic_synthesis *s, mimic_error *err);
 
-/* One frame: G (np×9) and fp (np×3) from mimic_analysis_frame of the source
- * frame; block_rhs[i] (nr_i×3, target-normalized) for each added block, or
- * block_rhs NULL / block_rhs[i] NULL for zero. Writes the target vertices
- * (nv×3 float, model units) to out, the weights to s->Wt. */
-mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *G, const double *fp,
+/* One frame: W (nbs×3, the source map's weights) and fp (the images of the
+ * root and of the bones' end points, indexed like the points) from
+ * mimic_analysis_frame of the source frame; block_rhs[i] (nr_i×3,
+ * target-normalized) for each added block, or block_rhs NULL / block_rhs[i]
+ * NULL for zero. Writes the target vertices (nv×3 float, model units) to
+ * out, the weights to s->Wt. */
+mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *W, const double *fp,
                                    const double *const *block_rhs, float *out,
                                    mimic_error *err);
 
