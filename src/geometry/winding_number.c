@@ -51,12 +51,16 @@ typedef struct wn_node {
     int left, right;        /* children, -1 for a leaf */
 } wn_node;
 
-typedef struct wn_tree {
-    wn_node *node;
+struct mimic_winding_tree {
+    const double *v;
+    const int *tri;
+    int ntri;
+    wn_node *node;          /* NULL below WN_TREE_MIN triangles: exact sums */
     int nnode;
     int *order;             /* triangle ids, grouped by leaf */
     double *cen;            /* ntri×3 centroids */
-} wn_tree;
+};
+typedef struct mimic_winding_tree wn_tree;
 
 static int wn_build(wn_tree *t, const double *v, const int *tri, int first, int count)
 {
@@ -138,10 +142,51 @@ static double wn_query(const wn_tree *t, const double *v, const int *tri, int id
     return wn_query(t, v, tri, nd->left, p) + wn_query(t, v, tri, nd->right, p);
 }
 
+mimic_result mimic_winding_tree_build(mimic_winding_tree **out, const double *v, const int *tri,
+                                      int ntri, mimic_error *err)
+{
+    wn_tree *t = calloc(1, sizeof *t);
+    if (!t) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    t->v = v;
+    t->tri = tri;
+    t->ntri = ntri;
+    if (ntri >= WN_TREE_MIN) {
+        t->node = mimic_calloc(2 * (size_t)ntri, sizeof *t->node);
+        t->order = mimic_calloc((size_t)ntri, sizeof *t->order);
+        t->cen = mimic_calloc(3 * (size_t)ntri, sizeof *t->cen);
+        if (!t->node || !t->order || !t->cen) {
+            mimic_winding_tree_free(t);
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        }
+        for (int i = 0; i < ntri; i++) {
+            t->order[i] = i;
+            for (int k = 0; k < 3; k++)
+                t->cen[3 * i + k] = (v[3 * tri[3 * i] + k] + v[3 * tri[3 * i + 1] + k] +
+                                     v[3 * tri[3 * i + 2] + k]) / 3.0;
+        }
+        wn_build(t, v, tri, 0, ntri);
+    }
+    *out = t;
+    return MIMIC_OK;
+}
+
+double mimic_winding_tree_query(const mimic_winding_tree *t, const double p[3])
+{
+    return t->node ? wn_query(t, t->v, t->tri, 0, p) : mimic_winding_number(t->v, t->tri, t->ntri, p);
+}
+
+void mimic_winding_tree_free(mimic_winding_tree *t)
+{
+    if (!t) return;
+    free(t->node);
+    free(t->order);
+    free(t->cen);
+    free(t);
+}
+
 typedef struct wn_job {
-    const double *v, *q;
-    const int *tri;
-    int ntri, first, last;
+    const double *q;
+    int first, last;
     const wn_tree *tree;
     double *out;
 } wn_job;
@@ -149,9 +194,7 @@ typedef struct wn_job {
 static void *wn_run(void *arg)
 {
     wn_job *j = arg;
-    for (int i = j->first; i < j->last; i++)
-        j->out[i] = j->tree ? wn_query(j->tree, j->v, j->tri, 0, j->q + 3 * i)
-                            : mimic_winding_number(j->v, j->tri, j->ntri, j->q + 3 * i);
+    for (int i = j->first; i < j->last; i++) j->out[i] = mimic_winding_tree_query(j->tree, j->q + 3 * i);
     return NULL;
 }
 
@@ -163,32 +206,19 @@ mimic_result mimic_winding_numbers(const double *v, const int *tri, int ntri, co
     if (threads < 1) threads = 1;
     if (threads > 64) threads = 64;
     if (threads > nq) threads = nq > 0 ? nq : 1;
-    wn_tree tree = {0}, *tp = NULL;
-    if (ntri >= WN_TREE_MIN && nq > 16) {
-        tree.node = mimic_calloc(2 * (size_t)ntri, sizeof *tree.node);
-        tree.order = mimic_calloc((size_t)ntri, sizeof *tree.order);
-        tree.cen = mimic_calloc(3 * (size_t)ntri, sizeof *tree.cen);
-        if (!tree.node || !tree.order || !tree.cen) {
-            free(tree.node);
-            free(tree.order);
-            free(tree.cen);
-            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        }
-        for (int i = 0; i < ntri; i++) {
-            tree.order[i] = i;
-            for (int k = 0; k < 3; k++)
-                tree.cen[3 * i + k] = (v[3 * tri[3 * i] + k] + v[3 * tri[3 * i + 1] + k] +
-                                       v[3 * tri[3 * i + 2] + k]) / 3.0;
-        }
-        wn_build(&tree, v, tri, 0, ntri);
-        tp = &tree;
+    if (nq <= 16) { /* a few queries: not worth a tree */
+        for (int i = 0; i < nq; i++) out[i] = mimic_winding_number(v, tri, ntri, q + 3 * i);
+        return MIMIC_OK;
     }
+    wn_tree *tree;
+    mimic_result r = mimic_winding_tree_build(&tree, v, tri, ntri, err);
+    if (r) return r;
     wn_job jobs[64];
     pthread_t tid[64];
     int started[64] = {0};
     for (int t = 0; t < threads; t++)
-        jobs[t] = (wn_job){v, q, tri, ntri, (int)((long long)nq * t / threads),
-                           (int)((long long)nq * (t + 1) / threads), tp, out};
+        jobs[t] = (wn_job){q, (int)((long long)nq * t / threads),
+                           (int)((long long)nq * (t + 1) / threads), tree, out};
     /* A thread that fails to start has its share run here instead. */
     for (int t = 1; t < threads; t++) {
         started[t] = pthread_create(&tid[t], NULL, wn_run, &jobs[t]) == 0;
@@ -197,8 +227,6 @@ mimic_result mimic_winding_numbers(const double *v, const int *tri, int ntri, co
     wn_run(&jobs[0]);
     for (int t = 1; t < threads; t++)
         if (started[t]) pthread_join(tid[t], NULL);
-    free(tree.node);
-    free(tree.order);
-    free(tree.cen);
+    mimic_winding_tree_free(tree);
     return MIMIC_OK;
 }

@@ -25,4 +25,11 @@ double mimic_winding_number(const double *v, const int *tri, int ntri, const dou
  * inside/outside test. */
 mimic_result mimic_winding_numbers(const double *v, const int *tri, int ntri, const double *q,
                                    int nq, int threads, double *out, mimic_error *err);
+/* The same, for queries one at a time: a tree over the triangles (exact sums
+ * below 2048 triangles). v and tri must outlive it. */
+typedef struct mimic_winding_tree mimic_winding_tree;
+mimic_result mimic_winding_tree_build(mimic_winding_tree **t, const double *v, const int *tri,
+                                      int ntri, mimic_error *err);
+double mimic_winding_tree_query(const mimic_winding_tree *t, const double p[3]);
+void mimic_winding_tree_free(mimic_winding_tree *t);
 #endif

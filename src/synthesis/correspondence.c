@@ -42,7 +42,7 @@ static void rotation_between(const double a[3], const double b[3], double R[9])
  * winding number drops below 1/2. Hits on inner layers (overlapping armour
  * pieces, a separate head) are passed. eps: model-unit step beyond a hit.
  * Returns 0 when the ray never leaves within tmax. */
-static int exit_t(const mimic_bvh *b, const mimic_body *body, const double o[3],
+static int exit_t(const mimic_bvh *b, const mimic_winding_tree *body, const double o[3],
                   const double d[3], double tmax, double eps, double *t_out)
 {
     double t = 0, step = eps / sqrt(dot3(d, d));
@@ -50,7 +50,7 @@ static int exit_t(const mimic_bvh *b, const mimic_body *body, const double o[3],
         if (!mimic_bvh_ray(b, o, d, t + 1e-3 * step, tmax, &t, NULL)) return 0;
         double q[3];
         for (int c = 0; c < 3; c++) q[c] = o[c] + (t + step) * d[c];
-        if (mimic_winding_number(body->v, body->tri, body->ntri, q) < 0.5) {
+        if (mimic_winding_tree_query(body, q) < 0.5) {
             *t_out = t;
             return 1;
         }
@@ -69,6 +69,14 @@ mimic_result mimic_surface_correspondence(const mimic_body *tgt, const mimic_bod
     if (r) return r;
     if ((r = mimic_bvh_build(&bs, src->v, src->nv, src->tri, src->ntri, err))) {
         mimic_bvh_free(&bt);
+        return r;
+    }
+    mimic_winding_tree *wt = NULL, *ws = NULL;
+    if ((r = mimic_winding_tree_build(&wt, tgt->v, tgt->tri, tgt->ntri, err)) ||
+        (r = mimic_winding_tree_build(&ws, src->v, src->tri, src->ntri, err))) {
+        mimic_winding_tree_free(wt);
+        mimic_bvh_free(&bt);
+        mimic_bvh_free(&bs);
         return r;
     }
     /* The step beyond a hit: 1e-3 of each body's bounding-box diagonal. */
@@ -147,9 +155,9 @@ mimic_result mimic_surface_correspondence(const mimic_body *tgt, const mimic_bod
                outside a body are kept: dropping them (and so leaving parts
                of the target surface without data) measured worse. */
             double rt, rs;
-            if (!exit_t(&bt, tgt, foot_t, u, 2.0, eps_t, &rt)) rt = 1.0;
+            if (!exit_t(&bt, wt, foot_t, u, 2.0, eps_t, &rt)) rt = 1.0;
             if (rt < 0.95) continue;
-            if (!exit_t(&bs, src, foot_s, us, 8.0, eps_s, &rs)) continue;
+            if (!exit_t(&bs, ws, foot_s, us, 8.0, eps_s, &rs)) continue;
             double s = rs / rt;
             if (s < MIN_RATIO || s > 1 / MIN_RATIO) continue;
             for (int l = 0; l < nd; l++, out++)
@@ -160,6 +168,8 @@ mimic_result mimic_surface_correspondence(const mimic_body *tgt, const mimic_bod
             break;
         }
     }
+    mimic_winding_tree_free(wt);
+    mimic_winding_tree_free(ws);
     mimic_bvh_free(&bt);
     mimic_bvh_free(&bs);
     *kept = out;
