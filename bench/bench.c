@@ -1,10 +1,15 @@
 /* make bench: calibration time and per-frame analysis / synthesis
  * milliseconds of mimic_retarget on real characters, 2 threads.
+ * Source BCN_Epileptic and target the MakeHuman body (human.zae, joints
+ * data/human.joints.json), each welded and refined to 20,000 vertices by
+ * longest-edge splitting (skin weights interpolated). Configurations: the
+ * harmonic method alone (--no-context) and with the Context Graph (the
+ * default), frames streamed one at a time and in batches of 16.
  * Prints a table, then one stable line per configuration:
  *   bench NAME source_vertices=N target_vertices=N frames=N calib_s=X
  *         analysis_ms=X synthesis_ms=X total_ms=X
  * (per-frame medians over RUNS passes of the clip; skinning the source clip
- * is not counted). */
+ * is not counted; calib_s is all one-time work for the pair). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +18,7 @@
 #include "refine.h"
 
 #define RUNS 3
+#define BATCH 16
 
 static int cmp_d(const void *a, const void *b)
 {
@@ -20,48 +26,31 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* NAME: the source (refined to ≥ 20K vertices) retargeted onto the target
- * (refined likewise; joints from tgt_joints when not NULL). */
-static int bench(const char *name, const char *src_path, const char *tgt_path,
-                 const char *tgt_joints)
+static int fail(const char *what, const mimic_error *err)
 {
-    mimic_character src, tgt;
+    fprintf(stderr, "bench: %s: %s\n", what, err->msg);
+    return 1;
+}
+
+/* One configuration: RUNS calibrations, each followed by the whole clip. */
+static int bench(const char *name, const mimic_character *src, const mimic_character *tgt,
+                 const mimic_anim *a, int no_context, int batch)
+{
     mimic_error err = {{0}};
-    if (mimic_load(src_path, NULL, &src, &err) || mimic_load(tgt_path, NULL, &tgt, &err)) {
-        fprintf(stderr, "bench: %s\n", err.msg);
-        return 1;
-    }
-    if (tgt_joints) {
-        mimic_up up;
-        mimic_skeleton_free(&tgt.skel);
-        if (mimic_read_joints(tgt_joints, &tgt.skel, &up, &err)) {
-            fprintf(stderr, "bench: %s: %s\n", tgt_joints, err.msg);
-            return 1;
-        }
-    }
-    if (bench_refine(&src, 20000) || bench_refine(&tgt, 20000)) {
-        fprintf(stderr, "bench: refinement failed\n");
-        return 1;
-    }
-    mimic_anim a;
-    if (mimic_bake_clip(&src, &src.clips[0], 0, &a, &err)) {
-        fprintf(stderr, "bench: %s\n", err.msg);
-        return 1;
-    }
-    mimic_retarget_options o = {.threads = 2};
-    mimic_retarget *rt;
+    mimic_retarget_options o = {.threads = 2, .no_context = no_context};
     double calib[RUNS], an[RUNS], sy[RUNS];
-    float *out = malloc(sizeof(float) * 3 * (size_t)tgt.mesh.nv);
+    size_t fs = 3 * (size_t)a->nv, ft = 3 * (size_t)tgt->mesh.nv;
+    float *out = malloc(sizeof(float) * ft * (batch ? BATCH : 1));
+    if (!out) return 1;
     for (int run = 0; run < RUNS; run++) {
-        if (mimic_retarget_create(&rt, &src, &tgt, &o, &err)) {
-            fprintf(stderr, "bench: %s\n", err.msg);
-            return 1;
+        mimic_retarget *rt;
+        if (mimic_retarget_create(&rt, src, tgt, &o, &err)) return fail(name, &err);
+        for (int k = 0; k < a->frames; k += batch ? BATCH : 1) {
+            int n = batch ? (a->frames - k < BATCH ? a->frames - k : BATCH) : 1;
+            mimic_result r = batch ? mimic_retarget_frames(rt, n, a->pos + (size_t)k * fs, out, &err)
+                                   : mimic_retarget_frame(rt, a->pos + (size_t)k * fs, out, NULL, &err);
+            if (r) return fail(name, &err);
         }
-        for (int k = 0; k < a.frames; k++)
-            if (mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, out, NULL, &err)) {
-                fprintf(stderr, "bench: %s\n", err.msg);
-                return 1;
-            }
         mimic_retarget_info info;
         mimic_retarget_get_info(rt, &info);
         calib[run] = info.calib_s;
@@ -72,15 +61,14 @@ static int bench(const char *name, const char *src_path, const char *tgt_path,
     qsort(calib, RUNS, sizeof(double), cmp_d);
     qsort(an, RUNS, sizeof(double), cmp_d);
     qsort(sy, RUNS, sizeof(double), cmp_d);
-    printf("%-12s %8d %8d %6d %8.2f %10.3f %11.3f %9.3f\n", name, src.mesh.nv, tgt.mesh.nv,
-           a.frames, calib[RUNS / 2], an[RUNS / 2], sy[RUNS / 2], an[RUNS / 2] + sy[RUNS / 2]);
+    double c = calib[RUNS / 2], x = an[RUNS / 2], y = sy[RUNS / 2];
+    printf("%-22s %8d %8d %6d %8.2f %12.3f %12.3f %9.3f\n", name, src->mesh.nv, tgt->mesh.nv,
+           a->frames, c, x, y, x + y);
     printf("bench %s source_vertices=%d target_vertices=%d frames=%d calib_s=%.3f analysis_ms=%.3f "
-           "synthesis_ms=%.3f total_ms=%.3f\n", name, src.mesh.nv, tgt.mesh.nv, a.frames,
-           calib[RUNS / 2], an[RUNS / 2], sy[RUNS / 2], an[RUNS / 2] + sy[RUNS / 2]);
+           "synthesis_ms=%.3f total_ms=%.3f\n", name, src->mesh.nv, tgt->mesh.nv, a->frames, c, x, y,
+           x + y);
+    fflush(stdout);
     free(out);
-    mimic_anim_free(&a);
-    mimic_character_free(&src);
-    mimic_character_free(&tgt);
     return 0;
 }
 
@@ -90,7 +78,28 @@ int main(void)
     char bcn[1024], human[1024];
     snprintf(bcn, sizeof bcn, "%s/X/BCN_Epileptic.X", models ? models : "/usr/share/assimp/models");
     snprintf(human, sizeof human, "%s/Collada/human.zae", models ? models : "/usr/share/assimp/models");
-    printf("%-12s %8s %8s %6s %8s %10s %11s %9s\n", "config", "src_v", "tgt_v", "frames", "calib_s",
-           "analysis_ms", "synthesis_ms", "total_ms");
-    return bench("bcn_human_stream", bcn, human, "data/human.joints.json");
+    mimic_character src, tgt;
+    mimic_error err = {{0}};
+    mimic_up up;
+    if (mimic_load(bcn, NULL, &src, &err)) return fail(bcn, &err);
+    if (mimic_load(human, NULL, &tgt, &err)) return fail(human, &err);
+    mimic_skeleton_free(&tgt.skel);
+    if (mimic_read_joints("data/human.joints.json", &tgt.skel, &up, &err))
+        return fail("data/human.joints.json", &err);
+    if (bench_refine(&src, 20000) || bench_refine(&tgt, 20000)) {
+        fprintf(stderr, "bench: refinement failed\n");
+        return 1;
+    }
+    mimic_anim a;
+    if (mimic_bake_clip(&src, &src.clips[0], 0, &a, &err)) return fail(bcn, &err);
+    printf("%-22s %8s %8s %6s %8s %12s %12s %9s\n", "config", "src_v", "tgt_v", "frames",
+           "calib_s", "analysis_ms", "synthesis_ms", "total_ms");
+    int rc = bench("harmonic_stream", &src, &tgt, &a, 1, 0) ||
+             bench("harmonic_batch16", &src, &tgt, &a, 1, 1) ||
+             bench("context_stream", &src, &tgt, &a, 0, 0) ||
+             bench("context_batch16", &src, &tgt, &a, 0, 1);
+    mimic_anim_free(&a);
+    mimic_character_free(&src);
+    mimic_character_free(&tgt);
+    return rc;
 }

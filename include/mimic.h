@@ -338,6 +338,7 @@ typedef struct mimic_retarget_options {
     double w_smooth, w_pos, w_bone;      /* < 0 turns a term off */
     double w_spatial, w_volume;          /* Context Graph; < 0 turns a term off */
     int no_context;         /* 1: no Context Graph */
+    double graph_max_edge;  /* longest Context Graph edge, fraction of height */
     int bone_points;        /* Jacobian points per bone besides the joints */
     mimic_calibration calibration;
     int threads;            /* 0: 2 */
@@ -389,6 +390,13 @@ const double *mimic_retarget_calibration(const mimic_retarget *rt, int side);
  * tgt_out may be NULL (and must be, with analysis_only). */
 mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
                                   float *fit_out, mimic_error *err);
+
+/* n frames at once: src_frames (n × source nv×3) → tgt_out (n × target
+ * nv×3). The same result as n calls of mimic_retarget_frame, with the target
+ * vertices of all n evaluated in one matrix product (faster per frame from a
+ * few frames on). */
+mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_frames,
+                                   float *tgt_out, mimic_error *err);
 
 void mimic_retarget_destroy(mimic_retarget *rt);
 

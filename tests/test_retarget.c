@@ -91,6 +91,38 @@ TEST(rigid_motion_is_exact)
     mimic_character_free(&c);
 }
 
+/* A batch gives the frames one call at a time gives (the kernel products are
+ * summed in another order: float rounding). */
+TEST(batch_equals_stream)
+{
+    mimic_character c;
+    mimic_anim a;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, NULL, &e_));
+    if (!rt) return;
+    int n = 8;
+    size_t fs = 3 * (size_t)c.mesh.nv;
+    float *one = malloc(sizeof(float) * fs * n), *all = malloc(sizeof(float) * fs * n);
+    for (int k = 0; k < n; k++) CHECK_OK(mimic_retarget_frame(rt, a.pos + k * 10 * fs, one + k * fs, NULL, &e_));
+    float *src = malloc(sizeof(float) * fs * n);
+    for (int k = 0; k < n; k++) memcpy(src + k * fs, a.pos + k * 10 * fs, fs * sizeof(float));
+    CHECK_OK(mimic_retarget_frames(rt, n, src, all, &e_));
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up), dmax = 0;
+    for (size_t i = 0; i < fs * n; i++) dmax = fmax(dmax, fabs(one[i] - all[i]));
+    CHECK(dmax < 1e-5 * h);
+    mimic_retarget_info info;
+    mimic_retarget_get_info(rt, &info);
+    CHECK(info.frames == 2 * n);
+    free(one);
+    free(all);
+    free(src);
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
+}
+
 TEST(refuses_without_joints)
 {
     mimic_character s, t;
@@ -171,6 +203,7 @@ int main(void)
 {
     RUN(self_retarget_bcn);
     RUN(rigid_motion_is_exact);
+    RUN(batch_equals_stream);
     RUN(refuses_without_joints);
     RUN(scaled_copy_target);
     DONE("retarget");

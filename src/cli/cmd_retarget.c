@@ -68,14 +68,16 @@ int cmd_retarget(int argc, char **argv)
     res.fps = a.fps;
     snprintf(res.name, sizeof res.name, "%s", a.name);
     double t0 = now_s();
-    for (int k = 0; k < a.frames; k++) {
-        r = mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, res.pos + (size_t)k * 3 * res.nv,
-                                 NULL, &err);
+    /* Batches of 16: the target vertices of a batch are one matrix product. */
+    for (int k = 0; k < a.frames; k += 16) {
+        int n = a.frames - k < 16 ? a.frames - k : 16;
+        r = mimic_retarget_frames(rt, n, a.pos + (size_t)k * 3 * a.nv,
+                                  res.pos + (size_t)k * 3 * res.nv, &err);
         if (r) {
             rc = cli_report(in[0], r, &err);
             goto done;
         }
-        cli_progress("retarget", k + 1, a.frames);
+        cli_progress("retarget", k + n, a.frames);
     }
     double per_frame_ms = 1e3 * (now_s() - t0) / a.frames;
     if ((rc = cli_write_anim(out, &tgt.mesh, &res, tgt.up))) goto done;

@@ -27,6 +27,7 @@ const char *cli_pair_help =
     "                         a negative weight turns the term off)\n"
     "  --w-spatial W --w-volume W            Context Graph weights\n"
     "  --no-context           without the Context Graph\n"
+    "  --graph-max-edge L     longest Context Graph edge, fraction of height (0.5)\n"
     "  --bone-points N        Jacobian points inside each bone besides its joints (8)\n"
     "  --calibration bind|apose|auto   calibration pose (default auto: rigged\n"
     "                         characters are re-posed into an A-pose through the rig)\n"
@@ -69,6 +70,11 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     else if ((v = cli_opt(argc, argv, i, "--w-spatial"))) o->w_spatial = cli_num("--w-spatial", v);
     else if ((v = cli_opt(argc, argv, i, "--w-volume"))) o->w_volume = cli_num("--w-volume", v);
     else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
+    else if ((v = cli_opt(argc, argv, i, "--graph-max-edge"))) {
+        o->graph_max_edge = cli_num("--graph-max-edge", v);
+        if (!(o->graph_max_edge > 0 && o->graph_max_edge <= 2))
+            exit(cli_usage(argv[0], "--graph-max-edge must be in (0, 2]"));
+    }
     else if ((v = cli_opt(argc, argv, i, "--bone-points"))) {
         o->bone_points = cli_int("--bone-points", v);
         if (o->bone_points < 0 || o->bone_points > 16) exit(cli_usage(argv[0], "--bone-points must be in [0, 16]"));

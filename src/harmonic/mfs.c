@@ -123,6 +123,42 @@ void mimic_mfs_eval_apply(mimic_mfs_eval *ev, const double *W, float *out)
     }
 }
 
+mimic_result mimic_mfs_eval_apply_batch(mimic_mfs_eval *ev, int nf, const double *W, float *out,
+                                        mimic_error *err)
+{
+    if (ev->n == 0 || nf <= 0) return MIMIC_OK;
+    int na = ev->na, nb = na + 4, c = 3 * nf;
+    if (nf > ev->batch_cap) {
+        free(ev->Wb);
+        free(ev->tb);
+        ev->Wb = mimic_calloc((size_t)na * c, sizeof *ev->Wb);
+        ev->tb = mimic_calloc((size_t)ev->n * c, sizeof *ev->tb);
+        ev->batch_cap = ev->Wb && ev->tb ? nf : 0;
+        if (!ev->batch_cap)
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (batch of %d frames)", nf);
+    }
+    for (int f = 0; f < nf; f++)
+        for (int j = 0; j < na; j++)
+            for (int k = 0; k < 3; k++)
+                ev->Wb[(size_t)j * c + 3 * f + k] = (float)W[(size_t)f * nb * 3 + 3 * j + k];
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ev->n, c, na, 1.0f, ev->K, na, ev->Wb,
+                c, 0.0f, ev->tb, c);
+    double inv = 1.0 / ev->scale;
+    for (int f = 0; f < nf; f++) {
+        const double *L = W + (size_t)f * nb * 3 + 3 * na;   /* rows: 1, x, y, z */
+        float *o = out + (size_t)f * ev->n * 3;
+        for (int i = 0; i < ev->n; i++) {
+            const double *x = ev->x + 3 * i;
+            for (int k = 0; k < 3; k++) {
+                double y = L[k] + x[0] * L[3 + k] + x[1] * L[6 + k] + x[2] * L[9 + k] +
+                           (double)ev->tb[(size_t)i * c + 3 * f + k];
+                o[3 * i + k] = (float)(y * inv + ev->center[k]);
+            }
+        }
+    }
+    return MIMIC_OK;
+}
+
 void mimic_mfs_eval_free(mimic_mfs_eval *ev)
 {
     if (!ev) return;
@@ -131,5 +167,7 @@ void mimic_mfs_eval_free(mimic_mfs_eval *ev)
     free(ev->Wk);
     free(ev->tmp);
     free(ev->y);
+    free(ev->Wb);
+    free(ev->tb);
     memset(ev, 0, sizeof *ev);
 }

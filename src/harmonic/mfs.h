@@ -68,6 +68,8 @@ typedef struct mimic_mfs_eval {
     float *Wk, *tmp;    /* scratch: na×3 kernel weights, n×3 kernel part */
     double *y;          /* n×3: the last map's normalized output, in double */
     double center[3], scale;    /* of the basis whose map's output is written */
+    int batch_cap;              /* frames the batch scratch below holds */
+    float *Wb, *tb;             /* na×3·batch_cap weights, n×3·batch_cap products */
 } mimic_mfs_eval;
 
 /* Builds the evaluator of basis b at the n points pts (n×3, model units of
@@ -79,6 +81,13 @@ mimic_result mimic_mfs_eval_prepare(mimic_mfs_eval *ev, const mimic_harmonic_bas
  * denormalized; ev->y keeps it normalized in double. out may be NULL. Uses
  * ev's scratch: one call at a time per evaluator. */
 void mimic_mfs_eval_apply(mimic_mfs_eval *ev, const double *W, float *out);
+
+/* Several maps at once: W is nf weight matrices (nf×nb×3, one after the
+ * other), out receives nf×n×3 floats (model units). One n×na by na×3nf
+ * product instead of nf thin ones, so the kernel matrix is read once.
+ * Does not set ev->y. */
+mimic_result mimic_mfs_eval_apply_batch(mimic_mfs_eval *ev, int nf, const double *W, float *out,
+                                        mimic_error *err);
 
 void mimic_mfs_eval_free(mimic_mfs_eval *ev);
 #endif

@@ -10,6 +10,8 @@
 #include "harmonic/analysis.h"
 #include "harmonic/singularities.h"
 #include "synthesis/correspondence.h"
+#include "context/graph.h"
+#include "context/segment.h"
 #include "synthesis/synthesis.h"
 #include "util/util.h"
 
@@ -22,6 +24,11 @@ struct mimic_retarget {
     mimic_mfs_eval fit;         /* source map at the source calibration vertices */
     int fit_ready;
     double *W, *G, *fp;
+    mimic_context_graph cg;     /* Context Graph rows (METHOD.md §5) */
+    int blk[2];                 /* their synthesis blocks: spatial, volume (-1: none) */
+    double *crhs[2];            /* their per-frame right-hand sides */
+    double *batch_w;            /* batch_cap×nb×3 target weights of a batch */
+    int batch_cap;
     mimic_retarget_info info;
     int analysis_only;
 };
@@ -135,6 +142,46 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
     return MIMIC_OK;
 }
 
+/* The Context Graph's spatial and volume rows, added to the synthesis before
+ * it is factored; their right-hand sides change per frame. js/jt: the
+ * calibration joints of each side; points: the target's bone points (the
+ * volume term rotates by their Jacobians). */
+static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options *o,
+                                const double *js, const double *jt, const double *points,
+                                int np, mimic_error *err)
+{
+    const mimic_character *src = rt->src, *tgt = rt->tgt;
+    unsigned char *ds = mimic_calloc((size_t)src->skel.njoints, 1);
+    unsigned char *dt = mimic_calloc((size_t)tgt->skel.njoints, 1);
+    mimic_result r = MIMIC_OK;
+    if (!ds || !dt) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (!r) {
+        mimic_deforming_joints(src, ds);
+        mimic_deforming_joints(tgt, dt);
+        mimic_context_input ci = {
+            .src_mesh = &src->mesh, .tgt_mesh = &tgt->mesh, .src_calib = rt->calib[0],
+            .tgt_calib = rt->calib[1], .src_skel = &src->skel, .tgt_skel = &tgt->skel,
+            .src_joints = js, .tgt_joints = jt, .src_deforming = ds, .tgt_deforming = dt,
+            .src_up = src->up, .tgt_up = tgt->up, .src_basis = &rt->basis[0],
+            .tgt_basis = &rt->basis[1], .points = points, .np = np};
+        mimic_context_options co = {.max_edge = o->graph_max_edge};
+        r = mimic_context_graph_build(&rt->cg, &ci, &co, err);
+    }
+    free(ds);
+    free(dt);
+    if (r) return r;
+    double w[2] = {o->w_spatial ? o->w_spatial : 10, o->w_volume ? o->w_volume : 1};
+    int nr[2] = {rt->cg.nr_spatial, rt->cg.nr_volume};
+    const double *R[2] = {rt->cg.R_spatial, rt->cg.R_volume};
+    for (int b = 0; b < 2 && !r; b++) {
+        if (!(w[b] > 0) || nr[b] == 0) continue;
+        if (!(rt->crhs[b] = mimic_calloc(3 * (size_t)nr[b], sizeof(double))))
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        else r = mimic_synthesis_add_rows(&rt->syn, R[b], nr[b], w[b], &rt->blk[b], err);
+    }
+    return r;
+}
+
 mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *o,
                                    mimic_error *err)
@@ -156,6 +203,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     if (!rt) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     rt->src = src;
     rt->tgt = tgt;
+    rt->blk[0] = rt->blk[1] = -1;
     mimic_result r = MIMIC_OK;
     int ms = src->skel.njoints, mt = tgt->skel.njoints;
     double *js = mimic_calloc(3 * (size_t)ms, sizeof(double));
@@ -302,6 +350,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
                                 .points = points_t, .np = np, .bones = bones, .nbones = nbones,
                                 .root = 0, .up = tgt->up == MIMIC_UP_Z ? 2 : 1};
     if ((r = mimic_synthesis_prepare(&rt->syn, &st, &rt->an, &w, err))) goto done;
+    if (!o->no_context && (r = add_context(rt, o, js, jt, points_t, np_bone, err))) goto done;
     if ((r = mimic_synthesis_factor(&rt->syn, err))) goto done;
     rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double));
     rt->G = mimic_calloc((size_t)np * 9, sizeof(double));
@@ -346,8 +395,11 @@ const double *mimic_retarget_calibration(const mimic_retarget *rt, int side)
     return rt->calib[side ? 1 : 0];
 }
 
-mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
-                                  float *fit_out, mimic_error *err)
+/* Analysis of one source frame, then its synthesis solve: the target's
+ * weights are left in rt->syn.Wt; the target vertices go to tgt_out unless
+ * it is NULL (the batch path evaluates them later, all frames at once). */
+static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
+                                float *fit_out, int solve, mimic_error *err)
 {
     if (!mimic_all_finite_f(src_frame, 3 * (size_t)rt->src->mesh.nv))
         return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
@@ -365,12 +417,52 @@ mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, fl
         }
         mimic_mfs_eval_apply(&rt->fit, rt->W, fit_out);
     }
-    if (!tgt_out || rt->analysis_only) return MIMIC_OK;
+    if (!solve || rt->analysis_only) return MIMIC_OK;
     t1 = now_s();
-    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, NULL, tgt_out, err);
+    const double *brhs[2] = {NULL, NULL};
+    if (rt->blk[0] >= 0 || rt->blk[1] >= 0) {
+        mimic_context_graph_rhs(&rt->cg, src_frame, rt->G, rt->crhs[0], rt->crhs[1]);
+        for (int b = 0; b < 2; b++)
+            if (rt->blk[b] >= 0) brhs[rt->blk[b]] = rt->crhs[b];
+    }
+    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, brhs, tgt_out, err);
     rt->info.synthesis_s += now_s() - t1;
-    if (r) return r;
+    return r;
+}
+
+mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
+                                  float *fit_out, mimic_error *err)
+{
+    mimic_result r = solve_frame(rt, src_frame, tgt_out, fit_out, tgt_out != NULL, err);
+    if (r || !tgt_out || rt->analysis_only) return r;
     if (!mimic_all_finite_f(tgt_out, 3 * (size_t)rt->tgt->mesh.nv))
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");
+    return MIMIC_OK;
+}
+
+mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_frames,
+                                   float *tgt_out, mimic_error *err)
+{
+    if (rt->analysis_only) return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: analysis only");
+    if (n <= 0) return MIMIC_OK;
+    size_t nw = (size_t)rt->syn.nb * 3;
+    if (n > rt->batch_cap) {
+        double *w = mimic_realloc(rt->batch_w, (size_t)n * nw, sizeof(double));
+        if (!w) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (batch of %d frames)", n);
+        rt->batch_w = w;
+        rt->batch_cap = n;
+    }
+    size_t ns = 3 * (size_t)rt->src->mesh.nv, nt = 3 * (size_t)rt->tgt->mesh.nv;
+    for (int f = 0; f < n; f++) {
+        mimic_result r = solve_frame(rt, src_frames + (size_t)f * ns, NULL, NULL, 1, err);
+        if (r) return r;
+        memcpy(rt->batch_w + (size_t)f * nw, rt->syn.Wt, nw * sizeof(double));
+    }
+    double t0 = now_s();
+    mimic_result r = mimic_mfs_eval_apply_batch(&rt->syn.eval, n, rt->batch_w, tgt_out, err);
+    rt->info.synthesis_s += now_s() - t0;
+    if (r) return r;
+    if (!mimic_all_finite_f(tgt_out, (size_t)n * nt))
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");
     return MIMIC_OK;
 }
@@ -385,6 +477,10 @@ void mimic_retarget_destroy(mimic_retarget *rt)
     mimic_analysis_free(&rt->an);
     mimic_synthesis_free(&rt->syn);
     if (rt->fit_ready) mimic_mfs_eval_free(&rt->fit);
+    mimic_context_graph_free(&rt->cg);
+    free(rt->crhs[0]);
+    free(rt->crhs[1]);
+    free(rt->batch_w);
     free(rt->W);
     free(rt->G);
     free(rt->fp);
