@@ -1,10 +1,12 @@
 /* The retargeting measurements (src/eval/metrics.h) and the LBS baseline on
  * real characters: penetration of a rest pose and of a mesh pushed through
  * itself, contacts and jerk of a clip against itself, the LBS baseline on
- * the same rig against the rig's own skinning, volumes of a closed mesh. */
+ * the same rig against the rig's own skinning, volumes of a closed mesh;
+ * the evidence's target variants (inflation, re-proportioned limbs). */
 #include "check.h"
 #include "eval/lbs_baseline.h"
 #include "eval/metrics.h"
+#include "eval/variants.h"
 #include "util/util.h"
 
 typedef struct body {
@@ -216,10 +218,138 @@ TEST(volume_of_closed_cube) {
     mimic_mesh_free(&m);
 }
 
+/* Inflation by 3% of the height: every vertex with a normal moves by exactly
+ * 0.03·h, along its welded area-weighted normal (outward: the moved vertex
+ * lies on the normal's side of its incident triangles' plane), and copies of
+ * one welded vertex stay together. */
+TEST(inflate_moves_along_normals) {
+    mimic_character c = {0}, o = {0};
+    const char *path = cube2_model("snoutx10k/snoutx10k.iqm");
+    CHECK_OK(mimic_load(path, NULL, &c, &e_));
+    CHECK_OK(mimic_load(path, NULL, &o, &e_));
+    double h = mimic_height(o.mesh.v, o.mesh.nv, o.up);
+    CHECK_OK(mimic_variant_inflate(&c, 0.03, &e_));
+    int moved = 0, exact = 0, apart = 0, outward = 0;
+    double *first = mimic_calloc(3 * (size_t)o.mesh.nwelded, sizeof(double));
+    unsigned char *seen = mimic_calloc((size_t)o.mesh.nwelded, 1);
+    for (int i = 0; i < o.mesh.nv; i++) {
+        double d[3], l = 0;
+        for (int k = 0; k < 3; k++) d[k] = c.mesh.v[3 * i + k] - o.mesh.v[3 * i + k], l += d[k] * d[k];
+        l = sqrt(l);
+        moved += l > 0;
+        exact += fabs(l - 0.03 * h) < 1e-9 * h;
+        int w = o.mesh.weld[i];
+        if (!seen[w]) seen[w] = 1, memcpy(first + 3 * w, c.mesh.v + 3 * i, 3 * sizeof(double));
+        else apart += memcmp(first + 3 * w, c.mesh.v + 3 * i, 3 * sizeof(double)) != 0;
+    }
+    for (int t = 0; t < o.mesh.ntri; t++) {
+        const int *f = o.mesh.tri + 3 * t;
+        const double *a = o.mesh.v + 3 * f[0], *b = o.mesh.v + 3 * f[1], *e = o.mesh.v + 3 * f[2];
+        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {e[0] - a[0], e[1] - a[1], e[2] - a[2]};
+        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        double s = 0;
+        for (int k = 0; k < 3; k++) s += n[k] * (c.mesh.v[3 * f[0] + k] - a[k]);
+        outward += s > 0;
+    }
+    CHECK(moved == o.mesh.nv);
+    CHECK(exact == o.mesh.nv);
+    CHECK(apart == 0);
+    /* a corner's area-weighted normal can lean away from a sliver's plane,
+     * but on a body surface almost every corner moves out of it */
+    CHECK(outward > 0.97 * o.mesh.ntri);
+    free(first);
+    free(seen);
+    mimic_character_free(&c);
+    mimic_character_free(&o);
+}
+
+static double bone_len(const mimic_skeleton *s, int j) {
+    const double *a = s->joints[j].pos, *b = s->joints[s->joints[j].parent].pos;
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* Legs 1.2, arms 0.85 on snoutx10k (whose hand hangs off an IK chain) and
+ * BCN_Epileptic: the leg and arm bones below the limb roots change length by
+ * exactly the factors, the hips and shoulders do not move, the hand joint
+ * follows the shortened forearm, the re-skinned bind mesh keeps its welding
+ * and topology, and the new rig's bind pose reproduces it; factors 1 change
+ * nothing. */
+TEST(proportions_scale_limbs) {
+    const char *paths[2] = {cube2_model("snoutx10k/snoutx10k.iqm"), assimp_model("X/BCN_Epileptic.X")};
+    const char *shin[2] = {"Shin.L", "B_Knee_Left"}, *thigh[2] = {"Thigh.L", "B_Hip_Left"};
+    const char *fore[2] = {"LowerArm.R", "B_ForeArm_Right"}, *upper[2] = {"UpperArm.R", "B_UpperArm_Right"};
+    const char *hand[2] = {"HandGoal.R", "B_Hand_Right"}, *wrist[2] = {"Hand.R", "B_Hand_Right"};
+    for (int ci = 0; ci < 2; ci++) {
+        mimic_character c = {0}, o = {0};
+        CHECK_OK(mimic_load(paths[ci], NULL, &c, &e_));
+        CHECK_OK(mimic_load(paths[ci], NULL, &o, &e_));
+        mimic_proportions p = {0}, one = {0};
+        CHECK_OK(mimic_proportions_init(&one, &o.skel, o.up, 1, 1, &e_));
+        int n = o.skel.njoints;
+        double *G = mimic_calloc(16 * (size_t)n, sizeof(double)), *Gn = mimic_calloc(16 * (size_t)n, sizeof(double));
+        mimic_pose_globals(&o.skel, NULL, 0, G);
+        mimic_proportions_globals(&one, G, Gn);
+        double dmax = 0;
+        for (int k = 0; k < 16 * n; k++) dmax = fmax(dmax, fabs(G[k] - Gn[k]));
+        CHECK(dmax == 0);
+        CHECK_OK(mimic_proportions_init(&p, &o.skel, o.up, 1.2, 0.85, &e_));
+        CHECK_OK(mimic_proportions_apply(&p, &c, &e_));
+        int js = mimic_skeleton_find(&o.skel, shin[ci]), jt = mimic_skeleton_find(&o.skel, thigh[ci]);
+        int jf = mimic_skeleton_find(&o.skel, fore[ci]), ju = mimic_skeleton_find(&o.skel, upper[ci]);
+        int jh = mimic_skeleton_find(&o.skel, hand[ci]), jw = mimic_skeleton_find(&o.skel, wrist[ci]);
+        CHECK(js >= 0 && jt >= 0 && jf >= 0 && ju >= 0 && jh >= 0 && jw >= 0);
+        if (js < 0 || jt < 0 || jf < 0 || ju < 0 || jh < 0 || jw < 0) return;
+        CHECK_NEAR(bone_len(&c.skel, js) / bone_len(&o.skel, js), 1.2, 1e-9);
+        CHECK_NEAR(bone_len(&c.skel, jf) / bone_len(&o.skel, jf), 0.85, 1e-9);
+        for (int k = 0; k < 3; k++) {
+            CHECK_NEAR(c.skel.joints[jt].pos[k], o.skel.joints[jt].pos[k], 1e-12);
+            CHECK_NEAR(c.skel.joints[ju].pos[k], o.skel.joints[ju].pos[k], 1e-12);
+            /* the skinned hand stays at the wrist, 0.85 of the way along the arm */
+            CHECK_NEAR(c.skel.joints[jh].pos[k] - c.skel.joints[jw].pos[k],
+                       0.85 * (o.skel.joints[jh].pos[k] - o.skel.joints[jw].pos[k]), 1e-9);
+        }
+        mimic_mesh_stats so, sc;
+        CHECK_OK(mimic_mesh_stats_compute(&o.mesh, &so, &e_));
+        mimic_mesh m2 = {0};
+        CHECK_OK(mimic_mesh_copy(&m2, &c.mesh, &e_));
+        CHECK_OK(mimic_mesh_finish(&m2, &e_));   /* welded again from the new positions */
+        CHECK_OK(mimic_mesh_stats_compute(&m2, &sc, &e_));
+        CHECK(m2.nwelded == o.mesh.nwelded);
+        CHECK(sc.components == so.components);
+        CHECK(sc.boundary_edges == so.boundary_edges);
+        CHECK(sc.nonmanifold_edges == so.nonmanifold_edges);
+        /* the legs grew: the height along the up axis grows by the leg share */
+        double ho = mimic_height(o.mesh.v, o.mesh.nv, o.up), hc = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+        CHECK(hc > 1.05 * ho && hc < 1.2 * ho);
+        /* the new rig's bind pose gives back its bind mesh */
+        float *pos = mimic_calloc(3 * (size_t)c.mesh.nv, sizeof(float));
+        for (int j = 0; j < n; j++) memcpy(G + 16 * j, c.skel.joints[j].bind_global, 16 * sizeof(double));
+        mimic_skin_positions(&c, G, pos);
+        double e = 0;
+        for (int i = 0; i < 3 * c.mesh.nv; i++) e = fmax(e, fabs(pos[i] - c.mesh.v[i]));
+        CHECK(e < 1e-5 * hc);
+        /* and its rest pose (from rest_local) is that bind pose */
+        mimic_pose_globals(&c.skel, NULL, 0, Gn);
+        dmax = 0;
+        for (int k = 0; k < 16 * n; k++) dmax = fmax(dmax, fabs(G[k] - Gn[k]));
+        CHECK(dmax < 1e-9 * hc);
+        free(pos);
+        free(G);
+        free(Gn);
+        mimic_mesh_free(&m2);
+        mimic_proportions_free(&p);
+        mimic_proportions_free(&one);
+        mimic_character_free(&c);
+        mimic_character_free(&o);
+    }
+}
+
 int main(void) {
     RUN(penetration_rest_and_pushed);
     RUN(contacts_and_jerk_self);
     RUN(lbs_same_rig);
     RUN(volume_of_closed_cube);
+    RUN(inflate_moves_along_normals);
+    RUN(proportions_scale_limbs);
     DONE("test_metrics");
 }
