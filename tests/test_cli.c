@@ -153,6 +153,24 @@ TEST(touching_parts_are_named)
     CHECK(strstr(err, "hand_l-thigh_l") != NULL);
 }
 
+/* render SOURCE TARGET: retargets in memory; on a shared rig the error
+ * colours come from the target skinned by the same clip. */
+TEST(render_a_retarget)
+{
+    char a[2048], png[512];
+    snprintf(png, sizeof png, "%s/pair.png", test_tmpdir());
+    snprintf(a, sizeof a, "render %s %s --anim %s --frames 0:4 --color error --sheet 2 -o %s --quiet",
+             cube2_model("snoutx10k/snoutx10k.iqm"), assimp_model("IQM/mrfixit.iqm"),
+             cube2_model("snoutx10k/punch.md5anim.iqm"), png);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(exists(png));
+    /* Without a shared rig and clip there is nothing to compare with. */
+    snprintf(a, sizeof a, "render %s %s --frames 0:2 --color error -o %s.2.png",
+             assimp_model("X/BCN_Epileptic.X"), assimp_model("X/BCN_Epileptic.X"), png);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(strstr(err, "--reference") != NULL);
+}
+
 /* eval self --json: the Table 1 keys, and a bound on BCN_Epileptic
  * (measured 0.149% / 0.217%). */
 TEST(eval_self_json)
@@ -183,6 +201,7 @@ int main(void)
     RUN(info_json_contract);
     RUN(retarget_frames_and_json);
     RUN(touching_parts_are_named);
+    RUN(render_a_retarget);
     RUN(eval_self_json);
     DONE("cli");
 }

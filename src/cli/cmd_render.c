@@ -26,7 +26,7 @@ static const char *help =
     "                    [--frame K | --sheet N] [--color parts|error|penetration|plain]\n"
     "                    [--reference REF] [--max E] [--parts FILE] [--penetration FILE]\n"
     "                    [--up y|z] [--view front|side|both] [--size WxH] [--smooth]\n"
-    "                    [--mp4 OUT.mp4] [--quiet] -o OUT.png\n\n"
+    "                    [--mp4 OUT.mp4] [--quiet] -o OUT.png\n       mimic render SOURCE TARGET [retarget options] [render options] -o OUT.png\n         (retargets in memory as mimic retarget would; --color error then\n         compares with TARGET skinned by the same .iqm clip when both share\n         one rig; see mimic retarget --help for the options)\n\n"
     "Renders MESH animated by ANIM (a .pc2/.mdd/.md2 cache, an OBJ folder, .iqm\n"
     "clips on the same rig; omitted: the file's first clip, or the mesh itself)\n"
     "without a GPU: orthographic front and/or side views framed on the bounding\n"
@@ -79,8 +79,37 @@ int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in) {
         }
     } else if (cli_motion_opt(argc, argv, i, &in->tgt_m)) {
         in->src_m.fps = in->tgt_m.fps;
-    } else return 0;
+    } else if (cli_pair_opt(argc, argv, i, &in->pair)) {
+    } else if (argv[*i][0] != '-' && !in->pair_src) in->pair_src = argv[*i];
+    else if (argv[*i][0] != '-' && !in->pair_tgt) in->pair_tgt = argv[*i];
+    else return 0;
     return 1;
+}
+
+/* SOURCE TARGET mode: the pair loaded and retargeted in memory, as
+ * `mimic retarget` would write it. */
+static int load_pair(render_inputs *in, const char *cmd)
+{
+    if (!in->pair_tgt) return cli_usage(cmd, "SOURCE needs a TARGET");
+    if (in->mesh || in->src_mesh) return cli_usage(cmd, "give SOURCE TARGET or --mesh, not both");
+    in->pair.frame_b = in->pair.frame_b ? in->pair.frame_b : -1;
+    in->pair.motion = in->tgt_m;
+    int rc = cli_pair_load(&in->pair, in->pair_src, in->pair_tgt, &in->src, &in->src_a, &in->tgt);
+    if (rc) return rc;
+    mimic_retarget *rt = NULL;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_retarget_create(&rt, &in->src, &in->tgt, &in->pair.ro, &err);
+    if (!r) r = mimic_anim_alloc(&in->tgt_a, in->src_a.frames, in->tgt.mesh.nv, &err);
+    for (int k = 0; !r && k < in->src_a.frames; k += 16) {
+        int n = in->src_a.frames - k < 16 ? in->src_a.frames - k : 16;
+        r = mimic_retarget_frames(rt, n, in->src_a.pos + (size_t)k * 3 * in->src_a.nv,
+                                  in->tgt_a.pos + (size_t)k * 3 * in->tgt_a.nv, &err);
+        cli_progress("retarget", k + n, in->src_a.frames);
+    }
+    mimic_retarget_destroy(rt);
+    if (r) return cli_report(in->pair_src, r, &err);
+    in->tgt_a.fps = in->src_a.fps;
+    return 0;
 }
 
 void render_max_label(const render_inputs *in, char *buf, size_t n) {
@@ -89,25 +118,61 @@ void render_max_label(const render_inputs *in, char *buf, size_t n) {
     else snprintf(buf, n, "%.3g%% of height", pct);
 }
 
+/* The exact answer where one exists: a target on the source's rig (same
+ * joint count and parents) skinned by the same .iqm clip. */
+static mimic_result same_rig_reference(render_inputs *in, mimic_anim *ref, mimic_error *err)
+{
+    const char *anim = in->pair.motion.anim;
+    char ext[16];
+    if (!anim || strcmp(mimic_path_ext(anim, ext, sizeof ext), "iqm") || in->tgt.skin.nv != in->tgt.mesh.nv)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "--color error needs --reference REF (no target on "
+                          "the source's rig and .iqm clip to compare with)");
+    mimic_clip *clips = NULL;
+    int n = 0, pick = 0;
+    mimic_result r = mimic_load_iqm_clips(anim, &in->tgt.skel, &clips, &n, err);
+    for (int i = 0; !r && in->pair.motion.clip && i < n; i++)
+        if (!strcmp(clips[i].name, in->pair.motion.clip)) pick = i;
+    if (!r && n == 0) r = mimic_fail(err, MIMIC_ERR_INPUT, "holds no animation");
+    if (!r) {
+        clips[pick].fps = in->src_a.fps;
+        r = mimic_bake_clip(&in->tgt, &clips[pick], 0, ref, err);
+    }
+    if (!r && in->pair.frame_a + in->tgt_a.frames <= ref->frames) { /* the same --frames cut */
+        size_t fs = 3 * (size_t)ref->nv;
+        memmove(ref->pos, ref->pos + (size_t)in->pair.frame_a * fs, (size_t)in->tgt_a.frames * fs * sizeof(float));
+        ref->frames = in->tgt_a.frames;
+    }
+    for (int i = 0; i < n; i++) mimic_clip_free(&clips[i]);
+    free(clips);
+    return r;
+}
+
 int render_inputs_load(render_inputs *in, const char *cmd) {
     mimic_error err = {{0}};
     mimic_result r;
-    if (!in->mesh) return cli_usage(cmd, "missing --mesh MESH");
-    if (in->mode == MIMIC_COLOR_ERROR && !in->reference)
+    int pair = in->pair_src != NULL, rc;
+    if (!in->mesh && !pair) return cli_usage(cmd, "missing --mesh MESH (or SOURCE TARGET)");
+    if (in->mode == MIMIC_COLOR_ERROR && !in->reference && !pair)
         return cli_usage(cmd, "--color error needs --reference REF");
     if (in->mode == MIMIC_COLOR_PENETRATION && !in->penetration)
         return cli_usage(cmd, "--color penetration needs --penetration FILE");
     if (!(in->max > 0)) in->max = 0.02;
-    int rc = cli_load_motion(in->mesh, &in->tgt_m, &in->tgt, &in->tgt_a);
-    if (rc) return rc;
+    if (pair) {
+        if ((rc = load_pair(in, cmd))) return rc;
+        in->mesh = in->pair_tgt;
+        in->src_mesh = in->pair_src;
+    } else if ((rc = cli_load_motion(in->mesh, &in->tgt_m, &in->tgt, &in->tgt_a))) {
+        return rc;
+    }
     if (in->tgt_m.up) in->tgt.up = in->tgt_m.up;
     const mimic_mesh *m = &in->tgt.mesh;
     int nv = m->nv, nf = in->tgt_a.frames;
     in->height = mimic_height(m->v, nv, in->tgt.up);
     if (in->mode == MIMIC_COLOR_ERROR) {
         mimic_anim ref;
-        r = mimic_load_anim(in->reference, nv, 0, &ref, &err);
-        if (r) return cli_report(in->reference, r, &err);
+        if (in->reference) r = mimic_load_anim(in->reference, nv, 0, &ref, &err);
+        else r = same_rig_reference(in, &ref, &err);
+        if (r) return cli_report(in->reference ? in->reference : in->pair_tgt, r, &err);
         if (!(in->height > 0)) {
             mimic_anim_free(&ref);
             return cli_report(in->mesh, MIMIC_ERR_INPUT, &(mimic_error){"has zero height"});
@@ -127,7 +192,10 @@ int render_inputs_load(render_inputs *in, const char *cmd) {
             return cli_report(in->mesh, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
     }
     in->nactors = 0;
-    if (in->src_mesh) {
+    if (pair) {
+        in->actors[in->nactors++] = (mimic_actor){.mesh = &in->src.mesh, .frames = in->src_a.pos,
+                                                  .nframes = in->src_a.frames, .up = in->src.up};
+    } else if (in->src_mesh) {
         if (in->src_m.up == MIMIC_UP_UNKNOWN) in->src_m.up = in->tgt_m.up;
         rc = cli_load_motion(in->src_mesh, &in->src_m, &in->src, &in->src_a);
         if (rc) return rc;
@@ -153,6 +221,7 @@ int render_inputs_load(render_inputs *in, const char *cmd) {
 }
 
 void render_inputs_free(render_inputs *in) {
+    cli_pair_free(&in->pair);
     mimic_character_free(&in->tgt);
     mimic_character_free(&in->src);
     mimic_anim_free(&in->tgt_a);

@@ -31,7 +31,7 @@ static const char *help =
     "usage: mimic view --mesh MESH [--anim ANIM] [--source-mesh M [--source-anim A]]\n"
     "                  [--color parts|error|penetration|plain] [--reference REF]\n"
     "                  [--max E] [--parts FILE] [--penetration FILE] [--up y|z]\n"
-    "                  [--size WxH] -o DIR [--serve [--port P]]\n\n"
+    "                  [--size WxH] -o DIR [--serve [--port P]]\n       mimic view SOURCE TARGET [retarget options] [view options] -o DIR\n         (retargets in memory as mimic retarget would; --color error then\n         compares with TARGET skinned by the same .iqm clip when both share\n         one rig; see mimic retarget --help for the options)\n\n"
     "Writes DIR/index.html, viewer.js, three.js and data.js: open index.html in a browser\n"
     "(file:// works, no network needed) to play MESH animated by ANIM beside\n"
     "the source: play/pause, scrub, speed, frame counter, wireframe, smooth\n"

@@ -6,6 +6,8 @@
 #include "render/raster.h"
 
 typedef struct render_inputs {
+    const char *pair_src, *pair_tgt;    /* SOURCE TARGET: retarget, then show */
+    cli_pair pair;                      /* their retarget options */
     cli_motion tgt_m, src_m;
     const char *mesh, *src_mesh, *reference, *parts, *penetration;
     int mode;
@@ -19,7 +21,8 @@ typedef struct render_inputs {
     int nactors;
 } render_inputs;
 
-/* Consumes one shared option at argv[*i]; returns 1 if so. */
+/* Consumes one shared option at argv[*i] (or a SOURCE/TARGET positional
+ * argument); returns 1 if so. */
 int render_inputs_opt(int argc, char **argv, int *i, render_inputs *in);
 /* Loads meshes, animations and colour values; 0 or an exit code. */
 int render_inputs_load(render_inputs *in, const char *cmd);
