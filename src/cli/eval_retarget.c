@@ -11,12 +11,14 @@
 #include "context/nicp.h"
 #include "eval/lbs_baseline.h"
 #include "eval/metrics.h"
+#include "eval/variants.h"
 #include "util/util.h"
 
 int eval_retarget(int argc, char **argv);
 
 static const char *help =
     "usage: mimic eval retarget SOURCE TARGET [-o OUT.json] [--json] [--eval-frames N]\n"
+    "                           [--target-inflate F] [--target-proportions legs=A,arms=B]\n"
     "                           [retarget options]\n\n"
     "Retargets the source clip onto TARGET with\n"
     "  mimic       the method (with the Context Graph unless --no-context)\n"
@@ -30,7 +32,19 @@ static const char *help =
     "rig (same joint names, skinned), reference_error against TARGET skinned by the\n"
     "same clip. Definitions: src/eval/metrics.h.\n"
     "  -o OUT.json            also write the JSON report to OUT.json\n"
-    "  --eval-frames N        frames (evenly spaced) for the penetration measure (32)\n\n"
+    "  --eval-frames N        frames (evenly spaced) for the penetration measure (32)\n"
+    "  --target-inflate F     first move every target vertex along its welded\n"
+    "                         area-weighted normal by F times the height (e.g. 0.03);\n"
+    "                         rig and skin kept; no reference_error (none is exact)\n"
+    "  --target-proportions legs=A,arms=B\n"
+    "                         first re-proportion a rigged target through its rig:\n"
+    "                         the bones below the thighs scaled by A, those below the\n"
+    "                         upper arms by B (limbs by joint names; IK-chain hands\n"
+    "                         follow the forearm), joint rotations kept, the bind mesh\n"
+    "                         re-skinned, weights kept; the reference is the new rig\n"
+    "                         posed with the clip's rotations. The joints scaled are\n"
+    "                         listed in target.scaled_joints. Both options: proportions\n"
+    "                         first. Definitions: src/eval/variants.h\n\n"
     "options:\n";
 
 enum { M_MIMIC, M_NO_CONTEXT, M_LBS, M_COUNT };
@@ -166,10 +180,25 @@ static mimic_result penetration(side *s, const float *anim, int frames, int step
     return MIMIC_OK;
 }
 
+/* "legs=A,arms=B" (either part may be left out, then 1). Returns 0 when valid. */
+static int parse_proportions(const char *v, double *legs, double *arms)
+{
+    while (*v) {
+        double *dst = !strncmp(v, "legs=", 5) ? legs : !strncmp(v, "arms=", 5) ? arms : NULL;
+        if (!dst) return 1;
+        char *end;
+        *dst = strtod(v + 5, &end);
+        if (end == v + 5 || !(*dst > 0 && *dst < 10) || (*end && *end != ',')) return 1;
+        v = *end ? end + 1 : end;
+    }
+    return 0;
+}
+
 int eval_retarget(int argc, char **argv)
 {
     const char *paths[2] = {NULL, NULL}, *out_path = NULL, *v;
-    int eval_frames = 32;
+    int eval_frames = 32, reprop = 0;
+    double inflate = 0, legs = 1, arms = 1;
     cli_pair p = {.frame_b = -1};
     for (int i = 1; i < argc; i++) {
         if (cli_is_help(argv[i])) {
@@ -179,6 +208,15 @@ int eval_retarget(int argc, char **argv)
         else if ((v = cli_opt(argc, argv, &i, "--eval-frames"))) {
             eval_frames = cli_int("--eval-frames", v);
             if (eval_frames < 1) return cli_usage("eval", "--eval-frames must be >= 1");
+        } else if ((v = cli_opt(argc, argv, &i, "--target-inflate"))) {
+            char *end;
+            inflate = strtod(v, &end);
+            if (*end || !(inflate > -0.5 && inflate < 0.5))
+                return cli_usage("eval", "--target-inflate needs a number between -0.5 and 0.5");
+        } else if ((v = cli_opt(argc, argv, &i, "--target-proportions"))) {
+            if (parse_proportions(v, &legs, &arms))
+                return cli_usage("eval", "--target-proportions needs legs=A,arms=B (factors > 0)");
+            reprop = 1;
         } else if (cli_pair_opt(argc, argv, &i, &p)) continue;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("eval", "unknown option %s", argv[i]);
         else if (paths[1]) return cli_usage("eval", "SOURCE and TARGET only");
@@ -203,7 +241,9 @@ int eval_retarget(int argc, char **argv)
     size_t fst = 3 * (size_t)nvt;
     float *out[M_COUNT] = {NULL}, *ref = NULL;
     int *s2t = NULL, *t2s = NULL, *bones = NULL;
-    double *joints = NULL, *globals = NULL;
+    double *joints = NULL, *globals = NULL, *vglobals = NULL;
+    mimic_proportions prop = {0};
+    mimic_skeleton orig_skel = {0};     /* the target's rig before re-proportioning */
     cJSON *report = NULL;
     const char *what = paths[1];
     int threads = p.ro.threads > 0 ? p.ro.threads : 2;
@@ -211,6 +251,19 @@ int eval_retarget(int argc, char **argv)
         r = mimic_fail(&err, MIMIC_ERR_INPUT, "the target needs joints (a rig or --target-joints)");
         goto done;
     }
+    if (reprop) {
+        orig_skel.joints = mimic_calloc((size_t)tgt.skel.njoints, sizeof(mimic_joint));
+        if (!orig_skel.joints) {
+            r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
+            goto done;
+        }
+        orig_skel.njoints = tgt.skel.njoints;
+        memcpy(orig_skel.joints, tgt.skel.joints, (size_t)tgt.skel.njoints * sizeof(mimic_joint));
+        if ((r = mimic_proportions_init(&prop, &tgt.skel, tgt.up, legs, arms, &err)) ||
+            (r = mimic_proportions_apply(&prop, &tgt, &err)))
+            goto done;
+    }
+    if (inflate != 0 && (r = mimic_variant_inflate(&tgt, inflate, &err))) goto done;
     what = paths[0];
     if ((r = side_init(&ss, &src, &err))) goto done;
     what = paths[1];
@@ -228,7 +281,7 @@ int eval_retarget(int argc, char **argv)
     mimic_clip *clip = find_clip(&p, &src, &own, &nown, &err, &r);
     if (r) goto done;
     int rigged = clip && src.skel.njoints && src.skin.nv == nvs;
-    int has_ref = rigged && same_rig(&src, &tgt);
+    int has_ref = rigged && same_rig(&src, &tgt) && inflate == 0;
 
     /* The three methods' animations. */
     for (int m = 0; m < M_COUNT; m++) {
@@ -260,13 +313,16 @@ int eval_retarget(int argc, char **argv)
     if (has_ref) {
         ref = mimic_calloc((size_t)nf * fst + 1, sizeof(float));
         globals = mimic_calloc((size_t)tgt.skel.njoints * 16, sizeof(double));
-        if (!ref || !globals) {
+        vglobals = mimic_calloc((size_t)tgt.skel.njoints * 16, sizeof(double));
+        if (!ref || !globals || !vglobals) {
             r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
             goto done;
         }
         for (int f = 0; f < nf; f++) {
-            mimic_pose_globals(&tgt.skel, clip, (p.frame_a + f) / anim.fps, globals);
-            mimic_skin_positions(&tgt, globals, ref + f * fst);
+            mimic_pose_globals(reprop ? &orig_skel : &tgt.skel, clip, (p.frame_a + f) / anim.fps,
+                               globals);
+            if (reprop) mimic_proportions_globals(&prop, globals, vglobals);
+            mimic_skin_positions(&tgt, reprop ? vglobals : globals, ref + f * fst);
         }
     }
 
@@ -335,6 +391,15 @@ int eval_retarget(int argc, char **argv)
         cJSON_AddNumberToObject(to, "rest_penetration", rest);
         cJSON_AddNumberToObject(to, "vertices", ts.body.nw);
         cJSON_AddBoolToObject(to, "reference", has_ref);
+        if (inflate != 0) cJSON_AddNumberToObject(to, "inflate", inflate);
+        if (reprop) {
+            cJSON_AddNumberToObject(to, "legs", legs);
+            cJSON_AddNumberToObject(to, "arms", arms);
+            cJSON *sj = cJSON_AddArrayToObject(to, "scaled_joints");
+            for (int j = 0; j < prop.njoints; j++)
+                if (prop.scale[j] != 1)
+                    cJSON_AddItemToArray(sj, cJSON_CreateString(orig_skel.joints[j].name));
+        }
     }
     cJSON *mo = cJSON_AddObjectToObject(report, "methods");
     if (!p.json)
@@ -404,6 +469,9 @@ done:
     for (int m = 0; m < M_COUNT; m++) free(out[m]);
     free(ref);
     free(globals);
+    free(vglobals);
+    free(orig_skel.joints);
+    mimic_proportions_free(&prop);
     free(s2t);
     free(t2s);
     free(bones);
