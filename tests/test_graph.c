@@ -91,7 +91,7 @@ TEST(graph_self) {
     CHECK(g.nr_spatial > g.nnodes / 2);
     CHECK(g.nr_volume > 100);
     CHECK_NEAR(g.T, 1, 1e-12);
-    check_edges(&g, &s, 0.5);
+    check_edges(&g, &s, 1.0);   /* the default max_edge */
     int nb = g.nb, na = s.basis.na;
     double *W = mimic_calloc((size_t)nb * 3, sizeof(double));
     for (int c = 0; c < 3; c++) W[(na + 1 + c) * 3 + c] = 1;
@@ -145,7 +145,7 @@ TEST(graph_cross) {
     mimic_context_input in = input(&a, &b);
     mimic_context_graph g;
     CHECK_OK(mimic_context_graph_build(&g, &in, NULL, &e_));
-    check_edges(&g, &a, 0.5);
+    check_edges(&g, &a, 1.0);
     mimic_bvh bt = {0};
     CHECK_OK(mimic_bvh_build(&bt, b.c.mesh.v, b.c.mesh.nv, b.c.mesh.tri, b.c.mesh.ntri, &e_));
     double worst = 0;

@@ -10,7 +10,10 @@
 #include "geometry/farthest_point.h"
 #include "util/util.h"
 
-#define GRAPH_DEFAULT_MAX_EDGE 0.5
+/* No length pruning in practice (1 h): on the evidence (docs/evidence.md,
+ * weights 30–200) the long edges lowered both penetration and reference error,
+ * see add_context in src/synthesis/retarget.c for the measurements. */
+#define GRAPH_DEFAULT_MAX_EDGE 1.0
 #define GRAPH_DEFAULT_VOLUME_SAMPLES 256
 
 void mimic_context_graph_free(mimic_context_graph *g)

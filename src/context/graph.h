@@ -13,8 +13,10 @@
  *  - Edges: all pairs, pruned once on the calibration pose (the rows then
  *    stay constant, so the normal matrix is factored once) when
  *      1. both nodes lie on the same body part (the source's segmentation);
- *      2. the edge is longer than max_edge · h_s (default 0.5, the paper's;
- *         the issue's facts: 0.5 h pruned once gave 26–40% lower error on
+ *      2. the edge is longer than max_edge · h_s (default 1: no length
+ *         pruning in practice; the paper's 0.5 measured worse here, see
+ *         add_context in src/synthesis/retarget.c; the issue's facts: 0.5 h
+ *         pruned once gave 26–40% lower error on
  *         pairs of equal proportions);
  *      3. the segment passes through the body: it crosses the source surface
  *         (Embree, ignoring 1e-3 h at both ends) or leaves either node
@@ -46,7 +48,7 @@
 #include "harmonic/mfs.h"
 
 typedef struct mimic_context_options {
-    double max_edge;        /* longest spatial edge, fraction of the source height (0: 0.5) */
+    double max_edge;        /* longest spatial edge, fraction of the source height (0: 1) */
     int volume_samples;     /* target samples of the volume graph (0: 256; < 0: no volume rows) */
 } mimic_context_options;
 

@@ -170,7 +170,37 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
     free(ds);
     free(dt);
     if (r) return r;
-    double w[2] = {o->w_spatial ? o->w_spatial : 10, o->w_volume ? o->w_volume : 1};
+    /* Defaults by measurement (scripts/evidence.sh clips, mimic's
+     * penetration beyond the target's rest in points of %, reference error
+     * in % of height; snoutx10k = s, mrfixit = m):
+     *                        s→s+3% punch  taunt  m→m+3% taunt  ref: s→m taunt punch  m→s taunt punch  s→s' taunt  m→s' punch
+     *   w 10,   edge 0.5        8.02       5.67      3.53            1.40  1.45        2.23  2.82        1.81         2.60
+     *   w 100,  edge 0.5        3.39       4.46      3.06            1.39  1.61        1.42  1.81        1.78         2.54
+     *   w 200,  edge 0.5        1.69       3.68      2.87            1.52  1.69        1.46  1.79        1.87         2.70
+     *   w 30,   edge 1          6.52       5.18      3.31            1.23  1.42        1.71  2.21        1.82         2.54
+     *   w 50,   edge 1          5.04       4.95      3.22            1.21  1.43        1.52  1.97        1.84         2.54
+     *   w 100,  edge 1          2.81       4.19      3.08            1.24  1.44        1.40  1.79        1.88         2.60
+     *   w 200,  edge 1          1.45       3.51      2.93            1.33  1.48        1.43  1.77        1.93         2.74
+     *   w 400,  edge 1          0.73       3.09      2.78            1.45  1.56        1.47  1.78        2.01         2.93
+     *   w 1000, edge 1          0.45       2.80      2.62            1.62  1.71        1.48  1.78        2.20         3.19
+     * (+3%: inflated along the normals; s': legs 1.2, arms 0.85; without the
+     * graph 8.44 5.99 3.74 and 1.57 1.48 2.68 3.32 2.00 2.72). Penetration
+     * falls monotonically with the weight, and so does reference error
+     * between characters of other shapes (m→s), but on re-proportioned
+     * targets the graph imposes the source's layout: BCN_Epileptic onto
+     * itself re-proportioned, reference error 1.72 (w 10, edge 0.5), 1.87
+     * (w 30, edge 1), 2.21 (w 100, edge 1); s→s' punch 1.91, 1.92, 2.09.
+     * Chosen: w 30 with unpruned lengths, which keeps every same-rig
+     * reference error measured within 0.15 of the old default (most lower)
+     * while w 100 costs up to +0.49 on re-proportioned targets; the edge
+     * length hardly matters there (BCN: 1.86 at edge 0.5) and long edges
+     * help elsewhere. At w 200, edge 0.5: w_volume 10 instead of 1 changed
+     * every number by < 0.05; edge weights (d/h)^-1 or ^-2
+     * instead of uniform raised penetration (up to +0.4) and moved reference
+     * error by < 0.1.
+     * Self-retarget (mimic eval self, retarget mean % of height): BCN
+     * 0.192 → 0.185, mrfixit 0.405 → 0.362 (w 100: 0.185, 0.335). */
+    double w[2] = {o->w_spatial ? o->w_spatial : 30, o->w_volume ? o->w_volume : 1};
     int nr[2] = {rt->cg.nr_spatial, rt->cg.nr_volume};
     const double *R[2] = {rt->cg.R_spatial, rt->cg.R_volume};
     for (int b = 0; b < 2 && !r; b++) {
