@@ -73,52 +73,19 @@ done:
     return rc;
 }
 
-static void put_be32(unsigned char *p, uint32_t x) {
-    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(x >> (24 - 8 * i));
-}
-
-static void put_bef32(unsigned char *p, float f) {
-    uint32_t x;
-    memcpy(&x, &f, sizeof x);
-    put_be32(p, x);
-}
-
 mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mimic_error *err) {
-    if (!a || a->frames <= 0 || a->nv <= 0 || !a->pos)
+    if (!a || a->frames <= 0 || a->nv <= 0)
         return mimic_fail(err, MIMIC_ERR_USAGE, "write_mdd: empty animation");
     if (!(a->fps >= 0) || !isfinite(a->fps))
         return mimic_fail(err, MIMIC_ERR_USAGE, "write_mdd: bad fps");
-    size_t row = (size_t)a->nv * 3;
-    if (!mimic_all_finite_f(a->pos, row * (size_t)a->frames))
-        return mimic_fail(err, MIMIC_ERR_USAGE, "write_mdd: positions are not finite");
     double fps = a->fps > 0 ? a->fps : 30;
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    unsigned char *b = mimic_calloc(row > (size_t)a->frames ? row : (size_t)a->frames, 4);
-    if (!tmp || !b) {
-        free(tmp);
-        free(b);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    }
-    FILE *f = mimic_atomic_open(path, tmp, tmpsize, err);
-    if (!f) {
-        free(tmp);
-        free(b);
-        return MIMIC_ERR_INPUT;   /* err says why */
-    }
-    unsigned char h[8];
-    put_be32(h, (uint32_t)a->frames);
-    put_be32(h + 4, (uint32_t)a->nv);
-    int bad = fwrite(h, 1, sizeof h, f) != sizeof h;
-    for (int k = 0; k < a->frames; k++) put_bef32(b + 4 * (size_t)k, (float)(k / fps));
-    bad = bad || fwrite(b, 4, (size_t)a->frames, f) != (size_t)a->frames;
-    for (int k = 0; k < a->frames && !bad; k++) {
-        const float *p = a->pos + row * (size_t)k;
-        for (size_t i = 0; i < row; i++) put_bef32(b + 4 * i, p[i]);
-        bad = fwrite(b, 4, row, f) != row;
-    }
-    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
-    free(tmp);
-    free(b);
-    return rc;
+    /* Header: frames, points, then one time (seconds) per frame. */
+    unsigned char *h = mimic_calloc(8 + 4 * (size_t)a->frames, 1);
+    if (!h) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    mimic_put_be32(h, (uint32_t)a->frames);
+    mimic_put_be32(h + 4, (uint32_t)a->nv);
+    for (int k = 0; k < a->frames; k++) mimic_put_bef32(h + 8 + 4 * (size_t)k, (float)(k / fps));
+    mimic_result r = mimic_write_float_frames(path, a, h, 8 + 4 * (size_t)a->frames, 1, "write_mdd", err);
+    free(h);
+    return r;
 }

@@ -58,51 +58,14 @@ done:
     return rc;
 }
 
-static void put_le32(unsigned char *p, uint32_t x) {
-    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(x >> (8 * i));
-}
-
-static void put_lef32(unsigned char *p, float f) {
-    uint32_t x;
-    memcpy(&x, &f, sizeof x);
-    put_le32(p, x);
-}
-
 mimic_result mimic_write_pc2(const char *path, const mimic_anim *a, mimic_error *err) {
-    if (!a || a->frames <= 0 || a->nv <= 0 || !a->pos)
-        return mimic_fail(err, MIMIC_ERR_USAGE, "write_pc2: empty animation");
-    size_t row = (size_t)a->nv * 3;
-    if (!mimic_all_finite_f(a->pos, row * (size_t)a->frames))
-        return mimic_fail(err, MIMIC_ERR_USAGE, "write_pc2: positions are not finite");
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    unsigned char *b = mimic_calloc(row, 4);
-    if (!tmp || !b) {
-        free(tmp);
-        free(b);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    }
-    FILE *f = mimic_atomic_open(path, tmp, tmpsize, err);
-    if (!f) {
-        free(tmp);
-        free(b);
-        return MIMIC_ERR_INPUT;   /* err says why */
-    }
+    if (!a) return mimic_fail(err, MIMIC_ERR_USAGE, "write_pc2: empty animation");
     unsigned char h[PC2_HEADER];
     memcpy(h, "POINTCACHE2", 12);
-    put_le32(h + 12, 1);
-    put_le32(h + 16, (uint32_t)a->nv);
-    put_lef32(h + 20, 0.0f);
-    put_lef32(h + 24, 1.0f);
-    put_le32(h + 28, (uint32_t)a->frames);
-    int bad = fwrite(h, 1, sizeof h, f) != sizeof h;
-    for (int k = 0; k < a->frames && !bad; k++) {
-        const float *p = a->pos + row * (size_t)k;
-        for (size_t i = 0; i < row; i++) put_lef32(b + 4 * i, p[i]);
-        bad = fwrite(b, 4, row, f) != row;
-    }
-    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
-    free(tmp);
-    free(b);
-    return rc;
+    mimic_put_le32(h + 12, 1);
+    mimic_put_le32(h + 16, (uint32_t)a->nv);
+    mimic_put_lef32(h + 20, 0.0f);   /* start frame */
+    mimic_put_lef32(h + 24, 1.0f);   /* one sample per frame */
+    mimic_put_le32(h + 28, (uint32_t)a->frames);
+    return mimic_write_float_frames(path, a, h, sizeof h, 0, "write_pc2", err);
 }

@@ -208,6 +208,60 @@ float mimic_bef32(const unsigned char *p)
     return f;
 }
 
+void mimic_put_le32(unsigned char *p, uint32_t x)
+{
+    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(x >> (8 * i));
+}
+void mimic_put_be32(unsigned char *p, uint32_t x)
+{
+    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(x >> (24 - 8 * i));
+}
+void mimic_put_lef32(unsigned char *p, float f)
+{
+    uint32_t x;
+    memcpy(&x, &f, sizeof x);
+    mimic_put_le32(p, x);
+}
+void mimic_put_bef32(unsigned char *p, float f)
+{
+    uint32_t x;
+    memcpy(&x, &f, sizeof x);
+    mimic_put_be32(p, x);
+}
+
+mimic_result mimic_write_float_frames(const char *path, const mimic_anim *a,
+                                      const unsigned char *head, size_t nhead, int big_endian,
+                                      const char *what, mimic_error *err)
+{
+    if (!a || a->frames <= 0 || a->nv <= 0 || !a->pos)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "%s: empty animation", what);
+    size_t row = (size_t)a->nv * 3;
+    if (!mimic_all_finite_f(a->pos, row * (size_t)a->frames))
+        return mimic_fail(err, MIMIC_ERR_USAGE, "%s: positions are not finite", what);
+    size_t tmpsize = strlen(path) + 32;
+    char *tmp = malloc(tmpsize);
+    unsigned char *b = mimic_calloc(row, 4);
+    FILE *f = tmp && b ? mimic_atomic_open(path, tmp, tmpsize, err) : NULL;
+    if (!f) {
+        mimic_result r = tmp && b ? MIMIC_ERR_INPUT /* err says why */
+                                  : mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        free(tmp);
+        free(b);
+        return r;
+    }
+    int bad = fwrite(head, 1, nhead, f) != nhead;
+    for (int k = 0; k < a->frames && !bad; k++) {
+        const float *p = a->pos + row * (size_t)k;
+        for (size_t i = 0; i < row; i++)
+            (big_endian ? mimic_put_bef32 : mimic_put_lef32)(b + 4 * i, p[i]);
+        bad = fwrite(b, 4, row, f) != row;
+    }
+    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
+    free(tmp);
+    free(b);
+    return rc;
+}
+
 int mimic_all_finite_d(const double *x, size_t n)
 {
     for (size_t i = 0; i < n; i++)

@@ -49,6 +49,19 @@ float mimic_lef32(const unsigned char *p);
 uint32_t mimic_be32(const unsigned char *p);
 float mimic_bef32(const unsigned char *p);
 
+/* ... and writers. */
+void mimic_put_le32(unsigned char *p, uint32_t x);
+void mimic_put_be32(unsigned char *p, uint32_t x);
+void mimic_put_lef32(unsigned char *p, float f);
+void mimic_put_bef32(unsigned char *p, float f);
+
+/* A vertex cache file, atomically: `head` (nhead bytes, encoded by the
+ * caller), then every frame's nv×3 floats, little- or big-endian. `what`
+ * names the format in errors. Refuses empty or non-finite animations. */
+mimic_result mimic_write_float_frames(const char *path, const mimic_anim *a,
+                                      const unsigned char *head, size_t nhead, int big_endian,
+                                      const char *what, mimic_error *err);
+
 /* 1 if every one of the n values is finite. */
 int mimic_all_finite_d(const double *x, size_t n);
 int mimic_all_finite_f(const float *x, size_t n);
