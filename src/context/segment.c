@@ -610,16 +610,6 @@ const unsigned char mimic_part_colors[MIMIC_PART_COUNT][3] = {
     { 130, 220, 110 }, { 210, 120, 220 }, { 30, 100, 40 }, { 100, 30, 110 }
 };
 
-static void put_le32(unsigned char *b, uint32_t x) {
-    b[0] = (unsigned char)x; b[1] = (unsigned char)(x >> 8);
-    b[2] = (unsigned char)(x >> 16); b[3] = (unsigned char)(x >> 24);
-}
-static void put_f32(unsigned char *b, float f) {
-    uint32_t x;
-    memcpy(&x, &f, 4);
-    put_le32(b, x);
-}
-
 /* Polygons with more than 255 corners go out as their fan triangles (the
  * list count is a uchar). */
 mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const mimic_parts *p,
@@ -640,9 +630,9 @@ mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const 
             m->nv, nfaces);
     unsigned char b[19];
     for (int i = 0; i < m->nv; i++) {
-        for (int k = 0; k < 3; k++) put_f32(b + 4 * k, (float)m->v[3 * (size_t)i + k]);
+        for (int k = 0; k < 3; k++) mimic_put_lef32(b + 4 * k, (float)m->v[3 * (size_t)i + k]);
         memcpy(b + 12, mimic_part_colors[p->vertex_part[i]], 3);
-        put_le32(b + 15, (uint32_t)p->vertex_part[i]);
+        mimic_put_le32(b + 15, (uint32_t)p->vertex_part[i]);
         fwrite(b, 1, 19, f);
     }
     for (int t = 0; t < nfaces; t++) {
@@ -651,7 +641,7 @@ mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const 
         unsigned char c = (unsigned char)cnt;
         fwrite(&c, 1, 1, f);
         for (int k = 0; k < cnt; k++) {
-            put_le32(b, (uint32_t)idx[k]);
+            mimic_put_le32(b, (uint32_t)idx[k]);
             fwrite(b, 1, 4, f);
         }
     }

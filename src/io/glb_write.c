@@ -287,18 +287,6 @@ typedef struct glb_doc {
     int oom;
 } glb_doc;
 
-static void put_le32(unsigned char *p, uint32_t x)
-{
-    for (int i = 0; i < 4; i++) p[i] = (unsigned char)(x >> (8 * i));
-}
-
-static void put_f32(unsigned char *p, float f)
-{
-    uint32_t x;
-    memcpy(&x, &f, sizeof x);
-    put_le32(p, x);
-}
-
 static cJSON *jobj(glb_doc *d, cJSON *parent, const char *key)
 {
     cJSON *o = cJSON_CreateObject();
@@ -363,9 +351,9 @@ static int add_accessor(glb_doc *d, const float *f32, const uint32_t *u32, size_
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < nval; i++) {
         if (u32) {
-            put_le32(d->bin + off + 4 * i, u32[i]);
+            mimic_put_le32(d->bin + off + 4 * i, u32[i]);
         } else {
-            put_f32(d->bin + off + 4 * i, f32[i]);
+            mimic_put_lef32(d->bin + off + 4 * i, f32[i]);
             int c = (int)(i % (size_t)comps);
             if (f32[i] < lo[c]) lo[c] = f32[i];
             if (f32[i] > hi[c]) hi[c] = f32[i];
@@ -411,16 +399,16 @@ static mimic_result write_file(const char *path, const char *json, const unsigne
         return MIMIC_ERR_INPUT;   /* err says why */
     }
     unsigned char h[20];
-    put_le32(h, 0x46546C67u);   /* "glTF" */
-    put_le32(h + 4, 2);
-    put_le32(h + 8, (uint32_t)total);
-    put_le32(h + 12, (uint32_t)(jlen + jpad));
-    put_le32(h + 16, 0x4E4F534Au);   /* "JSON" */
+    mimic_put_le32(h, 0x46546C67u);   /* "glTF" */
+    mimic_put_le32(h + 4, 2);
+    mimic_put_le32(h + 8, (uint32_t)total);
+    mimic_put_le32(h + 12, (uint32_t)(jlen + jpad));
+    mimic_put_le32(h + 16, 0x4E4F534Au);   /* "JSON" */
     int bad = fwrite(h, 1, 20, f) != 20 || fwrite(json, 1, jlen, f) != jlen ||
               fwrite("   ", 1, jpad, f) != jpad;   /* JSON chunk padded with spaces */
     if (binlen && !bad) {
-        put_le32(h, (uint32_t)binlen);
-        put_le32(h + 4, 0x004E4942u);   /* "BIN\0"; binlen is a multiple of 4 */
+        mimic_put_le32(h, (uint32_t)binlen);
+        mimic_put_le32(h + 4, 0x004E4942u);   /* "BIN\0"; binlen is a multiple of 4 */
         bad = fwrite(h, 1, 8, f) != 8 || fwrite(bin, 1, binlen, f) != binlen;
     }
     mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
