@@ -171,6 +171,37 @@ TEST(render_a_retarget)
     CHECK(strstr(err, "--reference") != NULL);
 }
 
+/* mimic joints reproduces the shipped data/human.joints.json (how it was
+ * made), and every joint lies inside the body's bounding box. */
+TEST(joints_placed_by_registration)
+{
+    if (getenv("MIMIC_ASAN")) return; /* a 14K-vertex registration: slow at -O1 */
+    char a[2048], js[512];
+    snprintf(js, sizeof js, "%s/human.joints.json", test_tmpdir());
+    snprintf(a, sizeof a, "joints %s %s -o %s --quiet", assimp_model("X/BCN_Epileptic.X"),
+             assimp_model("Collada/human.zae"), js);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    mimic_skeleton mine = {0}, shipped = {0};
+    mimic_up up;
+    CHECK_OK(mimic_read_joints(js, &mine, &up, &e_));
+    CHECK_OK(mimic_read_joints("data/human.joints.json", &shipped, &up, &e_));
+    CHECK(mine.njoints == 54 && shipped.njoints == 54);
+    mimic_character h;
+    CHECK_OK(mimic_load(assimp_model("Collada/human.zae"), NULL, &h, &e_));
+    mimic_mesh_stats st;
+    CHECK_OK(mimic_mesh_stats_compute(&h.mesh, &st, &e_));
+    double hh = mimic_height(h.mesh.v, h.mesh.nv, h.up), dmax = 0;
+    for (int j = 0; j < mine.njoints && j < shipped.njoints; j++)
+        for (int k = 0; k < 3; k++) {
+            dmax = fmax(dmax, fabs(mine.joints[j].pos[k] - shipped.joints[j].pos[k]));
+            CHECK(mine.joints[j].pos[k] > st.bbox_min[k] && mine.joints[j].pos[k] < st.bbox_max[k]);
+        }
+    CHECK(dmax < 1e-4 * hh);
+    mimic_skeleton_free(&mine);
+    mimic_skeleton_free(&shipped);
+    mimic_character_free(&h);
+}
+
 /* eval self --json: the Table 1 keys, and a bound on BCN_Epileptic
  * (measured 0.149% / 0.217%). */
 TEST(eval_self_json)
@@ -202,6 +233,7 @@ int main(void)
     RUN(retarget_frames_and_json);
     RUN(touching_parts_are_named);
     RUN(render_a_retarget);
+    RUN(joints_placed_by_registration);
     RUN(eval_self_json);
     DONE("cli");
 }
