@@ -123,6 +123,69 @@ TEST(batch_equals_stream)
     mimic_character_free(&c);
 }
 
+/* Target = source with only the Jacobian rows (and the root anchor): the
+ * source's weights are an exact solution, so the synthesis must return them
+ * and the output equal the analysis fit. This holds only when the surface
+ * Jacobian points of identical bodies are identical (an asymmetric ray
+ * length once made them differ, costing 0.1% of the height on snoutx10k). */
+TEST(jacobians_alone_reproduce_the_analysis)
+{
+    mimic_character c;
+    mimic_anim a;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
+    mimic_retarget_options o = {.no_context = 1, .w_smooth = -1, .w_bone = -1};
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, &o, &e_));
+    if (!rt) return;
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up), dmax = 0, moved = 0;
+    size_t fs = 3 * (size_t)c.mesh.nv;
+    float *out = malloc(sizeof(float) * fs), *fit = malloc(sizeof(float) * fs);
+    for (int k = 0; k < a.frames; k += 25) {
+        const float *f = a.pos + (size_t)k * fs;
+        CHECK_OK(mimic_retarget_frame(rt, f, out, fit, &e_));
+        for (size_t i = 0; i < fs; i++) dmax = fmax(dmax, fabs(out[i] - fit[i]));
+        moved = fmax(moved, mean_error(&c, f, a.pos, h));
+    }
+    fprintf(stderr, "Jacobians alone: max |retarget − analysis| %.3g of height\n", dmax / h);
+    /* the solve is in double; float output and the 1e-12 ridge: ~1e-6 */
+    CHECK(dmax < 1e-5 * h);
+    CHECK(moved > 0.005);   /* the frames compared do move */
+    free(out);
+    free(fit);
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
+}
+
+/* Each Context Graph term alone is a valid configuration (the volume term
+ * without the spatial one once wrote through a missing right-hand side). */
+TEST(context_terms_alone)
+{
+    mimic_character c;
+    mimic_anim a;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+    size_t fs = 3 * (size_t)c.mesh.nv;
+    float *out = malloc(sizeof(float) * fs);
+    for (int t = 0; t < 2; t++) {
+        mimic_retarget_options o = {.w_spatial = t ? 0 : -1, .w_volume = t ? -1 : 0};
+        mimic_retarget *rt = NULL;
+        CHECK_OK(mimic_retarget_create(&rt, &c, &c, &o, &e_));
+        if (!rt) continue;
+        const float *f = a.pos + (size_t)(a.frames / 2) * fs;
+        CHECK_OK(mimic_retarget_frame(rt, f, out, NULL, &e_));
+        double e = mean_error(&c, out, f, h);
+        fprintf(stderr, "%s term alone: self-retarget %.3f%% of height\n", t ? "spatial" : "volume", 100 * e);
+        CHECK(e < 0.01);
+        mimic_retarget_destroy(rt);
+    }
+    free(out);
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
+}
+
 TEST(refuses_without_joints)
 {
     mimic_character s, t;
@@ -204,6 +267,8 @@ int main(void)
     RUN(self_retarget_bcn);
     RUN(rigid_motion_is_exact);
     RUN(batch_equals_stream);
+    RUN(jacobians_alone_reproduce_the_analysis);
+    RUN(context_terms_alone);
     RUN(refuses_without_joints);
     RUN(scaled_copy_target);
     DONE("retarget");

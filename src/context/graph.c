@@ -372,7 +372,7 @@ void mimic_context_graph_rhs(mimic_context_graph *g, const float *src_frame, con
             g->scratch[3 * i + c] = (b[0] * src_frame[3 * (size_t)t[0] + c] + b[1] * src_frame[3 * (size_t)t[1] + c] +
                                      b[2] * src_frame[3 * (size_t)t[2] + c] - g->src_center[c]) * g->src_scale;
     }
-    for (int r = 0; r < g->nr_spatial; r++) {
+    for (int r = 0; r < g->nr_spatial && rhs_spatial; r++) {
         int i = g->row_node[r], deg = g->adj_start[i + 1] - g->adj_start[i];
         double d[3];
         for (int c = 0; c < 3; c++) d[c] = g->scratch[3 * i + c];

@@ -103,8 +103,8 @@ mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_conte
 /* Right-hand sides of one frame: src_frame (source nv×3 float, model units,
  * raw order), G (np×9, mimic_analysis_frame's transposed Jacobians at the
  * points given to the build; may be NULL when nr_volume is 0). Writes
- * rhs_spatial (nr_spatial×3) and rhs_volume (nr_volume×3, may be NULL when
- * nr_volume is 0), target normalized. */
+ * rhs_spatial (nr_spatial×3) and rhs_volume (nr_volume×3), target
+ * normalized; either may be NULL (that term is off): it is then skipped. */
 void mimic_context_graph_rhs(mimic_context_graph *g, const float *src_frame, const double *G,
                              double *rhs_spatial, double *rhs_volume);
 

@@ -153,9 +153,11 @@ mimic_result mimic_surface_correspondence(const mimic_body *tgt, const mimic_bod
                 us[c] = R[3 * c] * u[0] + R[3 * c + 1] * u[1] + R[3 * c + 2] * u[2];
             /* x must be where the target ray leaves the body. Bone points
                outside a body are kept: dropping them (and so leaving parts
-               of the target surface without data) measured worse. */
+               of the target surface without data) measured worse. Both rays
+               search equally far, so identical bodies give identical pairs
+               (a shorter target search once made s ≠ 1 on covered points). */
             double rt, rs;
-            if (!exit_t(&bt, wt, foot_t, u, 2.0, eps_t, &rt)) rt = 1.0;
+            if (!exit_t(&bt, wt, foot_t, u, 8.0, eps_t, &rt)) rt = 1.0;
             if (rt < 0.95) continue;
             if (!exit_t(&bs, ws, foot_s, us, 8.0, eps_s, &rs)) continue;
             double s = rs / rt;
