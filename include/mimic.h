@@ -311,7 +311,9 @@ void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
  * horizontal in the body's frontal plane, thighs 8° apart from vertical
  * (their forward tilt kept). Limbs are found by joint names (upperarm /
  * arm, thigh / upleg / hip with a side) and sides by their position relative
- * to the root. Outputs (any may be NULL):
+ * to the root. A joint outside a limb that sits on one of the limb's joints
+ * in the bind pose (an IK goal, e.g. a HandGoal on the hand) moves with the
+ * limb, with its subtree. Outputs (any may be NULL):
  *   globals  njoints×16 global joint transforms of the pose
  *   verts    nv×3 skinned positions (double, raw vertex order)
  * Returns the number of limbs re-posed (0: none recognised; outputs then hold

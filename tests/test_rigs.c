@@ -321,6 +321,49 @@ out:
     mimic_character_free(&fix);
 }
 
+/* The calibration A-pose moves whole limbs: no edge of the surface may be
+ * torn. Rigid limb turns keep edges; blending at shoulders and hips
+ * stretches a few short edges (measured worst: BCN_Epileptic 2.53, mrfixit
+ * 2.00, snoutx10k 2.18). Before IK goals followed their limb, mrfixit's
+ * and snoutx10k's hands (skinned to HandGoal, under ArmIK under the spine)
+ * stayed up in the bind pose: wrist edges stretched 14× and 16×. */
+TEST(apose_keeps_the_surface_whole) {
+    const char *paths[3] = {assimp_model("X/BCN_Epileptic.X"), assimp_model("IQM/mrfixit.iqm"),
+                            cube2_model("snoutx10k/snoutx10k.iqm")};
+    char keep[3][512];
+    for (int k = 0; k < 3; k++) snprintf(keep[k], sizeof keep[k], "%s", paths[k]);
+    for (int k = 0; k < 3; k++) {
+        mimic_character c;
+        CHECK_OK(mimic_load(keep[k], NULL, &c, &e_));
+        if (!c.mesh.nv) continue;
+        double *v = malloc(sizeof(double) * 3 * c.mesh.nv);
+        double *g = malloc(sizeof(double) * 16 * c.skel.njoints);
+        CHECK(mimic_apose(&c, g, v) == 4);
+        double worst = 0;
+        for (int t = 0; t < c.mesh.ntri; t++)
+            for (int e = 0; e < 3; e++) {
+                int i = c.mesh.tri[3 * t + e], j = c.mesh.tri[3 * t + (e + 1) % 3];
+                double l0 = 0, l1 = 0;
+                for (int d = 0; d < 3; d++) {
+                    double a = c.mesh.v[3 * i + d] - c.mesh.v[3 * j + d], b = v[3 * i + d] - v[3 * j + d];
+                    l0 += a * a;
+                    l1 += b * b;
+                }
+                if (l0 > 0) worst = fmax(worst, sqrt(l1 / l0));
+            }
+        fprintf(stderr, "    %s: worst edge stretch in the A-pose %.2f\n", keep[k], worst);
+        CHECK(worst < 3.0);
+        /* the IK goal sits on the hand it drives (as in the bind pose: 1e-5 apart) */
+        double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+        int hg = mimic_skeleton_find(&c.skel, "HandGoal.L"), hd = mimic_skeleton_find(&c.skel, "Hand.L");
+        if (hg >= 0 && hd >= 0)
+            for (int d = 0; d < 3; d++) CHECK_NEAR(g[16 * hg + 4 * d + 3], g[16 * hd + 4 * d + 3], 1e-4 * h);
+        free(v);
+        free(g);
+        mimic_character_free(&c);
+    }
+}
+
 TEST(clip_binding_refuses_mismatch) {
     mimic_character bcn = {0}, fix = {0};
     CHECK_OK(mimic_read_assimp(assimp_model("X/BCN_Epileptic.X"), &bcn, &e_));
@@ -463,6 +506,7 @@ int main(void) {
     RUN(bcn_epileptic);
     RUN(mrfixit);
     RUN(snoutx10k_and_clips);
+    RUN(apose_keeps_the_surface_whole);
     RUN(clip_binding_refuses_mismatch);
     RUN(human_zae);
     RUN(joints_json_round_trip);

@@ -94,6 +94,11 @@ static void rotation_between(const double a[3], const double b[3], double R[9])
     for (int i = 0; i < 9; i++) R[i] = (i % 4 == 0) + K[i] + K2[i] * f;
 }
 
+static double dist2(const double a[3], const double b[3])
+{
+    return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+}
+
 static void normalize(double v[3])
 {
     double n = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -106,7 +111,21 @@ int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
     const mimic_skeleton *s = &c->skel;
     int m = s->njoints, done = 0;
     double *g = mimic_calloc((size_t)(m ? m : 1) * 16, sizeof(double));
-    if (!g) return 0;
+    unsigned char *moved = mimic_calloc((size_t)(m ? m : 1), 1);
+    if (!g || !moved) {
+        free(g);
+        free(moved);
+        return 0;
+    }
+    /* "Sits on": within 1e-4 of the skeleton's extent. */
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int j = 0; j < m; j++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], s->joints[j].pos[k]);
+            hi[k] = fmax(hi[k], s->joints[j].pos[k]);
+        }
+    double ext = m ? fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2])) : 0;
+    double tol2 = 1e-8 * ext * ext;
     mimic_pose_globals(s, NULL, 0, g);
     double up[3] = {0, 0, 0};
     up[c->up == MIMIC_UP_Z ? 2 : 1] = 1;
@@ -168,8 +187,22 @@ int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
         }
         M[12] = M[13] = M[14] = 0;
         M[15] = 1;
-        for (int k = j; k < m; k++)
-            if (is_descendant(s, k, j)) mimic_mat4_mul(g + 16 * k, M, g + 16 * k);
+        /* The limb's subtree, and the joints outside it that sit on one of
+           its joints in the bind pose with their subtrees: IK goals and
+           helpers (snoutx10k's and mrfixit's hands are skinned to HandGoal,
+           under ArmIK under the spine, placed on the hand joint), which must
+           follow the limb or the hand stays behind, torn from the wrist. */
+        for (int k = 0; k < m; k++) moved[k] = k >= j && is_descendant(s, k, j);
+        for (int k = 0; k < m; k++) {
+            if (moved[k]) continue;
+            for (int l = j + 1; l < m && !moved[k]; l++)
+                if (l != k && is_descendant(s, l, j) && !is_descendant(s, l, k) &&
+                    dist2(s->joints[k].pos, s->joints[l].pos) <= tol2)
+                    for (int d = k; d < m; d++)
+                        if (is_descendant(s, d, k)) moved[d] = 1;
+        }
+        for (int k = 0; k < m; k++)
+            if (moved[k]) mimic_mat4_mul(g + 16 * k, M, g + 16 * k);
         done++;
     }
     if (globals_out) memcpy(globals_out, g, (size_t)m * 16 * sizeof(double));
@@ -182,5 +215,6 @@ int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
         }
     }
     free(g);
+    free(moved);
     return done;
 }
