@@ -339,7 +339,8 @@ typedef struct mimic_retarget_options {
     double svd_cutoff;      /* relative singular-value cutoff */
     double w_smooth, w_pos, w_bone;      /* < 0 turns a term off */
     double w_spatial, w_volume;          /* Context Graph; < 0 turns a term off */
-    int no_context;         /* 1: no Context Graph */
+    int no_context;         /* 1: no Context Graph (spatial, volume, near edges,
+                               contact response) */
     double graph_max_edge;  /* longest Context Graph edge, fraction of height */
     int bone_points;        /* Jacobian points per bone besides the joints */
     mimic_calibration calibration;
@@ -350,6 +351,13 @@ typedef struct mimic_retarget_options {
      * target's. NULL: by equal names. */
     const char *const *joint_map;
     int joint_map_pairs;
+    double w_contact;       /* contact response (part of the Context Graph: target
+                               samples found inside a part they may not touch are
+                               pushed out); < 0 turns it off; no_context too */
+    double w_near;          /* near edges: source node pairs on parts that may not
+                               touch, closer than near_edge in a frame, keep their
+                               offset; < 0 off; no_context too */
+    double near_edge;       /* their longest length, fraction of the source height */
 } mimic_retarget_options;
 
 typedef struct mimic_retarget mimic_retarget;
@@ -368,6 +376,8 @@ typedef struct mimic_retarget_info {
     int frames;                     /* frames retargeted so far */
     double analysis_s, synthesis_s; /* their total time: source frame → joint
                                        Jacobians; Jacobians → target vertices */
+    long near_rows, contact_rows;   /* Context Graph near edges and contact rows,
+                                       summed over the frames */
 } mimic_retarget_info;
 
 /* Prepares retargeting from src's motion onto tgt: calibration meshes (the

@@ -123,6 +123,28 @@ TEST(graph_self) {
                 sqrt(es / ns), ev, g.build_s);
     CHECK(sqrt(es / ns) < 0.05);    /* self-registration: nodes moved by ~1e-3 h */
     CHECK(ev < 1e-12);
+    /* Near edges of the rest pose under the identity map: each row's target
+       is the source's offset between the two nodes (T = 1), which the
+       target's nodes (the self-registration: ~1e-3 h off) nearly have. */
+    {
+        int cap = 4 * g.nnear;
+        double *Kx = mimic_calloc((size_t)cap * nb, sizeof(double)), *y = mimic_calloc(3 * (size_t)cap, sizeof(double));
+        int nr = mimic_context_graph_near_rows(&g, rest, 0.3, Kx, y, cap);
+        double e = 0, n = 0;
+        for (int r = 0; r < nr; r++)
+            for (int c = 0; c < 3; c++) {
+                double v = 0;
+                for (int k = 0; k < nb; k++) v += Kx[(size_t)r * nb + k] * W[3 * k + c];
+                e += (v - y[3 * r + c]) * (v - y[3 * r + c]);
+                n += y[3 * r + c] * y[3 * r + c];
+            }
+        if (getenv("VERBOSE")) fprintf(stderr, "  near: %d nodes, %d rows within 0.3 h, rel. error %.2e\n", g.nnear, nr, nr ? sqrt(e / n) : 0);
+        CHECK(g.nnear == (s.basis.nc < 1536 ? s.basis.nc : 1536));
+        CHECK(nr > 0);
+        CHECK(nr > 0 && sqrt(e / n) < 0.05);
+        CHECK(mimic_context_graph_near_rows(&g, rest, 1e-6, Kx, y, cap) == 0);
+        free(Kx), free(y);
+    }
     /* Shorter edges: a subset, all within 0.1 h. */
     mimic_context_options o = {.max_edge = 0.1, .volume_samples = -1};
     mimic_context_graph g2;

@@ -2,6 +2,9 @@
  * clip (the paper's Table 1 set-up), rigid motions are exact, bad pairs are
  * refused. */
 #include "check.h"
+#include "context/segment.h"
+#include "eval/metrics.h"
+#include "eval/variants.h"
 
 
 static double mean_error(const mimic_character *c, const float *a, const float *b, double h)
@@ -186,6 +189,64 @@ TEST(context_terms_alone)
     mimic_character_free(&c);
 }
 
+/* The contact response and near edges on a bulkier body: mrfixit's taunt
+ * (the fist comes to the face) onto mrfixit inflated by 3% of its height.
+ * Measured over the whole clip (mimic eval retarget): 0.37 points of
+ * penetration beyond the rest pose with them, 4.87 without the Context
+ * Graph, 3.36 for skinning. Here three frames around the contact: the share
+ * of vertices inside parts they may not touch must at least halve. */
+TEST(contact_keeps_the_fist_out)
+{
+    mimic_character s, t;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    CHECK_OK(mimic_load_iqm_clips(cube2_model("snoutx10k/taunt.md5anim.iqm"), &s.skel, &s.clips,
+                                  &s.nclips, &e_));
+    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
+    mimic_anim a = {0};
+    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
+    if (a.frames < 20) return;
+    mimic_parts parts = {0};
+    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
+    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
+    mimic_deforming_joints(&t, def);
+    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
+    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
+    mimic_eval_body body;
+    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
+    double rest = 0;
+    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
+    float *out = malloc(sizeof(float) * 3 * t.mesh.nv);
+    double pen[2] = {0, 0};
+    for (int on = 0; on < 2; on++) {
+        mimic_retarget_options o = {.w_contact = on ? 0 : -1, .w_near = on ? 0 : -1};
+        mimic_retarget *rt = NULL;
+        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
+        if (!rt) break;
+        for (int k = 12; k <= 16; k += 2) {
+            CHECK_OK(mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, out, NULL, &e_));
+            double sh = 0;
+            CHECK_OK(mimic_eval_penetration(&body, out, 2, &sh, &e_));
+            pen[on] += (sh - rest) / 3;
+        }
+        mimic_retarget_info info;
+        mimic_retarget_get_info(rt, &info);
+        CHECK(on ? info.contact_rows > 0 && info.near_rows > 0 : info.contact_rows == 0);
+        mimic_retarget_destroy(rt);
+    }
+    fprintf(stderr, "inflated taunt: penetration beyond rest %.2f%% without, %.2f%% with contacts and near edges\n",
+            100 * pen[0], 100 * pen[1]);
+    CHECK(pen[0] > 0.02);   /* the frames do penetrate without them */
+    CHECK(pen[1] < 0.5 * pen[0]);
+    free(out);
+    free(def);
+    mimic_eval_body_free(&body);
+    mimic_parts_free(&parts);
+    mimic_anim_free(&a);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
 TEST(refuses_without_joints)
 {
     mimic_character s, t;
@@ -269,6 +330,7 @@ int main(void)
     RUN(batch_equals_stream);
     RUN(jacobians_alone_reproduce_the_analysis);
     RUN(context_terms_alone);
+    RUN(contact_keeps_the_fist_out);
     RUN(refuses_without_joints);
     RUN(scaled_copy_target);
     DONE("retarget");

@@ -99,6 +99,8 @@ int cmd_retarget(int argc, char **argv)
         cJSON_AddNumberToObject(o, "target_limbs_reposed", info.target_limbs_reposed);
         cJSON_AddNumberToObject(o, "calib_s", info.calib_s);
         cJSON_AddNumberToObject(o, "frame_ms", per_frame_ms);
+        cJSON_AddNumberToObject(o, "near_rows", (double)info.near_rows);
+        cJSON_AddNumberToObject(o, "contact_rows", (double)info.contact_rows);
         char *s = cJSON_PrintUnformatted(o);
         puts(s ? s : "{}");
         free(s);

@@ -26,7 +26,14 @@ const char *cli_pair_help =
     "  --w-smooth W --w-pos W --w-bone W     synthesis weights (height-1 units;\n"
     "                         a negative weight turns the term off)\n"
     "  --w-spatial W --w-volume W            Context Graph weights (30, 1)\n"
-    "  --no-context           without the Context Graph\n"
+    "  --w-near W             Context Graph near edges: pairs of source points on\n"
+    "                         parts that may not touch, closer than --near-edge in a\n"
+    "                         frame, keep their offset on the target (100)\n"
+    "  --near-edge L          their longest length, fraction of height (0.1)\n"
+    "  --w-contact W          contact response: target points found inside a part\n"
+    "                         they may not touch are pushed out (3000)\n"
+    "  --no-context           without the Context Graph (spatial, volume, near\n"
+    "                         edges, contacts)\n"
     "  --graph-max-edge L     longest Context Graph edge, fraction of height (1)\n"
     "  --bone-points N        Jacobian points inside each bone besides its joints (8)\n"
     "  --calibration bind|apose|auto   calibration pose (default auto: rigged\n"
@@ -69,6 +76,12 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     else if ((v = cli_opt(argc, argv, i, "--w-bone"))) o->w_bone = cli_num("--w-bone", v);
     else if ((v = cli_opt(argc, argv, i, "--w-spatial"))) o->w_spatial = cli_num("--w-spatial", v);
     else if ((v = cli_opt(argc, argv, i, "--w-volume"))) o->w_volume = cli_num("--w-volume", v);
+    else if ((v = cli_opt(argc, argv, i, "--w-contact"))) o->w_contact = cli_num("--w-contact", v);
+    else if ((v = cli_opt(argc, argv, i, "--w-near"))) o->w_near = cli_num("--w-near", v);
+    else if ((v = cli_opt(argc, argv, i, "--near-edge"))) {
+        o->near_edge = cli_num("--near-edge", v);
+        if (!(o->near_edge > 0 && o->near_edge <= 1)) exit(cli_usage(argv[0], "--near-edge must be in (0, 1]"));
+    }
     else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
     else if ((v = cli_opt(argc, argv, i, "--graph-max-edge"))) {
         o->graph_max_edge = cli_num("--graph-max-edge", v);

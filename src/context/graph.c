@@ -32,6 +32,13 @@ void mimic_context_graph_free(mimic_context_graph *g)
     free(g->vol_delta);
     free(g->vol_point);
     free(g->scratch);
+    free(g->tgt_part);
+    free(g->near_tri);
+    free(g->near_bary);
+    free(g->near_part);
+    free(g->near_K);
+    free(g->near_p);
+    free(g->near_n);
     memset(g, 0, sizeof *g);
 }
 
@@ -160,6 +167,52 @@ static mimic_result csr(const int *edges, int ne, int n, int **start, int **nbr,
     return MIMIC_OK;
 }
 
+#define GRAPH_NEAR_NODES 1536
+
+/* The near-edge nodes (see graph.h): source collocation vertices, each on
+ * one of its triangles, mapped to the target through the registration. */
+static mimic_result near_nodes(mimic_context_graph *g, const mimic_context_input *in,
+                               const mimic_parts *sp, const mimic_nicp *reg, mimic_error *err)
+{
+    const mimic_mesh *sm = in->src_mesh;
+    const mimic_harmonic_basis *sb = in->src_basis, *tb = in->tgt_basis;
+    int n = sb->nc < GRAPH_NEAR_NODES ? sb->nc : GRAPH_NEAR_NODES;
+    int *vtri = mimic_calloc((size_t)sm->nv, sizeof(int));
+    g->near_tri = mimic_calloc((size_t)n + 1, sizeof(int));
+    g->near_bary = mimic_calloc(3 * (size_t)n + 1, sizeof(double));
+    g->near_part = mimic_calloc((size_t)n + 1, sizeof(int));
+    g->near_K = mimic_calloc((size_t)n * tb->nb + 1, sizeof(double));
+    g->near_p = mimic_calloc(3 * (size_t)n + 1, sizeof(double));
+    g->near_n = mimic_calloc(3 * (size_t)n + 1, sizeof(double));
+    if (!vtri || !g->near_tri || !g->near_bary || !g->near_part || !g->near_K || !g->near_p ||
+        !g->near_n) {
+        free(vtri);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (int i = 0; i < sm->nv; i++) vtri[i] = -1;
+    for (int t = 0; t < sm->ntri; t++)
+        for (int k = 0; k < 3; k++)
+            if (vtri[sm->tri[3 * t + k]] < 0) vtri[sm->tri[3 * t + k]] = t;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        int v = sb->coll[i], t = vtri[v];
+        if (t < 0) continue;   /* a vertex on no triangle */
+        double bary[3] = {0, 0, 0}, tp[3], tbary[3], x[3];
+        for (int k = 0; k < 3; k++) bary[k] = sm->tri[3 * t + k] == v;
+        int tt;
+        mimic_nicp_map_point(reg, t, bary, &tt, tbary, tp);
+        g->near_tri[m] = t;
+        memcpy(g->near_bary + 3 * m, bary, sizeof bary);
+        g->near_part[m] = sp->vertex_part[v];
+        mimic_harmonic_normalize(tb, tp, x);
+        mimic_mfs_values(tb->q, tb->na, x, g->near_K + (size_t)m * tb->nb);
+        m++;
+    }
+    g->nnear = m;
+    free(vtri);
+    return MIMIC_OK;
+}
+
 static mimic_result spatial_graph(mimic_context_graph *g, const mimic_context_input *in,
                                   const mimic_context_options *opt, const mimic_parts *sp,
                                   const mimic_nicp *reg, mimic_error *err)
@@ -229,6 +282,7 @@ static mimic_result spatial_graph(mimic_context_graph *g, const mimic_context_in
     }
     laplacian_rows(tb, g->tnode_pos, n, g->adj_start, g->adj, g->row_node, g->nr_spatial,
                    g->R_spatial, tmp);
+    r = near_nodes(g, in, sp, reg, err);
 done:
     mimic_bvh_free(&bvh);
     free(nrm);
@@ -334,10 +388,18 @@ mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_conte
     if ((r = posed_skeleton(in->src_skel, in->src_joints, &ss, err)) ||
         (r = posed_skeleton(in->tgt_skel, in->tgt_joints, &ts, err)))
         goto done;
-    if ((r = mimic_segment(&sm, &ss, in->src_deforming, in->src_up, &sp, err))) goto done;
-    int samples = opt->volume_samples ? opt->volume_samples : GRAPH_DEFAULT_VOLUME_SAMPLES;
-    if (samples > 0 && (r = mimic_segment(&tm, &ts, in->tgt_deforming, in->tgt_up, &tp, err)))
+    if ((r = mimic_segment(&sm, &ss, in->src_deforming, in->src_up, &sp, err)) ||
+        (r = mimic_parts_adjacency(&sp, &sm, &ss, 0.02, g->src_adj, err)))
         goto done;
+    int samples = opt->volume_samples ? opt->volume_samples : GRAPH_DEFAULT_VOLUME_SAMPLES;
+    if ((r = mimic_segment(&tm, &ts, in->tgt_deforming, in->tgt_up, &tp, err)) ||
+        (r = mimic_parts_adjacency(&tp, &tm, &ts, 0.02, g->tgt_adj, err)))
+        goto done;
+    if (!(g->tgt_part = mimic_calloc((size_t)tm.nv, sizeof(int)))) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    memcpy(g->tgt_part, tp.vertex_part, (size_t)tm.nv * sizeof(int));
     const mimic_nicp *R = in->reg;
     if (!R) {
         if ((r = mimic_nicp_register(&sm, in->src_up, &ss, &tm, in->tgt_up, &ts, NULL, &reg, err)))
@@ -359,6 +421,49 @@ done:
     clock_gettime(CLOCK_MONOTONIC, &t1);
     g->build_s = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
     return MIMIC_OK;
+}
+
+int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame, double max_len,
+                                  double *Kx, double *y, int cap)
+{
+    const mimic_mesh *m = g->src_mesh;
+    int n = g->nnear, nb = g->nb, nr = 0;
+    for (int i = 0; i < n; i++) {
+        const int *t = m->tri + 3 * g->near_tri[i];
+        const double *b = g->near_bary + 3 * i;
+        double p[3][3];
+        for (int c = 0; c < 3; c++) {
+            for (int k = 0; k < 3; k++) p[k][c] = src_frame[3 * (size_t)t[k] + c];
+            g->near_p[3 * i + c] = (b[0] * p[0][c] + b[1] * p[1][c] + b[2] * p[2][c] -
+                                    g->src_center[c]) * g->src_scale;
+        }
+        double e1[3], e2[3];
+        for (int c = 0; c < 3; c++) {
+            e1[c] = p[1][c] - p[0][c];
+            e2[c] = p[2][c] - p[0][c];
+        }
+        double *nn = g->near_n + 3 * i;
+        nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    }
+    double l2 = max_len * max_len;
+    for (int i = 0; i < n && nr < cap; i++)
+        for (int j = i + 1; j < n && nr < cap; j++) {
+            if (g->src_adj[g->near_part[i] * MIMIC_PART_COUNT + g->near_part[j]]) continue;
+            const double *a = g->near_p + 3 * i, *b = g->near_p + 3 * j;
+            double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > l2) continue;
+            const double *na = g->near_n + 3 * i, *nbv = g->near_n + 3 * j;
+            if (d[0] * na[0] + d[1] * na[1] + d[2] * na[2] < 0) continue;
+            if (d[0] * nbv[0] + d[1] * nbv[1] + d[2] * nbv[2] > 0) continue;
+            const double *ki = g->near_K + (size_t)i * nb, *kj = g->near_K + (size_t)j * nb;
+            double *row = Kx + (size_t)nr * nb;
+            for (int c = 0; c < nb; c++) row[c] = ki[c] - kj[c];
+            for (int c = 0; c < 3; c++) y[3 * nr + c] = -g->T * d[c];
+            nr++;
+        }
+    return nr;
 }
 
 void mimic_context_graph_rhs(mimic_context_graph *g, const float *src_frame, const double *G,

@@ -40,7 +40,15 @@
  *    basis; right-hand side of frame k: R_p(k) δ_i, the rest Laplacian
  *    coordinate δ_i (target normalized) rotated by the polar factor R_p of
  *    the source Jacobian at the Jacobian point p nearest the sample (the
- *    synthesis's point list, so G is the analysis's output). */
+ *    synthesis's point list, so G is the analysis's output).
+ *
+ * Near edges (per frame, mimic_context_graph_near_rows): over a denser node
+ * set, pairs of parts that may not touch, closer than a short length in the
+ * source frame and facing each other, keep the source's offset. They carry a
+ * contact (a palm on the belly) to a body of another shape, which the long,
+ * once-pruned edges above only average; their rows change every frame, so
+ * they go to mimic_synthesis_rows_solve, with the contact response
+ * (context/contact.h). */
 #ifndef MIMIC_CONTEXT_GRAPH_H
 #define MIMIC_CONTEXT_GRAPH_H
 #include "context/nicp.h"
@@ -91,6 +99,21 @@ typedef struct mimic_context_graph {
     int *vol_point;         /* nr_volume nearest Jacobian point */
     int np;
     double *scratch;        /* nnodes×3 normalized source nodes of a frame */
+    /* near edges, found per frame (mimic_context_graph_near_rows), over a
+       denser node set: the first nnear of the source's collocation vertices
+       (a farthest-point order), mapped to the target by the registration */
+    int nnear;
+    int *near_tri;          /* nnear source triangles */
+    double *near_bary;      /* nnear×3 */
+    int *near_part;         /* nnear source parts */
+    double *near_K;         /* nnear×nb basis values at the target's points */
+    double *near_p, *near_n;    /* nnear×3 positions (source normalized) and normals of a frame */
+    unsigned char src_adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];   /* source parts that may
+                               touch (as tgt_adj below) */
+    /* the target's parts, for the contact response (context/contact.h) */
+    int *tgt_part;          /* tgt_mesh->nv part of every raw target vertex */
+    unsigned char tgt_adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];   /* parts that may touch:
+                               parent and child, or closer than 2% of the height at rest */
     double build_s;         /* seconds spent in mimic_context_graph_build */
 } mimic_context_graph;
 
@@ -107,6 +130,18 @@ mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_conte
  * normalized; either may be NULL (that term is off): it is then skipped. */
 void mimic_context_graph_rhs(mimic_context_graph *g, const float *src_frame, const double *G,
                              double *rhs_spatial, double *rhs_volume);
+
+/* Near edges of one source frame: the pairs of near nodes on parts that may not
+ * touch (src_adj) closer than max_len (fraction of the source height) in
+ * src_frame (source nv×3 float, model units, raw order), facing each other
+ * (the edge leaves each node along its frame normal's side). Each gives a row
+ *     (K(Va_i) − K(Va_j)) Wt = T (P̂a_i(k) − P̂a_j(k))
+ * the source's offset between the two, scaled into the target's normalized
+ * frame: what keeps a palm on the belly, a fist at the face, on a body of
+ * another shape. Writes at most cap rows: Kx (cap×nb), y (cap×3). Returns
+ * the number written. */
+int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame, double max_len,
+                                  double *Kx, double *y, int cap);
 
 void mimic_context_graph_free(mimic_context_graph *g);
 

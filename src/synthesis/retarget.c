@@ -10,6 +10,7 @@
 #include "harmonic/analysis.h"
 #include "harmonic/singularities.h"
 #include "synthesis/correspondence.h"
+#include "context/contact.h"
 #include "context/graph.h"
 #include "context/segment.h"
 #include "synthesis/synthesis.h"
@@ -27,6 +28,11 @@ struct mimic_retarget {
     mimic_context_graph cg;     /* Context Graph rows (METHOD.md §5) */
     int blk[2];                 /* their synthesis blocks: spatial, volume (-1: none) */
     double *crhs[2];            /* their per-frame right-hand sides */
+    mimic_contact contact;      /* penetration response (context/contact.h) */
+    double w_contact;           /* its weight, 0: off */
+    double w_near, near_len;    /* near edges of each frame (weight, 0: off; length) */
+    int near_cap;               /* most near rows a frame */
+    double *rows_K, *rows_y;    /* a frame's rows: near edges, then contacts */
     double *batch_w;            /* batch_cap×nb×3 target weights of a batch */
     int batch_cap;
     mimic_retarget_info info;
@@ -46,6 +52,35 @@ struct mimic_retarget {
  * Jacobian is noisy (median Frobenius error 0.7 against the target's own
  * fitted map). */
 #define NDEPTH 3
+
+/* Per-frame Context Graph rows: near edges (weight, longest edge as a
+ * fraction of the source height) and the contact response (weight, detection
+ * passes). Measured on taunt, the clip that brings a fist to the face
+ * (penetration beyond the target's rest in points of %, distance to the
+ * exact answer in % of the height; s = snoutx10k, m = mrfixit, + inflated
+ * 3%, ' legs 1.2 arms 0.85; skinning: s→m 0.84, m→s 1.20, m→m+ 3.36, s→s+
+ * 3.85, s→s' 1.73, m→s' 1.93; without the Context Graph 1.38 2.81 4.87 4.69
+ * 2.57 2.86):
+ *                                   s→m   m→s   m→m+  s→s+  s→s'  m→s'   ref s→m  m→s  s→s'
+ *   contacts 1000, absolute targets (each sample pushed to a fixed point), 4 passes
+ *                                   0.34  1.42  2.90  3.33   -     -         1.80 2.24   -
+ *   + near edges 100, 0.1 h over the 384 singularity nodes
+ *                                   0.51  0.92  1.32  2.94  1.08  1.12      2.36 2.54 2.52
+ *   the same with relative contact targets
+ *                                   0.09  0.93  1.35  2.88  1.03  1.18      1.05 1.48 1.22
+ *   near edges over 1536 collocation nodes instead (sparse nodes miss a fist)
+ *                                   0.43  0.65  0.51  1.38  0.81  0.68      1.28 1.46 1.28
+ *   near 300                        0.52  0.65  0.64  1.34  0.95  0.67      1.46 1.46 1.29
+ *   near 0.05 h, contact 3000       0.17  0.65  0.83  1.51  0.79  0.78      1.09 1.52 1.33
+ *   contact 3000 (chosen)           0.33  0.46  0.37  1.20  0.62  0.53      1.29 1.47 1.30
+ *   contact 1000, 6 passes          0.33  0.52    -     -     -     -        1.28 1.47   -
+ * The chosen row meets the bar of every clip measured (scripts/evidence.sh);
+ * it costs distance to the exact answer where nothing touches (pain s→m
+ * 1.40 → 1.76) because near edges also keep limbs that merely pass close. */
+#define CONTACT_WEIGHT 3000.0
+#define CONTACT_PASSES 4
+#define NEAR_WEIGHT 100.0
+#define NEAR_EDGE 0.1
 
 static double now_s(void)
 {
@@ -208,6 +243,24 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
         if (!(rt->crhs[b] = mimic_calloc(3 * (size_t)nr[b], sizeof(double))))
             r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         else r = mimic_synthesis_add_rows(&rt->syn, R[b], nr[b], w[b], &rt->blk[b], err);
+    }
+    double wc = o->w_contact ? o->w_contact : CONTACT_WEIGHT;
+    if (!r && wc > 0) {
+        r = mimic_contact_build(&rt->contact, &rt->basis[1], &tgt->mesh, rt->calib[1],
+                                rt->cg.tgt_part, rt->cg.tgt_adj, NULL, err);
+        if (!r) rt->w_contact = wc;
+    }
+    double wn = o->w_near ? o->w_near : NEAR_WEIGHT;
+    if (!r && wn > 0 && rt->cg.nnear > 1) {
+        rt->w_near = wn;
+        rt->near_len = o->near_edge > 0 ? o->near_edge : NEAR_EDGE;
+        rt->near_cap = 4 * rt->cg.nnear;
+    }
+    if (!r && (rt->w_near > 0 || rt->w_contact > 0)) {
+        size_t cap = (size_t)rt->near_cap + (size_t)rt->contact.ns;
+        rt->rows_K = mimic_calloc(cap * (size_t)rt->syn.nb, sizeof(double));
+        rt->rows_y = mimic_calloc(cap * 3, sizeof(double));
+        if (!rt->rows_K || !rt->rows_y) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     return r;
 }
@@ -455,7 +508,35 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         for (int b = 0; b < 2; b++)
             if (rt->blk[b] >= 0) brhs[rt->blk[b]] = rt->crhs[b];
     }
-    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, brhs, tgt_out, err);
+    mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, brhs, NULL, err);
+    /* Per-frame rows (Context Graph near edges, then contacts), weights
+       folded in as square roots so one resolve takes them all. */
+    int nnear = 0, nb = rt->syn.nb;
+    if (!r && rt->w_near > 0) {
+        nnear = mimic_context_graph_near_rows(&rt->cg, src_frame, rt->near_len, rt->rows_K,
+                                              rt->rows_y, rt->near_cap);
+        double sw = sqrt(rt->w_near);
+        for (size_t i = 0; i < (size_t)nnear * nb; i++) rt->rows_K[i] *= sw;
+        for (int i = 0; i < 3 * nnear; i++) rt->rows_y[i] *= sw;
+        mimic_synthesis_rows_reset(&rt->syn);
+        if (nnear) r = mimic_synthesis_rows_solve(&rt->syn, rt->rows_K, rt->rows_y, nnear, err);
+        rt->info.near_rows += nnear;
+    }
+    if (!r && rt->w_contact > 0) {
+        const mimic_contact *c = &rt->contact;
+        double sw = sqrt(rt->w_contact);
+        mimic_contact_reset(&rt->contact);
+        if (!nnear) mimic_synthesis_rows_reset(&rt->syn);
+        for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
+            if (!mimic_contact_detect(&rt->contact, rt->syn.Wt)) break;
+            for (size_t i = 0; i < (size_t)c->nrows * nb; i++)
+                rt->rows_K[(size_t)nnear * nb + i] = sw * c->Kx[i];
+            for (int i = 0; i < 3 * c->nrows; i++) rt->rows_y[3 * nnear + i] = sw * c->y[i];
+            r = mimic_synthesis_rows_solve(&rt->syn, rt->rows_K, rt->rows_y, nnear + c->nrows, err);
+        }
+        rt->info.contact_rows += c->nrows;
+    }
+    if (!r && tgt_out) mimic_mfs_eval_apply(&rt->syn.eval, rt->syn.Wt, tgt_out);
     rt->info.synthesis_s += now_s() - t1;
     return r;
 }
@@ -508,6 +589,9 @@ void mimic_retarget_destroy(mimic_retarget *rt)
     mimic_synthesis_free(&rt->syn);
     if (rt->fit_ready) mimic_mfs_eval_free(&rt->fit);
     mimic_context_graph_free(&rt->cg);
+    mimic_contact_free(&rt->contact);
+    free(rt->rows_K);
+    free(rt->rows_y);
     free(rt->crhs[0]);
     free(rt->crhs[1]);
     free(rt->batch_w);

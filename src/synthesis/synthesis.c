@@ -33,6 +33,10 @@ void mimic_synthesis_free(mimic_synthesis *s)
     free(s->bones);
     free(s->len);
     free(s->M);
+    free(s->M0);
+    free(s->M1);
+    free(s->M2);
+    free(s->rhs_last);
     for (int i = 0; i < s->nblocks; i++) free(s->blocks[i].R);
     free(s->blocks);
     free(s->rhs);
@@ -181,6 +185,14 @@ mimic_result mimic_synthesis_factor(mimic_synthesis *s, mimic_error *err)
     for (int j = 0; j < s->nb; j++) tr += s->M[(size_t)j * s->nb + j];
     double r = s->w.ridge * tr / s->nb;
     for (int j = 0; j < s->nb; j++) s->M[(size_t)j * s->nb + j] += r;
+    size_t n2 = (size_t)s->nb * s->nb;
+    if (!s->M0) s->M0 = mimic_calloc(n2, sizeof *s->M0);
+    if (!s->M1) s->M1 = mimic_calloc(n2, sizeof *s->M1);
+    if (!s->M2) s->M2 = mimic_calloc(n2, sizeof *s->M2);
+    if (!s->rhs_last) s->rhs_last = mimic_calloc((size_t)s->nb * 3, sizeof *s->rhs_last);
+    if (!s->M0 || !s->M1 || !s->M2 || !s->rhs_last)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (synthesis, %d unknowns)", s->nb);
+    memcpy(s->M0, s->M, n2 * sizeof *s->M0);
     lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', s->nb, s->M, s->nb);
     if (info != 0)
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: normal matrix not positive "
@@ -229,6 +241,7 @@ mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *W, const do
             cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, 3, s->nbones, s->w.bone,
                         s->Bm, nb, s->T, 3, 1.0, s->Wt, 3);
         }
+        memcpy(s->rhs_last, s->Wt, (size_t)nb * 3 * sizeof *s->rhs_last);
         lapack_int info = LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', nb, 3, s->M, nb, s->Wt, 3);
         if (info != 0)
             return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: solve failed (%d)",
@@ -236,6 +249,35 @@ mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *W, const do
         memcpy(s->rhs, s->Wt, (size_t)nb * 3 * sizeof *s->rhs);
     }
     if (out) mimic_mfs_eval_apply(&s->eval, s->Wt, out);
+    return MIMIC_OK;
+}
+
+void mimic_synthesis_rows_reset(mimic_synthesis *s)
+{
+    if (s->M1 && s->M0) memcpy(s->M1, s->M0, (size_t)s->nb * s->nb * sizeof *s->M1);
+    s->rows_in_M1 = 0;
+}
+
+mimic_result mimic_synthesis_rows_solve(mimic_synthesis *s, const double *Kx, const double *y,
+                                        int nr, mimic_error *err)
+{
+    if (!s->factored || nr < s->rows_in_M1)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "synthesis: extra rows before a frame or removed");
+    int nb = s->nb, add = nr - s->rows_in_M1;
+    if (add > 0)
+        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, nb, add, 1.0,
+                    Kx + (size_t)s->rows_in_M1 * nb, nb, 1.0, s->M1, nb);
+    s->rows_in_M1 = nr;
+    memcpy(s->M2, s->M1, (size_t)nb * nb * sizeof *s->M2);
+    memcpy(s->Wt, s->rhs_last, (size_t)nb * 3 * sizeof *s->Wt);
+    if (nr > 0)
+        cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, 3, nr, 1.0, Kx, nb, y, 3, 1.0,
+                    s->Wt, 3);
+    lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', nb, s->M2, nb);
+    if (info == 0) info = LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', nb, 3, s->M2, nb, s->Wt, 3);
+    if (info != 0)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: solve with per-frame rows failed (%d)",
+                          (int)info);
     return MIMIC_OK;
 }
 

@@ -66,6 +66,10 @@ typedef struct mimic_synthesis {
     double root_s[3];   /* source root rest position, source-normalized */
     double root_ratio;  /* target/source root height above the lowest rest vertex */
     double *M;          /* nb×nb normal matrix (upper), Cholesky factor once factored */
+    double *M0;         /* nb×nb: M before factoring */
+    double *M1, *M2;    /* nb×nb: M0 plus a frame's extra rows; its factor */
+    int rows_in_M1;     /* extra rows already added to M1 */
+    double *rhs_last;   /* nb×3: the last solve's right-hand side */
     int factored;
     int nblocks;
     mimic_synthesis_block *blocks;
@@ -101,6 +105,19 @@ mimic_result mimic_synthesis_factor(mimic_synthesis *s, mimic_error *err);
 mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *W, const double *fp,
                                    const double *const *block_rhs, float *out,
                                    mimic_error *err);
+
+/* Per-frame extra rows: after mimic_synthesis_frame, rows_reset starts an
+ * empty set; rows_solve solves the frame again with the energy
+ *     + ‖Kx Wt − y‖²   (weights folded into the rows)
+ * over all nr rows given so far: Kx (nr×nb row-major, over the target basis)
+ * and y (nr×3, target-normalized). Rows are only ever appended and a row
+ * never changes (its target y may): each call adds the outer products of the
+ * rows new since the last call to the normal matrix (O(new·nb²)) and factors
+ * it anew (O(nb³/3)). The frame's own right-hand side (its last bone
+ * iteration's) is kept. Leaves the weights in s->Wt; evaluates nothing. */
+void mimic_synthesis_rows_reset(mimic_synthesis *s);
+mimic_result mimic_synthesis_rows_solve(mimic_synthesis *s, const double *Kx, const double *y,
+                                        int nr, mimic_error *err);
 
 void mimic_synthesis_free(mimic_synthesis *s);
 

@@ -1,0 +1,225 @@
+#include "context/contact.h"
+#include <cblas.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include "util/util.h"
+
+void mimic_contact_free(mimic_contact *c)
+{
+    if (!c) return;
+    free(c->part);
+    free(c->K);
+    free(c->D);
+    free(c->t1);
+    free(c->t2);
+    free(c->P);
+    free(c->N);
+    free(c->have_n);
+    free(c->bucket_start);
+    free(c->bucket_item);
+    free(c->row_of);
+    free(c->Kx);
+    free(c->y);
+    memset(c, 0, sizeof *c);
+}
+
+mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *tb,
+                                 const mimic_mesh *tm, const double *tcalib,
+                                 const int *vertex_part, const unsigned char *adj,
+                                 const mimic_contact_options *opt, mimic_error *err)
+{
+    memset(c, 0, sizeof *c);
+    mimic_contact_options o = opt ? *opt : (mimic_contact_options){0};
+    c->radius = o.radius > 0 ? o.radius : 0.05;
+    c->margin = o.margin > 0 ? o.margin : 0.005;
+    c->tolerance = o.tolerance > 0 ? o.tolerance : 0.002;
+    int ns = tb->nc, nb = tb->nb;
+    if (ns < 1 || nb < 1 || tb->nv != tm->nv || !tm->ntri)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "contact: the basis does not match the mesh");
+    c->ns = ns;
+    c->nb = nb;
+    memcpy(c->adj, adj, sizeof c->adj);
+    int nw = tm->nwelded > 0 ? tm->nwelded : tm->nv;
+    double *wn = mimic_calloc(3 * (size_t)nw, sizeof(double));
+    c->part = mimic_calloc((size_t)ns, sizeof(int));
+    c->K = mimic_calloc((size_t)ns * nb, sizeof(double));
+    c->D = mimic_calloc(3 * (size_t)ns * nb, sizeof(double));
+    c->t1 = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    c->t2 = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    c->P = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    c->N = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    c->have_n = mimic_calloc((size_t)ns, 1);
+    for (c->nbuckets = 1; c->nbuckets < 2 * ns; c->nbuckets *= 2) {}
+    c->bucket_start = mimic_calloc((size_t)c->nbuckets + 1, sizeof(int));
+    c->bucket_item = mimic_calloc((size_t)ns, sizeof(int));
+    c->row_of = mimic_calloc((size_t)ns, sizeof(int));
+    c->Kx = mimic_calloc((size_t)ns * nb, sizeof(double));
+    c->y = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    if (!wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
+        !c->bucket_start || !c->bucket_item || !c->row_of || !c->Kx || !c->y) {
+        free(wn);
+        mimic_contact_free(c);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact, %d samples)", ns);
+    }
+    /* Area-weighted normals of the welded vertices: split corners agree. */
+    for (int t = 0; t < tm->ntri; t++) {
+        const int *f = tm->tri + 3 * t;
+        const double *a = tcalib + 3 * (size_t)f[0], *b = tcalib + 3 * (size_t)f[1],
+                     *d = tcalib + 3 * (size_t)f[2];
+        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        double e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                       e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; k++) {
+            int w = tm->nwelded > 0 ? tm->weld[f[k]] : f[k];
+            for (int e = 0; e < 3; e++) wn[3 * (size_t)w + e] += n[e];
+        }
+    }
+    for (int i = 0; i < ns; i++) {
+        int v = tb->coll[i], w = tm->nwelded > 0 ? tm->weld[v] : v;
+        c->part[i] = vertex_part[v];
+        mimic_mfs_values(tb->q, tb->na, tb->c + 3 * i, c->K + (size_t)i * nb);
+        mimic_mfs_gradients(tb->q, tb->na, tb->c + 3 * i, c->D + 3 * (size_t)i * nb);
+        double *n = wn + 3 * (size_t)w, l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double n0[3] = {0, 0, 1};
+        if (l > 0)
+            for (int e = 0; e < 3; e++) n0[e] = n[e] / l;
+        double h[3] = {fabs(n0[0]) < 0.9 ? 1 : 0, fabs(n0[0]) < 0.9 ? 0 : 1, 0};
+        double hd = h[0] * n0[0] + h[1] * n0[1] + h[2] * n0[2];
+        double *t1 = c->t1 + 3 * i, *t2 = c->t2 + 3 * i;
+        for (int e = 0; e < 3; e++) t1[e] = h[e] - hd * n0[e];
+        double tl = sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2]);
+        for (int e = 0; e < 3; e++) t1[e] /= tl;
+        t2[0] = n0[1] * t1[2] - n0[2] * t1[1];
+        t2[1] = n0[2] * t1[0] - n0[0] * t1[2];
+        t2[2] = n0[0] * t1[1] - n0[1] * t1[0];
+    }
+    free(wn);
+    mimic_contact_reset(c);
+    return MIMIC_OK;
+}
+
+void mimic_contact_reset(mimic_contact *c)
+{
+    c->nrows = 0;
+    for (int i = 0; i < c->ns; i++) c->row_of[i] = -1;
+}
+
+static void cell_of(const mimic_contact *c, const double p[3], int64_t cell[3])
+{
+    for (int k = 0; k < 3; k++) cell[k] = (int64_t)floor(p[k] / c->radius);
+}
+
+static int bucket(const mimic_contact *c, const int64_t cell[3])
+{
+    uint64_t h = (uint64_t)cell[0] * 73856093u ^ (uint64_t)cell[1] * 19349663u ^
+                 (uint64_t)cell[2] * 83492791u;
+    return (int)(h & (uint64_t)(c->nbuckets - 1));
+}
+
+/* The deformed outward unit normal of sample j: (F t1) × (F t2). 0 when the
+ * map collapses the tangent plane there. */
+static int normal_of(mimic_contact *c, int j, const double *Wt)
+{
+    if (c->have_n[j]) return c->have_n[j] == 1;
+    const double *D = c->D + 3 * (size_t)j * c->nb;
+    double F[9]; /* F[r][col] = ∂f_r/∂x_col */
+    for (int col = 0; col < 3; col++)
+        for (int r = 0; r < 3; r++) {
+            double s = 0;
+            for (int b = 0; b < c->nb; b++) s += D[(size_t)col * c->nb + b] * Wt[3 * b + r];
+            F[3 * r + col] = s;
+        }
+    double a[3], b[3];
+    const double *t1 = c->t1 + 3 * j, *t2 = c->t2 + 3 * j;
+    for (int r = 0; r < 3; r++) {
+        a[r] = F[3 * r] * t1[0] + F[3 * r + 1] * t1[1] + F[3 * r + 2] * t1[2];
+        b[r] = F[3 * r] * t2[0] + F[3 * r + 1] * t2[1] + F[3 * r + 2] * t2[2];
+    }
+    double *n = c->N + 3 * j;
+    n[0] = a[1] * b[2] - a[2] * b[1];
+    n[1] = a[2] * b[0] - a[0] * b[2];
+    n[2] = a[0] * b[1] - a[1] * b[0];
+    double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(l > 1e-12)) {
+        c->have_n[j] = 2;
+        return 0;
+    }
+    for (int k = 0; k < 3; k++) n[k] /= l;
+    c->have_n[j] = 1;
+    return 1;
+}
+
+int mimic_contact_detect(mimic_contact *c, const double *Wt)
+{
+    int ns = c->ns, nb = c->nb, added = 0;
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3, 0.0,
+                c->P, 3);
+    memset(c->have_n, 0, (size_t)ns);
+    /* Hash grid of cell size radius (counting sort into buckets). */
+    memset(c->bucket_start, 0, ((size_t)c->nbuckets + 1) * sizeof(int));
+    for (int i = 0; i < ns; i++) {
+        int64_t cell[3];
+        cell_of(c, c->P + 3 * i, cell);
+        c->bucket_start[bucket(c, cell) + 1]++;
+    }
+    for (int b = 0; b < c->nbuckets; b++) c->bucket_start[b + 1] += c->bucket_start[b];
+    for (int i = 0; i < ns; i++) {
+        int64_t cell[3];
+        cell_of(c, c->P + 3 * i, cell);
+        c->bucket_item[c->bucket_start[bucket(c, cell)]++] = i;
+    }
+    /* each start now holds its bucket's end: shift them back */
+    for (int b = c->nbuckets; b > 0; b--) c->bucket_start[b] = c->bucket_start[b - 1];
+    c->bucket_start[0] = 0;
+    double r2 = c->radius * c->radius;
+    for (int i = 0; i < ns; i++) {
+        const double *p = c->P + 3 * i;
+        const unsigned char *adj = c->adj + (size_t)c->part[i] * MIMIC_PART_COUNT;
+        int64_t cell[3];
+        cell_of(c, p, cell);
+        int best = -1;
+        double bd = r2;
+        for (int dx = -1; dx <= 1; dx++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dz = -1; dz <= 1; dz++) {
+                    int64_t q[3] = {cell[0] + dx, cell[1] + dy, cell[2] + dz};
+                    int b = bucket(c, q);
+                    for (int k = c->bucket_start[b]; k < c->bucket_start[b + 1]; k++) {
+                        int j = c->bucket_item[k];
+                        if (adj[c->part[j]]) continue;
+                        const double *pj = c->P + 3 * j;
+                        double d2 = (p[0] - pj[0]) * (p[0] - pj[0]) + (p[1] - pj[1]) * (p[1] - pj[1]) +
+                                    (p[2] - pj[2]) * (p[2] - pj[2]);
+                        if (d2 < bd) {
+                            bd = d2;
+                            best = j;
+                        }
+                    }
+                }
+        if (best < 0 || !normal_of(c, best, Wt)) continue;
+        const double *pj = c->P + 3 * best, *n = c->N + 3 * best;
+        double depth = -((p[0] - pj[0]) * n[0] + (p[1] - pj[1]) * n[1] + (p[2] - pj[2]) * n[2]);
+        if (depth <= c->tolerance) continue;
+        /* The pair's offset, grown by the depth along n_j: relative, so the
+           other terms decide which of the two moves. A row already there
+           asks again from its last target (the solve falls short of each
+           target; this sums the shortfalls, as an integral controller). */
+        int r = c->row_of[i];
+        double base[3] = {p[0] - pj[0], p[1] - pj[1], p[2] - pj[2]};
+        if (r < 0) {
+            r = c->row_of[i] = c->nrows++;
+            double *row = c->Kx + (size_t)r * nb;
+            const double *kj = c->K + (size_t)best * nb;
+            memcpy(row, c->K + (size_t)i * nb, (size_t)nb * sizeof(double));
+            for (int b = 0; b < nb; b++) row[b] -= kj[b];
+        } else {
+            memcpy(base, c->y + 3 * r, sizeof base);
+        }
+        for (int k = 0; k < 3; k++) c->y[3 * r + k] = base[k] + (depth + c->margin) * n[k];
+        added++;
+    }
+    return added;
+}
