@@ -29,7 +29,7 @@ const char *cli_pair_help =
     "  --w-near W             Context Graph near edges: pairs of source points on\n"
     "                         parts that may not touch, closer than --near-edge in a\n"
     "                         frame, keep their offset on the target (100)\n"
-    "  --near-edge L          their longest length, fraction of height (0.1)\n"
+    "  --near-edge L          their longest length, fraction of height (0.05)\n"
     "  --w-contact W          contact response: target points found inside a part\n"
     "                         they may not touch are pushed out (3000)\n"
     "  --no-context           without the Context Graph (spatial, volume, near\n"

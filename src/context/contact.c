@@ -20,6 +20,7 @@ void mimic_contact_free(mimic_contact *c)
     free(c->bucket_start);
     free(c->bucket_item);
     free(c->row_of);
+    free(c->at_rest);
     free(c->Kx);
     free(c->y);
     memset(c, 0, sizeof *c);
@@ -55,10 +56,11 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     c->bucket_start = mimic_calloc((size_t)c->nbuckets + 1, sizeof(int));
     c->bucket_item = mimic_calloc((size_t)ns, sizeof(int));
     c->row_of = mimic_calloc((size_t)ns, sizeof(int));
+    c->at_rest = mimic_calloc((size_t)ns, 1);
     c->Kx = mimic_calloc((size_t)ns * nb, sizeof(double));
     c->y = mimic_calloc(3 * (size_t)ns, sizeof(double));
     if (!wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
-        !c->bucket_start || !c->bucket_item || !c->row_of || !c->Kx || !c->y) {
+        !c->bucket_start || !c->bucket_item || !c->row_of || !c->at_rest || !c->Kx || !c->y) {
         free(wn);
         mimic_contact_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact, %d samples)", ns);
@@ -97,6 +99,17 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
         t2[2] = n0[0] * t1[1] - n0[1] * t1[0];
     }
     free(wn);
+    /* The identity map (the linear terms x, y, z) is the calibration pose. */
+    double *W = mimic_calloc((size_t)nb * 3, sizeof(double));
+    if (!W) {
+        mimic_contact_free(c);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact)");
+    }
+    for (int k = 0; k < 3; k++) W[3 * (tb->na + 1 + k) + k] = 1;
+    mimic_contact_reset(c);
+    mimic_contact_detect(c, W);
+    for (int i = 0; i < ns; i++) c->at_rest[i] = c->row_of[i] >= 0;
+    free(W);
     mimic_contact_reset(c);
     return MIMIC_OK;
 }
@@ -176,6 +189,7 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
     c->bucket_start[0] = 0;
     double r2 = c->radius * c->radius;
     for (int i = 0; i < ns; i++) {
+        if (c->at_rest[i]) continue;
         const double *p = c->P + 3 * i;
         const unsigned char *adj = c->adj + (size_t)c->part[i] * MIMIC_PART_COUNT;
         int64_t cell[3];

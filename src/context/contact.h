@@ -18,6 +18,10 @@
  * samples now outside stay, or they would fall back in. The solution stays a
  * harmonic map, so the neighbourhood moves with the samples.
  *
+ * Samples found inside in the target's calibration pose itself (the model's
+ * own overlaps) are left alone: the bars measure beyond the rest pose, and
+ * pushing them fights the mesh as modelled.
+ *
  * Samples: the target basis's collocation vertices (a farthest-point sample
  * of the surface), with their rest area-weighted normals. Normals of a frame:
  * the rest tangents mapped by the map's Jacobian, crossed. Parts and
@@ -50,6 +54,9 @@ typedef struct mimic_contact {
     int nbuckets;
     int *bucket_start;      /* nbuckets+1 */
     int *bucket_item;       /* ns */
+    unsigned char *at_rest; /* ns: 1 when the sample is inside already in the
+                               calibration pose (the model's own overlaps, e.g.
+                               armour plates): never pushed */
     int *row_of;            /* ns: the sample's row, -1 none */
     int nrows;
     double *Kx;             /* nrows×nb (capacity ns) */

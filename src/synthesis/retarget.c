@@ -72,15 +72,23 @@ struct mimic_retarget {
  *                                   0.43  0.65  0.51  1.38  0.81  0.68      1.28 1.46 1.28
  *   near 300                        0.52  0.65  0.64  1.34  0.95  0.67      1.46 1.46 1.29
  *   near 0.05 h, contact 3000       0.17  0.65  0.83  1.51  0.79  0.78      1.09 1.52 1.33
- *   contact 3000 (chosen)           0.33  0.46  0.37  1.20  0.62  0.53      1.29 1.47 1.30
+ *   contact 3000                    0.33  0.46  0.37  1.20  0.62  0.53      1.29 1.47 1.30
  *   contact 1000, 6 passes          0.33  0.52    -     -     -     -        1.28 1.47   -
- * The chosen row meets the bar of every clip measured (scripts/evidence.sh);
- * it costs distance to the exact answer where nothing touches (pain s→m
- * 1.40 → 1.76) because near edges also keep limbs that merely pass close. */
+ *   near 0.05 h, contact 3000, 6 passes, samples inside at rest left alone (chosen)
+ *                                   0.13  0.54  0.70  1.15  0.68  0.72      1.10 1.55 1.40
+ *   near 0.03 h, contact 10000, 6 passes
+ *                                   0.04  0.63  1.50  2.03  0.73  0.86      1.07 1.66 1.66
+ * Near edges up to 0.1 h also keep limbs that merely pass close at the
+ * source's offset, which a bulkier body cannot keep without changing the
+ * pose: over the 22 cube2 clips snoutx10k → mrfixit mean distance to the
+ * exact answer 2.23% (win 2.12, 1.61 without near edges); at 0.05 h win
+ * 1.65, forward 1.97 (2.00 without). Samples inside at rest: the inflated
+ * snoutx10k's shoulder pads overlap its head as modelled; pushing them cost
+ * bar (2) on pain (+0.12 points over no Context Graph, +0.08 when left). */
 #define CONTACT_WEIGHT 3000.0
-#define CONTACT_PASSES 4
+#define CONTACT_PASSES 6
 #define NEAR_WEIGHT 100.0
-#define NEAR_EDGE 0.1
+#define NEAR_EDGE 0.05
 
 static double now_s(void)
 {
