@@ -191,10 +191,11 @@ TEST(context_terms_alone)
 
 /* The contact response and near edges on a bulkier body: mrfixit's taunt
  * (the fist comes to the face) onto mrfixit inflated by 3% of its height.
- * Measured over the whole clip (mimic eval retarget): 0.37 points of
+ * Measured over the whole clip (mimic eval retarget): 0.70 points of
  * penetration beyond the rest pose with them, 4.87 without the Context
- * Graph, 3.36 for skinning. Here three frames around the contact: the share
- * of vertices inside parts they may not touch must at least halve. */
+ * Graph, 3.36 for skinning. Here three frames around the contact (measured
+ * 12.4% of the vertices without, 2.5% with): the share of vertices inside
+ * parts they may not touch must at least halve. */
 TEST(contact_keeps_the_fist_out)
 {
     mimic_character s, t;
