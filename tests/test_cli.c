@@ -91,6 +91,10 @@ TEST(bad_input_is_one_line_and_exit_2)
     snprintf(a, sizeof a, "retarget %s %s -o %s --frames 5:2", assimp_model("IQM/mrfixit.iqm"),
              assimp_model("IQM/mrfixit.iqm"), dst);
     CHECK(run(a, out, sizeof out, err, sizeof err) == 1);
+    /* A sub-command's usage error points to its own help. */
+    snprintf(a, sizeof a, "eval self %s --near-edge 3", assimp_model("IQM/mrfixit.iqm"));
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 1);
+    CHECK(strstr(err, "near-edge") != NULL && strstr(err, "'mimic eval self --help'") != NULL);
 }
 
 TEST(info_json_contract)

@@ -216,7 +216,16 @@ int cmd_eval(int argc, char **argv)
                    "'mimic eval self --help', 'mimic eval retarget --help' for details.\n");
         return argc < 2 ? EXIT_USAGE : 0;
     }
-    if (!strcmp(argv[1], "self")) return eval_self(argc - 1, argv + 1);
-    if (!strcmp(argv[1], "retarget")) return eval_retarget(argc - 1, argv + 1);
+    /* The sub-command's argv[0] names it in usage errors ("see 'mimic eval
+       self --help'"). */
+    static char self_name[] = "eval self", retarget_name[] = "eval retarget";
+    if (!strcmp(argv[1], "self")) {
+        argv[1] = self_name;
+        return eval_self(argc - 1, argv + 1);
+    }
+    if (!strcmp(argv[1], "retarget")) {
+        argv[1] = retarget_name;
+        return eval_retarget(argc - 1, argv + 1);
+    }
     return cli_usage("eval", "unknown evaluation '%s' (self or retarget)", argv[1]);
 }
