@@ -129,6 +129,8 @@ TEST(retarget_frames_and_json)
     cJSON *o = cJSON_Parse(out);
     CHECK(o && cJSON_GetObjectItem(o, "frames")->valueint == 10);
     CHECK(o && cJSON_GetObjectItem(o, "target_vertices")->valueint == 1861);
+    CHECK(o && cJSON_IsNumber(cJSON_GetObjectItem(o, "near_rows")) &&
+          cJSON_IsNumber(cJSON_GetObjectItem(o, "contact_rows")));
     cJSON_Delete(o);
     snprintf(a, sizeof a, "info %s --json", dst);
     CHECK(run(a, out, sizeof out, err, sizeof err) == 0);

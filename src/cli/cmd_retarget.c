@@ -80,6 +80,7 @@ int cmd_retarget(int argc, char **argv)
         cli_progress("retarget", k + n, a.frames);
     }
     double per_frame_ms = 1e3 * (now_s() - t0) / a.frames;
+    mimic_retarget_get_info(rt, &info);   /* with the frames' counts */
     if ((rc = cli_write_anim(out, &tgt.mesh, &res, tgt.up))) goto done;
     if (p.json) {
         cJSON *o = cJSON_CreateObject();
