@@ -122,7 +122,12 @@ void mimic_contact_reset(mimic_contact *c)
 
 static void cell_of(const mimic_contact *c, const double p[3], int64_t cell[3])
 {
-    for (int k = 0; k < 3; k++) cell[k] = (int64_t)floor(p[k] / c->radius);
+    for (int k = 0; k < 3; k++) {
+        double q = floor(p[k] / c->radius);
+        /* A position no cast can hold (non-finite or absurd) goes to cell 0:
+           it is then merely missed, never undefined behaviour. */
+        cell[k] = q > -1e15 && q < 1e15 ? (int64_t)q : 0;
+    }
 }
 
 static int bucket(const mimic_contact *c, const int64_t cell[3])
