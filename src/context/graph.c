@@ -423,30 +423,36 @@ done:
     return MIMIC_OK;
 }
 
+/* A surface point (source triangle tri, barycentrics b) on a source frame:
+ * its position in the source's normalized coordinates, and (n not NULL) the
+ * frame triangle's unnormalized normal. */
+static void frame_point(const mimic_context_graph *g, const float *src_frame, int tri,
+                        const double b[3], double p[3], double n[3])
+{
+    const int *t = g->src_mesh->tri + 3 * tri;
+    double v[3][3];
+    for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 3; c++) v[k][c] = src_frame[3 * (size_t)t[k] + c];
+    for (int c = 0; c < 3; c++)
+        p[c] = (b[0] * v[0][c] + b[1] * v[1][c] + b[2] * v[2][c] - g->src_center[c]) * g->src_scale;
+    if (!n) return;
+    double e1[3], e2[3];
+    for (int c = 0; c < 3; c++) {
+        e1[c] = v[1][c] - v[0][c];
+        e2[c] = v[2][c] - v[0][c];
+    }
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
 int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame, double max_len,
                                   double *Kx, double *y, int cap)
 {
-    const mimic_mesh *m = g->src_mesh;
     int n = g->nnear, nb = g->nb, nr = 0;
-    for (int i = 0; i < n; i++) {
-        const int *t = m->tri + 3 * g->near_tri[i];
-        const double *b = g->near_bary + 3 * i;
-        double p[3][3];
-        for (int c = 0; c < 3; c++) {
-            for (int k = 0; k < 3; k++) p[k][c] = src_frame[3 * (size_t)t[k] + c];
-            g->near_p[3 * i + c] = (b[0] * p[0][c] + b[1] * p[1][c] + b[2] * p[2][c] -
-                                    g->src_center[c]) * g->src_scale;
-        }
-        double e1[3], e2[3];
-        for (int c = 0; c < 3; c++) {
-            e1[c] = p[1][c] - p[0][c];
-            e2[c] = p[2][c] - p[0][c];
-        }
-        double *nn = g->near_n + 3 * i;
-        nn[0] = e1[1] * e2[2] - e1[2] * e2[1];
-        nn[1] = e1[2] * e2[0] - e1[0] * e2[2];
-        nn[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    }
+    for (int i = 0; i < n; i++)
+        frame_point(g, src_frame, g->near_tri[i], g->near_bary + 3 * i, g->near_p + 3 * i,
+                    g->near_n + 3 * i);
     double l2 = max_len * max_len;
     for (int i = 0; i < n && nr < cap; i++)
         for (int j = i + 1; j < n && nr < cap; j++) {
@@ -469,14 +475,8 @@ int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame
 void mimic_context_graph_rhs(mimic_context_graph *g, const float *src_frame, const double *G,
                              double *rhs_spatial, double *rhs_volume)
 {
-    const mimic_mesh *m = g->src_mesh;
-    for (int i = 0; i < g->nnodes; i++) {
-        const int *t = m->tri + 3 * g->node_tri[i];
-        const double *b = g->node_bary + 3 * i;
-        for (int c = 0; c < 3; c++)
-            g->scratch[3 * i + c] = (b[0] * src_frame[3 * (size_t)t[0] + c] + b[1] * src_frame[3 * (size_t)t[1] + c] +
-                                     b[2] * src_frame[3 * (size_t)t[2] + c] - g->src_center[c]) * g->src_scale;
-    }
+    for (int i = 0; i < g->nnodes; i++)
+        frame_point(g, src_frame, g->node_tri[i], g->node_bary + 3 * i, g->scratch + 3 * i, NULL);
     for (int r = 0; r < g->nr_spatial && rhs_spatial; r++) {
         int i = g->row_node[r], deg = g->adj_start[i + 1] - g->adj_start[i];
         double d[3];
