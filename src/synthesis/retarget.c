@@ -535,10 +535,12 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         double sw = sqrt(rt->w_contact);
         mimic_contact_reset(&rt->contact);
         if (!nnear) mimic_synthesis_rows_reset(&rt->syn);
+        int copied = 0;   /* a row never changes once made; only targets move */
         for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
             if (!mimic_contact_detect(&rt->contact, rt->syn.Wt)) break;
-            for (size_t i = 0; i < (size_t)c->nrows * nb; i++)
+            for (size_t i = (size_t)copied * nb; i < (size_t)c->nrows * nb; i++)
                 rt->rows_K[(size_t)nnear * nb + i] = sw * c->Kx[i];
+            copied = c->nrows;
             for (int i = 0; i < 3 * c->nrows; i++) rt->rows_y[3 * nnear + i] = sw * c->y[i];
             r = mimic_synthesis_rows_solve(&rt->syn, rt->rows_K, rt->rows_y, nnear + c->nrows, err);
         }
