@@ -37,7 +37,7 @@ static int bench(const char *name, const mimic_character *src, const mimic_chara
                  const mimic_anim *a, int no_context, int batch)
 {
     mimic_error err = {{0}};
-    mimic_retarget_options o = {.threads = 2, .no_context = no_context};
+    mimic_retarget_options o = {.threads = 2, .no_context = no_context, .method = MIMIC_METHOD_HARMONIC};
     double calib[RUNS], an[RUNS], sy[RUNS];
     size_t fs = 3 * (size_t)a->nv, ft = 3 * (size_t)tgt->mesh.nv;
     float *out = malloc(sizeof(float) * ft * (batch ? BATCH : 1));

@@ -196,6 +196,15 @@ typedef struct mimic_character {
 
 void mimic_character_free(mimic_character *c);
 
+/* Leaves what a user without a rig has: the bind mesh and the joints' bind
+ * positions as a joints file gives them (identity rotations, mimic_read_joints),
+ * no skin and no skeletal clips (vertex animations stay). */
+void mimic_character_strip_rig(mimic_character *c);
+
+/* A copy of c's mesh and joints, stripped as above (no animations). */
+mimic_result mimic_character_unrigged_copy(const mimic_character *c, mimic_character *out,
+                                           mimic_error *err);
+
 /* ------------------------------------------------------------------ reading */
 
 typedef struct mimic_load_options {
@@ -320,11 +329,41 @@ void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
  * the bind pose). */
 int mimic_apose(const mimic_character *c, double *globals, double *verts);
 
+typedef struct mimic_auto_skin_options {
+    double heat;          /* c in H = c / d^2 (bone heat); 0: default */
+    int max_influences;   /* kept per vertex, renormalised; 0: 4 */
+    int threads;          /* 0: 2 */
+} mimic_auto_skin_options;
+
+/* Automatic skin weights for a mesh from its joints.
+ *   m          the mesh (raw vertices)
+ *   verts      nv×3 positions to use instead of m->v (NULL: m->v)
+ *   s          skeleton; joint positions from `joints` (m×3) or, when NULL,
+ *              from s->joints[j].pos
+ *   deforming  njoints flags: 1 = the joint may receive weight (NULL: all).
+ *              A bone runs from a joint to each child and is driven by the
+ *              parent joint.
+ *   out        CSR skin over m->nv raw vertices, weights summing to 1. */
+mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
+                             const double *joints, const unsigned char *deforming,
+                             const mimic_auto_skin_options *opt, mimic_skin *out,
+                             mimic_error *err);
+
 /* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
 
 /* ------------------------------------------------------------------ retargeting */
+
+/* Retargeting methods. */
+typedef enum mimic_method {
+    MIMIC_METHOD_SKINNED = 0,   /* default: the target skinned (its own weights, or
+                                   automatic ones from its joints) and driven by
+                                   per-joint transforms read from the source's
+                                   frames (through its weights, or automatic ones) */
+    MIMIC_METHOD_HARMONIC = 1   /* the paper's: harmonic maps by MFS, Jacobians at
+                                   the joints, the Context Graph */
+} mimic_method;
 
 typedef enum mimic_calibration {
     MIMIC_CALIB_AUTO = 0,   /* rigged: A-pose through the rig; else the mesh as is */
@@ -358,6 +397,9 @@ typedef struct mimic_retarget_options {
                                touch, closer than near_edge in a frame, keep their
                                offset; < 0 off; no_context too */
     double near_edge;       /* their longest length, fraction of the source height */
+    mimic_method method;    /* MIMIC_METHOD_SKINNED (0) or MIMIC_METHOD_HARMONIC; the
+                               options above from `singularities` to `near_edge`
+                               and `calibration` are the harmonic method's */
 } mimic_retarget_options;
 
 typedef struct mimic_retarget mimic_retarget;
@@ -378,6 +420,11 @@ typedef struct mimic_retarget_info {
                                        Jacobians; Jacobians → target vertices */
     long near_rows, contact_rows;   /* Context Graph near edges and contact rows,
                                        summed over the frames */
+    mimic_method method;
+    int source_auto_skin, target_auto_skin;  /* 1: weights computed from the joints */
+    double pose_disagreement_deg;   /* skinned: largest angle between matched rest
+                                       bones of the two sides, before alignment */
+    double pose_aligned_deg;        /* ... and in the calibration poses used */
 } mimic_retarget_info;
 
 /* Prepares retargeting from src's motion onto tgt: calibration meshes (the

@@ -4,6 +4,9 @@
  * what the retarget of the source's skinned clip should produce. */
 #include "check.h"
 
+/* These tests measure the paper's harmonic method. */
+static const mimic_retarget_options HARMONIC = {.method = MIMIC_METHOD_HARMONIC};
+
 static double mean_error(int nv, const float *a, const float *b, double h)
 {
     double s = 0;
@@ -36,7 +39,7 @@ static double cross_error(const char *src_path, const char *tgt_path, const char
     CHECK_OK(mimic_bake_clip(&t, &ct[0], 0, &ref, &e_));
     CHECK(a.frames == ref.frames && a.frames > 0);
     mimic_retarget *rt = NULL;
-    CHECK_OK(mimic_retarget_create(&rt, &s, &t, NULL, &e_));
+    CHECK_OK(mimic_retarget_create(&rt, &s, &t, &HARMONIC, &e_));
     if (rt && a.frames == ref.frames) {
         double h = mimic_height(t.mesh.v, t.mesh.nv, t.up);
         float *out = malloc(sizeof(float) * 3 * t.mesh.nv);

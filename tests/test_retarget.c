@@ -6,6 +6,9 @@
 #include "eval/metrics.h"
 #include "eval/variants.h"
 
+/* These tests measure the paper's harmonic method. */
+static const mimic_retarget_options HARMONIC = {.method = MIMIC_METHOD_HARMONIC};
+
 
 static double mean_error(const mimic_character *c, const float *a, const float *b, double h)
 {
@@ -28,7 +31,7 @@ TEST(self_retarget_bcn)
     CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &c, &e_));
     CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
     mimic_retarget *rt = NULL;
-    CHECK_OK(mimic_retarget_create(&rt, &c, &c, NULL, &e_));
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, &HARMONIC, &e_));
     if (!rt) return;
     mimic_retarget_info info;
     mimic_retarget_get_info(rt, &info);
@@ -66,7 +69,7 @@ TEST(rigid_motion_is_exact)
     mimic_character c;
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
     mimic_retarget *rt = NULL;
-    CHECK_OK(mimic_retarget_create(&rt, &c, &c, NULL, &e_));
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, &HARMONIC, &e_));
     if (!rt) return;
     const double *cal = mimic_retarget_calibration(rt, 0);
     double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
@@ -103,7 +106,7 @@ TEST(batch_equals_stream)
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
     CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
     mimic_retarget *rt = NULL;
-    CHECK_OK(mimic_retarget_create(&rt, &c, &c, NULL, &e_));
+    CHECK_OK(mimic_retarget_create(&rt, &c, &c, &HARMONIC, &e_));
     if (!rt) return;
     int n = 8;
     size_t fs = 3 * (size_t)c.mesh.nv;
@@ -137,7 +140,7 @@ TEST(jacobians_alone_reproduce_the_analysis)
     mimic_anim a;
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
     CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
-    mimic_retarget_options o = {.no_context = 1, .w_smooth = -1, .w_bone = -1};
+    mimic_retarget_options o = {.method = MIMIC_METHOD_HARMONIC, .no_context = 1, .w_smooth = -1, .w_bone = -1};
     mimic_retarget *rt = NULL;
     CHECK_OK(mimic_retarget_create(&rt, &c, &c, &o, &e_));
     if (!rt) return;
@@ -173,7 +176,7 @@ TEST(context_terms_alone)
     size_t fs = 3 * (size_t)c.mesh.nv;
     float *out = malloc(sizeof(float) * fs);
     for (int t = 0; t < 2; t++) {
-        mimic_retarget_options o = {.w_spatial = t ? 0 : -1, .w_volume = t ? -1 : 0};
+        mimic_retarget_options o = {.method = MIMIC_METHOD_HARMONIC, .w_spatial = t ? 0 : -1, .w_volume = t ? -1 : 0};
         mimic_retarget *rt = NULL;
         CHECK_OK(mimic_retarget_create(&rt, &c, &c, &o, &e_));
         if (!rt) continue;
@@ -220,7 +223,7 @@ TEST(contact_keeps_the_fist_out)
     float *out = malloc(sizeof(float) * 3 * t.mesh.nv);
     double pen[2] = {0, 0};
     for (int on = 0; on < 2; on++) {
-        mimic_retarget_options o = {.w_contact = on ? 0 : -1, .w_near = on ? 0 : -1};
+        mimic_retarget_options o = {.method = MIMIC_METHOD_HARMONIC, .w_contact = on ? 0 : -1, .w_near = on ? 0 : -1};
         mimic_retarget *rt = NULL;
         CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
         if (!rt) break;
@@ -255,7 +258,7 @@ TEST(refuses_without_joints)
     CHECK_OK(mimic_load(assimp_model("MD2/sydney.md2"), NULL, &t, &e_));
     mimic_retarget *rt = NULL;
     mimic_error err = {{0}};
-    CHECK(mimic_retarget_create(&rt, &s, &t, NULL, &err) == MIMIC_ERR_INPUT);
+    CHECK(mimic_retarget_create(&rt, &s, &t, &HARMONIC, &err) == MIMIC_ERR_INPUT);
     CHECK(strstr(err.msg, "joints") != NULL);
     CHECK(rt == NULL);
     mimic_character_free(&s);
@@ -283,7 +286,7 @@ TEST(scaled_copy_target)
     if (n < 1) return;
     mimic_anim a;
     CHECK_OK(mimic_bake_clip(&s, &clips[0], 0, &a, &e_));
-    mimic_retarget_options o = {.calibration = MIMIC_CALIB_BIND};
+    mimic_retarget_options o = {.method = MIMIC_METHOD_HARMONIC, .calibration = MIMIC_CALIB_BIND};
     mimic_retarget *rt = NULL;
     CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
     if (!rt) return;

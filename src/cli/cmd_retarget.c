@@ -23,10 +23,15 @@ int cmd_retarget(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (cli_is_help(argv[i])) {
             printf("usage: mimic retarget SOURCE TARGET -o OUT [options]\n\n"
-                   "Moves TARGET's surface the way SOURCE moves: a harmonic map is fitted from\n"
-                   "SOURCE's calibration mesh to each of its frames, and the target's harmonic\n"
-                   "map with the same Jacobians at the matched joints (plus smoothness, root\n"
-                   "position and bone lengths) is evaluated on every target vertex.\n\n"
+                   "Moves TARGET's surface the way SOURCE moves. By default (--method skinned)\n"
+                   "each source frame's joint transforms are read back from its vertices through\n"
+                   "its weights (its rig's, or automatic ones from its joints), carried onto the\n"
+                   "target's joints (bones pointing the same way, the target's lengths) and\n"
+                   "applied by skinning (the target's weights, or automatic ones). With\n"
+                   "--method harmonic (the paper's), a harmonic map is fitted from SOURCE's\n"
+                   "calibration mesh to each of its frames, and the target's harmonic map with\n"
+                   "the same Jacobians at the matched joints (plus smoothness, root position,\n"
+                   "bone lengths and the Context Graph) is evaluated on every target vertex.\n\n"
                    "SOURCE  a rigged character (its clip, or --anim), or a mesh with\n"
                    "        --source-joints and --anim\n"
                    "TARGET  a rigged character (joints from its bind pose), or a mesh with\n"
@@ -102,6 +107,13 @@ int cmd_retarget(int argc, char **argv)
         cJSON_AddNumberToObject(o, "frame_ms", per_frame_ms);
         cJSON_AddNumberToObject(o, "near_rows", (double)info.near_rows);
         cJSON_AddNumberToObject(o, "contact_rows", (double)info.contact_rows);
+        cJSON_AddStringToObject(o, "method", info.method == MIMIC_METHOD_HARMONIC ? "harmonic" : "skinned");
+        if (info.method == MIMIC_METHOD_SKINNED) {
+            cJSON_AddBoolToObject(o, "source_auto_skin", info.source_auto_skin);
+            cJSON_AddBoolToObject(o, "target_auto_skin", info.target_auto_skin);
+            cJSON_AddNumberToObject(o, "rest_pose_disagreement_deg", info.pose_disagreement_deg);
+            cJSON_AddNumberToObject(o, "calibration_pose_disagreement_deg", info.pose_aligned_deg);
+        }
         char *s = cJSON_PrintUnformatted(o);
         puts(s ? s : "{}");
         free(s);

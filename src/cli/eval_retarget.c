@@ -19,10 +19,12 @@ int eval_retarget(int argc, char **argv);
 static const char *help =
     "usage: mimic eval retarget SOURCE TARGET [-o OUT.json] [--json] [--eval-frames N]\n"
     "                           [--target-inflate F] [--target-proportions legs=A,arms=B]\n"
-    "                           [retarget options]\n\n"
+    "                           [--source-as rigged|sequence] [--target-as rigged|unrigged]\n"
+    "                           [--methods LIST] [retarget options]\n\n"
     "Retargets the source clip onto TARGET with\n"
-    "  mimic       the method (with the Context Graph unless --no-context)\n"
-    "  no_context  the method without the Context Graph\n"
+    "  mimic       the method as the options choose (default: skinned)\n"
+    "  harmonic    the paper's harmonic method with the Context Graph\n"
+    "  no_context  the harmonic method without the Context Graph\n"
     "  lbs         the target skinned with weights transferred from the source\n"
     "              (closest point after registration), driven by the source's bones\n"
     "              (rigged sources only)\n"
@@ -30,7 +32,16 @@ static const char *help =
     "penetration_mean/max, contact_precision/recall/f1, contact_error,\n"
     "bone_length_dev, volume_change, jerk_ratio and, when TARGET shares the source's\n"
     "rig (same joint names, skinned), reference_error against TARGET skinned by the\n"
-    "same clip. Definitions: src/eval/metrics.h.\n"
+    "same clip, with its largest value reference_error_max. Definitions:\n"
+    "src/eval/metrics.h.\n"
+    "  --source-as sequence   retarget from what a user without the source's rig has:\n"
+    "                         its bind mesh, its joints' positions (a joints file) and\n"
+    "                         the clip baked to a vertex cache (rigged: as loaded)\n"
+    "  --target-as unrigged   retarget onto the target's bind mesh and joint positions\n"
+    "                         alone (its weights unused); the measures and the\n"
+    "                         reference still come from the rigged target\n"
+    "  --methods LIST         comma-separated subset of mimic,harmonic,no_context,lbs\n"
+    "                         (default: all)\n"
     "  -o OUT.json            also write the JSON report to OUT.json\n"
     "  --eval-frames N        frames (evenly spaced) for the penetration measure (32)\n"
     "  --target-inflate F     first move every target vertex along its welded\n"
@@ -47,8 +58,8 @@ static const char *help =
     "                         first. Definitions: src/eval/variants.h\n\n"
     "options:\n";
 
-enum { M_MIMIC, M_NO_CONTEXT, M_LBS, M_COUNT };
-static const char *method_name[M_COUNT] = {"mimic", "no_context", "lbs"};
+enum { M_MIMIC, M_HARMONIC, M_NO_CONTEXT, M_LBS, M_COUNT };
+static const char *method_name[M_COUNT] = {"mimic", "harmonic", "no_context", "lbs"};
 
 typedef struct side {
     mimic_parts parts;
@@ -137,7 +148,7 @@ static int same_rig(const mimic_character *a, const mimic_character *b)
 }
 
 typedef struct measures {
-    double pen_mean, pen_max, prec, rec, f1, cerr, bone, vol, jerk, ref;
+    double pen_mean, pen_max, prec, rec, f1, cerr, bone, vol, jerk, ref, ref_max;
     int has_jerk, has_ref, has_vol, has_bone;
 } measures;
 
@@ -156,7 +167,10 @@ static cJSON *measures_json(const measures *m)
     else cJSON_AddNullToObject(o, "volume_change");
     if (m->has_jerk) cJSON_AddNumberToObject(o, "jerk_ratio", m->jerk);
     else cJSON_AddNullToObject(o, "jerk_ratio");
-    if (m->has_ref) cJSON_AddNumberToObject(o, "reference_error", m->ref);
+    if (m->has_ref) {
+        cJSON_AddNumberToObject(o, "reference_error", m->ref);
+        cJSON_AddNumberToObject(o, "reference_error_max", m->ref_max);
+    }
     return o;
 }
 
@@ -197,7 +211,8 @@ static int parse_proportions(const char *v, double *legs, double *arms)
 int eval_retarget(int argc, char **argv)
 {
     const char *paths[2] = {NULL, NULL}, *out_path = NULL, *v;
-    int eval_frames = 32, reprop = 0;
+    int eval_frames = 32, reprop = 0, src_seq = 0, tgt_unrigged = 0;
+    int want[M_COUNT] = {1, 1, 1, 1};
     double inflate = 0, legs = 1, arms = 1;
     cli_pair p = {.frame_b = -1};
     for (int i = 1; i < argc; i++) {
@@ -217,13 +232,31 @@ int eval_retarget(int argc, char **argv)
             if (parse_proportions(v, &legs, &arms))
                 return cli_usage("eval", "--target-proportions needs legs=A,arms=B (factors > 0)");
             reprop = 1;
+        } else if ((v = cli_opt(argc, argv, &i, "--source-as"))) {
+            if (strcmp(v, "rigged") && strcmp(v, "sequence"))
+                return cli_usage("eval", "--source-as takes rigged or sequence");
+            src_seq = !strcmp(v, "sequence");
+        } else if ((v = cli_opt(argc, argv, &i, "--target-as"))) {
+            if (strcmp(v, "rigged") && strcmp(v, "unrigged"))
+                return cli_usage("eval", "--target-as takes rigged or unrigged");
+            tgt_unrigged = !strcmp(v, "unrigged");
+        } else if ((v = cli_opt(argc, argv, &i, "--methods"))) {
+            for (int m = 0; m < M_COUNT; m++) want[m] = 0;
+            for (const char *q = v; *q;) {
+                size_t n = strcspn(q, ",");
+                int found = 0;
+                for (int m = 0; m < M_COUNT; m++)
+                    if (strlen(method_name[m]) == n && !strncmp(q, method_name[m], n)) want[m] = found = 1;
+                if (!found) return cli_usage("eval", "--methods takes mimic, harmonic, no_context, lbs");
+                q += n + (q[n] == ',');
+            }
         } else if (cli_pair_opt(argc, argv, &i, &p)) continue;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("eval", "unknown option %s", argv[i]);
         else if (paths[1]) return cli_usage("eval", "SOURCE and TARGET only");
         else paths[paths[0] ? 1 : 0] = argv[i];
     }
     if (!paths[1]) return cli_usage("eval", "retarget needs SOURCE and TARGET");
-    mimic_character src, tgt;
+    mimic_character src, tgt, src_u = {0}, tgt_u = {0};
     mimic_anim anim;
     int rc = cli_pair_load(&p, paths[0], paths[1], &src, &anim, &tgt);
     if (rc) {
@@ -283,9 +316,16 @@ int eval_retarget(int argc, char **argv)
     int rigged = clip && src.skel.njoints && src.skin.nv == nvs;
     int has_ref = rigged && same_rig(&src, &tgt) && inflate == 0;
 
-    /* The three methods' animations. */
+    /* What a user without the rigs would give mimic. */
+    what = paths[0];
+    if (src_seq && (r = mimic_character_unrigged_copy(&src, &src_u, &err))) goto done;
+    what = paths[1];
+    if (tgt_unrigged && (r = mimic_character_unrigged_copy(&tgt, &tgt_u, &err))) goto done;
+    const mimic_character *src_in = src_seq ? &src_u : &src, *tgt_in = tgt_unrigged ? &tgt_u : &tgt;
+
+    /* The methods' animations. */
     for (int m = 0; m < M_COUNT; m++) {
-        if (m == M_LBS && !rigged) continue;
+        if (!want[m] || (m == M_LBS && (!rigged || src_seq))) continue;
         out[m] = mimic_calloc((size_t)nf * fst + 1, sizeof(float));
         if (!out[m]) {
             r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -300,9 +340,10 @@ int eval_retarget(int argc, char **argv)
             continue;
         }
         mimic_retarget_options ro = p.ro;
+        if (m != M_MIMIC) ro.method = MIMIC_METHOD_HARMONIC;
         if (m == M_NO_CONTEXT) ro.no_context = 1;
         mimic_retarget *rt = NULL;
-        if ((r = mimic_retarget_create(&rt, &src, &tgt, &ro, &err))) goto done;
+        if ((r = mimic_retarget_create(&rt, src_in, tgt_in, &ro, &err))) goto done;
         for (int f = 0; f < nf && !r; f++) {
             r = mimic_retarget_frame(rt, anim.pos + f * 3 * (size_t)nvs, out[m] + f * fst, NULL, &err);
             cli_progress(method_name[m], f + 1, nf);
@@ -365,6 +406,8 @@ int eval_retarget(int argc, char **argv)
     cJSON_AddStringToObject(report, "clip", anim.name);
     cJSON_AddNumberToObject(report, "frames", nf);
     cJSON_AddNumberToObject(report, "penetration_frame_step", step);
+    cJSON_AddStringToObject(report, "source_as", src_seq ? "sequence" : "rigged");
+    cJSON_AddStringToObject(report, "target_as", tgt_unrigged ? "unrigged" : "rigged");
     double sj = mimic_eval_jerk(&ss.body, anim.pos, nf);
     {
         double pm, px;
@@ -426,7 +469,7 @@ int eval_retarget(int argc, char **argv)
         me.has_jerk = sj > 0 && tj >= 0;
         me.jerk = me.has_jerk ? tj / sj : 0;
         me.has_ref = has_ref;
-        if (has_ref) me.ref = mimic_eval_reference_error(&ts.body, out[m], ref, nf);
+        if (has_ref) me.ref = mimic_eval_reference_error(&ts.body, out[m], ref, nf, &me.ref_max);
         cJSON_AddItemToObject(mo, method_name[m], measures_json(&me));
         if (!p.json) {
             printf("%-11s %8.3f %8.3f %6.3f %6.3f %6.3f %8.4f %8.4f %8.4f ", method_name[m],
@@ -486,6 +529,8 @@ done:
     mimic_anim_free(&anim);
     mimic_character_free(&src);
     mimic_character_free(&tgt);
+    mimic_character_free(&src_u);
+    mimic_character_free(&tgt_u);
     cli_pair_free(&p);
     return rc;
 }

@@ -10,6 +10,11 @@
 #include "util/util.h"
 
 const char *cli_pair_help =
+    "  --method skinned|harmonic   skinned (default): the source's joint transforms\n"
+    "                         read from its frames drive the target's skin (its own\n"
+    "                         weights or automatic ones); harmonic: the paper's\n"
+    "                         harmonic maps (the options from --singularities to\n"
+    "                         --calibration are the harmonic method's)\n"
     "  --clip NAME            the source clip (default: its first)\n"
     "  --anim FILE            an animation-only .iqm on the source's rig, or a vertex\n"
     "                         cache (.pc2 .mdd .md2, folder of .obj) of the source mesh\n"
@@ -47,7 +52,11 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     const char *v;
     mimic_retarget_options *o = &p->ro;
     if (cli_motion_opt(argc, argv, i, &p->motion)) return 1;
-    if ((v = cli_opt(argc, argv, i, "--source-joints"))) p->source_joints = v;
+    if ((v = cli_opt(argc, argv, i, "--method"))) {
+        if (!strcmp(v, "skinned")) o->method = MIMIC_METHOD_SKINNED;
+        else if (!strcmp(v, "harmonic")) o->method = MIMIC_METHOD_HARMONIC;
+        else exit(cli_usage(argv[0], "--method takes skinned or harmonic"));
+    } else if ((v = cli_opt(argc, argv, i, "--source-joints"))) p->source_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--target-joints"))) p->target_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--joint-map"))) p->joint_map_file = v;
     else if ((v = cli_opt(argc, argv, i, "--target-up"))) {

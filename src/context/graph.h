@@ -145,8 +145,4 @@ int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame
 
 void mimic_context_graph_free(mimic_context_graph *g);
 
-/* The rotation of the polar decomposition F = R S of a 3×3 row-major matrix
- * (R with det +1: a reflection is negated first; the identity when F is
- * singular, |det F| <= 1e-12 ‖F‖³). */
-void mimic_polar_rotation(const double F[9], double R[9]);
 #endif

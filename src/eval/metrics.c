@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "context/bvh.h"
-#include "context/graph.h"
+#include "geometry/polar.h"
 #include "geometry/winding_number.h"
 #include "util/util.h"
 
@@ -383,17 +383,21 @@ double mimic_eval_jerk(const mimic_eval_body *b, const float *anim, int frames)
 }
 
 double mimic_eval_reference_error(const mimic_eval_body *b, const float *a, const float *ref,
-                                  int frames)
+                                  int frames, double *max)
 {
+    if (max) *max = 0;
     if (frames < 1 || !b->nw) return 0;
     size_t fs = 3 * (size_t)b->mesh->nv;
-    double sum = 0;
+    double sum = 0, mx = 0;
     for (int k = 0; k < frames; k++)
         for (int i = 0; i < b->nw; i++) {
             size_t o = k * fs + 3 * (size_t)b->rep[i];
             double dx = a[o] - ref[o], dy = a[o + 1] - ref[o + 1], dz = a[o + 2] - ref[o + 2];
-            sum += sqrt(dx * dx + dy * dy + dz * dz);
+            double d = sqrt(dx * dx + dy * dy + dz * dz);
+            sum += d;
+            if (d > mx) mx = d;
         }
+    if (max) *max = mx / b->height;
     return sum / ((double)frames * b->nw) / b->height;
 }
 

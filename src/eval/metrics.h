@@ -97,9 +97,10 @@ double mimic_eval_volume_change(mimic_eval_body *b, const float *pos);
 double mimic_eval_jerk(const mimic_eval_body *b, const float *anim, int frames);
 
 /* Mean distance between two animations (frames×nv×3 float each) over frames
- * and welded vertices, as a fraction of b's height. */
+ * and welded vertices, as a fraction of b's height; *max (may be NULL) the
+ * largest. */
 double mimic_eval_reference_error(const mimic_eval_body *b, const float *a, const float *ref,
-                                  int frames);
+                                  int frames, double *max);
 
 /* Mean |l − l_rest| / l_rest over the nbones bones (nbones×2 joint indices
  * into m joints; bones of zero rest length are skipped) and the frames of

@@ -77,3 +77,45 @@ void mimic_character_free(mimic_character *c)
     free(c->anims);
     memset(c, 0, sizeof *c);
 }
+
+void mimic_character_strip_rig(mimic_character *c)
+{
+    mimic_skin_free(&c->skin);
+    for (int i = 0; i < c->nclips; i++) mimic_clip_free(&c->clips[i]);
+    free(c->clips);
+    c->clips = NULL;
+    c->nclips = 0;
+    /* As mimic_read_joints gives them: bind positions, identity rotations. */
+    for (int j = 0; j < c->skel.njoints; j++) {
+        mimic_joint *J = &c->skel.joints[j];
+        const double *pp = J->parent >= 0 ? c->skel.joints[J->parent].pos : NULL;
+        mimic_mat4_identity(J->pre);
+        mimic_mat4_identity(J->rest_local);
+        mimic_mat4_identity(J->bind_global);
+        mimic_mat4_identity(J->inv_bind);
+        for (int k = 0; k < 3; k++) {
+            J->rest_local[4 * k + 3] = J->pos[k] - (pp ? pp[k] : 0);
+            J->bind_global[4 * k + 3] = J->pos[k];
+            J->inv_bind[4 * k + 3] = -J->pos[k];
+        }
+    }
+}
+
+mimic_result mimic_character_unrigged_copy(const mimic_character *c, mimic_character *out,
+                                           mimic_error *err)
+{
+    memset(out, 0, sizeof *out);
+    mimic_result r = mimic_mesh_copy(&out->mesh, &c->mesh, err);
+    if (r) return r;
+    out->skel.joints = mimic_calloc((size_t)c->skel.njoints + 1, sizeof(mimic_joint));
+    if (!out->skel.joints) {
+        mimic_character_free(out);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    out->skel.njoints = c->skel.njoints;
+    memcpy(out->skel.joints, c->skel.joints, (size_t)c->skel.njoints * sizeof(mimic_joint));
+    out->up = c->up;
+    out->up_from_format = c->up_from_format;
+    mimic_character_strip_rig(out);
+    return MIMIC_OK;
+}

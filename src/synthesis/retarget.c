@@ -13,6 +13,7 @@
 #include "context/contact.h"
 #include "context/graph.h"
 #include "context/segment.h"
+#include "rig/skinned.h"
 #include "synthesis/synthesis.h"
 #include "util/util.h"
 
@@ -37,6 +38,7 @@ struct mimic_retarget {
     int batch_cap;
     mimic_retarget_info info;
     int analysis_only;
+    mimic_skinned *sk;          /* the skinned method (NULL: harmonic) */
 };
 
 /* Depths of the surface Jacobian points: 0.9, 0.8, 0.7 of the way from the
@@ -273,6 +275,62 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
     return r;
 }
 
+/* The skinned method (rig/skinned.h): joints matched by name (or map), no
+ * harmonic basis. */
+static mimic_result skinned_create(mimic_retarget **out, const mimic_character *src,
+                                   const mimic_character *tgt, const mimic_retarget_options *o,
+                                   mimic_error *err)
+{
+    double t0 = now_s();
+    int ms = src->skel.njoints, mt = tgt->skel.njoints;
+    mimic_retarget *rt = calloc(1, sizeof *rt);
+    int *match = mimic_calloc((size_t)ms, sizeof(int));
+    if (rt) rt->sk = calloc(1, sizeof *rt->sk);
+    if (!rt || !match || !rt->sk) {
+        free(match);
+        mimic_retarget_destroy(rt);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    rt->src = src;
+    rt->tgt = tgt;
+    rt->info.method = MIMIC_METHOD_SKINNED;
+    int m = 0;
+    for (int j = 0; j < ms; j++) {
+        match[j] = mimic_skeleton_find(&tgt->skel, mapped_name(o, src->skel.joints[j].name));
+        if (match[j] < 0) {
+            rt->info.source_unmatched++;
+            append(rt->info.unmatched, sizeof rt->info.unmatched, "source", src->skel.joints[j].name);
+        } else m++;
+    }
+    for (int j = 0; j < mt; j++) {
+        int found = 0;
+        for (int i = 0; i < ms && !found; i++) found = match[i] == j;
+        if (!found) {
+            rt->info.target_unmatched++;
+            append(rt->info.unmatched, sizeof rt->info.unmatched, "target", tgt->skel.joints[j].name);
+        }
+    }
+    rt->info.matched = m;
+    mimic_result r = MIMIC_OK;
+    if (m < 1)
+        r = mimic_fail(err, MIMIC_ERR_INPUT, "no joint matched by name; unmatched: %s (give a "
+                       "--joint-map)", rt->info.unmatched[0] ? rt->info.unmatched : "none");
+    if (!r) r = mimic_skinned_create(rt->sk, src, tgt, match, o->threads > 0 ? o->threads : 2,
+                                     &rt->info, err);
+    free(match);
+    if (r) {
+        free(rt->sk);
+        rt->sk = NULL;
+        mimic_retarget_destroy(rt);
+        return r;
+    }
+    rt->info.source_height = mimic_height(src->mesh.v, src->mesh.nv, src->up);
+    rt->info.target_height = mimic_height(tgt->mesh.v, tgt->mesh.nv, tgt->up);
+    rt->info.calib_s = now_s() - t0;
+    *out = rt;
+    return MIMIC_OK;
+}
+
 mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *o,
                                    mimic_error *err)
@@ -290,11 +348,13 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
             return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give a rigged "
                               "character or a joints file)", s ? "target" : "source");
     }
+    if (o->method == MIMIC_METHOD_SKINNED) return skinned_create(out, src, tgt, o, err);
     mimic_retarget *rt = calloc(1, sizeof *rt);
     if (!rt) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     rt->src = src;
     rt->tgt = tgt;
     rt->blk[0] = rt->blk[1] = -1;
+    rt->info.method = MIMIC_METHOD_HARMONIC;
     mimic_result r = MIMIC_OK;
     int ms = src->skel.njoints, mt = tgt->skel.njoints;
     double *js = mimic_calloc(3 * (size_t)ms, sizeof(double));
@@ -483,6 +543,7 @@ void mimic_retarget_get_info(const mimic_retarget *rt, mimic_retarget_info *info
 
 const double *mimic_retarget_calibration(const mimic_retarget *rt, int side)
 {
+    if (rt->sk) return side ? rt->sk->calib_t : rt->src->mesh.v;
     return rt->calib[side ? 1 : 0];
 }
 
@@ -495,6 +556,12 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
     if (!mimic_all_finite_f(src_frame, 3 * (size_t)rt->src->mesh.nv))
         return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
     double t0 = now_s();
+    if (rt->sk) {
+        mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out);
+        rt->info.frames++;
+        rt->info.synthesis_s += now_s() - t0;
+        return MIMIC_OK;
+    }
     mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
     double t1 = now_s();
     rt->info.analysis_s += t1 - t0;
@@ -566,6 +633,15 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
 {
     if (rt->analysis_only) return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: analysis only");
     if (n <= 0) return MIMIC_OK;
+    if (rt->sk) {
+        size_t ns = 3 * (size_t)rt->src->mesh.nv, nt = 3 * (size_t)rt->tgt->mesh.nv;
+        for (int f = 0; f < n; f++) {
+            mimic_result r = mimic_retarget_frame(rt, src_frames + (size_t)f * ns, tgt_out + (size_t)f * nt,
+                                                  NULL, err);
+            if (r) return r;
+        }
+        return MIMIC_OK;
+    }
     size_t nw = (size_t)rt->syn.nb * 3;
     if (n > rt->batch_cap) {
         double *w = mimic_realloc(rt->batch_w, (size_t)n * nw, sizeof(double));
@@ -591,6 +667,8 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
 void mimic_retarget_destroy(mimic_retarget *rt)
 {
     if (!rt) return;
+    if (rt->sk) mimic_skinned_free(rt->sk);
+    free(rt->sk);
     free(rt->calib[0]);
     free(rt->calib[1]);
     mimic_harmonic_basis_free(&rt->basis[0]);

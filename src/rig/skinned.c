@@ -1,0 +1,197 @@
+/* The skinned retargeting method; see skinned.h. */
+#include "rig/skinned.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "context/bvh.h"
+#include "geometry/winding_number.h"
+#include "util/util.h"
+
+static double dist3(const double *a, const double *b)
+{
+    double d = 0;
+    for (int k = 0; k < 3; k++) d += (a[k] - b[k]) * (a[k] - b[k]);
+    return sqrt(d);
+}
+
+static int is_ancestor(const mimic_skeleton *s, int a, int j)
+{
+    for (int p = s->joints[j].parent; p >= 0; p = s->joints[p].parent)
+        if (p == a) return 1;
+    return 0;
+}
+
+mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
+                              int threads, mimic_skeleton *out_skel, unsigned char *deforming,
+                              mimic_error *err)
+{
+    if (!verts) verts = m->v;
+    int n = s->njoints;
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++) lo[k] = fmin(lo[k], verts[3 * i + k]), hi[k] = fmax(hi[k], verts[3 * i + k]);
+    double h = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+    double *pos = mimic_calloc(3 * (size_t)n, sizeof(double)), *wn = mimic_calloc((size_t)n, sizeof(double));
+    unsigned char *cut = mimic_calloc((size_t)n, 1), *has_bone = mimic_calloc((size_t)n, 1);
+    out_skel->njoints = n;
+    out_skel->joints = mimic_calloc((size_t)n, sizeof(mimic_joint));
+    mimic_bvh bvh = {0};
+    mimic_result r = MIMIC_OK;
+    if (!pos || !wn || !cut || !has_bone || !out_skel->joints) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    memcpy(out_skel->joints, s->joints, (size_t)n * sizeof(mimic_joint));
+    for (int j = 0; j < n; j++) memcpy(pos + 3 * j, s->joints[j].pos, 3 * sizeof(double));
+    if ((r = mimic_winding_numbers(verts, m->tri, m->ntri, pos, n, threads, wn, err)) ||
+        (r = mimic_bvh_build(&bvh, verts, m->nv, m->tri, m->ntri, err)))
+        goto done;
+    double eps = 1e-3 * h;
+    for (int j = 0; j < n; j++) {
+        double d = 0;
+        /* |w|: a mesh wound inward has w = -1 inside. */
+        if (fabs(wn[j]) < 0.5 && mimic_bvh_closest(&bvh, pos + 3 * j, 0, NULL, NULL, NULL, &d) &&
+            d > 0.02 * h)
+            cut[j] = 2;   /* outside: takes no weight, no bone runs to it */
+        for (int q = 0; q < n && !cut[j]; q++)
+            if (q != j && dist3(pos + 3 * j, pos + 3 * q) < eps && !is_ancestor(s, q, j) &&
+                !is_ancestor(s, j, q))
+                cut[j] = 1;   /* on another chain's joint */
+    }
+    for (int j = 0; j < n; j++) {
+        int p = s->joints[j].parent;
+        if (cut[j]) out_skel->joints[j].parent = -1;
+        else if (p >= 0 && dist3(pos + 3 * j, pos + 3 * p) >= eps) has_bone[p] = 1;
+    }
+    for (int j = 0; j < n; j++) {
+        int leaf = 1;
+        for (int c = 0; c < n && leaf; c++) leaf = out_skel->joints[c].parent != j;
+        int on_other = 0;
+        for (int q = 0; q < n && !on_other; q++) on_other = q != j && dist3(pos + 3 * j, pos + 3 * q) < eps;
+        deforming[j] = cut[j] != 2 && (has_bone[j] || (leaf && !on_other));
+    }
+done:
+    mimic_bvh_free(&bvh);
+    free(pos);
+    free(wn);
+    free(cut);
+    free(has_bone);
+    if (r) mimic_skeleton_free(out_skel);
+    return r;
+}
+
+void mimic_skinned_free(mimic_skinned *sk)
+{
+    mimic_skin_free(&sk->own[0]);
+    mimic_skin_free(&sk->own[1]);
+    mimic_skin_fit_free(&sk->fit);
+    mimic_pose_transfer_free(&sk->pt);
+    free(sk->Ms);
+    free(sk->Mt);
+    free(sk->calib_t);
+    memset(sk, 0, sizeof *sk);
+}
+
+/* The side's rig weights, or automatic ones from its joints. */
+static mimic_result side_skin(mimic_skinned *sk, int s, const mimic_character *c, int threads,
+                              int *automatic, mimic_error *err)
+{
+    *automatic = 0;
+    if (c->skin.nv == c->mesh.nv && c->skin.start) {
+        sk->skin[s] = &c->skin;
+        return MIMIC_OK;
+    }
+    mimic_skeleton bones = {0};
+    unsigned char *def = mimic_calloc((size_t)c->skel.njoints, 1);
+    if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
+    mimic_auto_skin_options ao = {.threads = threads};
+    if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, &sk->own[s], err);
+    mimic_skeleton_free(&bones);
+    free(def);
+    if (r) return r;
+    sk->skin[s] = &sk->own[s];
+    *automatic = 1;
+    return MIMIC_OK;
+}
+
+/* Coordinate of p along the character's up axis. */
+static double up_coord(const double *p, mimic_up up) { return up == MIMIC_UP_Z ? p[2] : p[1]; }
+
+mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
+                                  const mimic_character *tgt, const int *match, int threads,
+                                  mimic_retarget_info *info, mimic_error *err)
+{
+    memset(sk, 0, sizeof *sk);
+    sk->src = src;
+    sk->tgt = tgt;
+    int ms = src->skel.njoints, mt = tgt->skel.njoints;
+    double *sj = mimic_calloc(3 * (size_t)ms, sizeof(double)), *tj = mimic_calloc(3 * (size_t)mt, sizeof(double));
+    sk->Ms = mimic_calloc(16 * (size_t)ms, sizeof(double));
+    sk->Mt = mimic_calloc(16 * (size_t)mt, sizeof(double));
+    sk->calib_t = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(double));
+    mimic_result r = MIMIC_OK;
+    if (!sj || !tj || !sk->Ms || !sk->Mt || !sk->calib_t) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (!r) r = side_skin(sk, 0, src, threads, &info->source_auto_skin, err);
+    if (!r) r = side_skin(sk, 1, tgt, threads, &info->target_auto_skin, err);
+    if (!r) r = mimic_skin_fit_prepare(&sk->fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);
+    if (r) goto done;
+    for (int j = 0; j < ms; j++) memcpy(sj + 3 * j, src->skel.joints[j].pos, 3 * sizeof(double));
+    for (int j = 0; j < mt; j++) memcpy(tj + 3 * j, tgt->skel.joints[j].pos, 3 * sizeof(double));
+    /* The source's frame turned to the target's up axis. */
+    double C[9];
+    for (int k = 0; k < 3; k++) {
+        double e[3] = {k == 0, k == 1, k == 2};
+        mimic_reorient_d(e, 1, src->up, tgt->up);
+        for (int q = 0; q < 3; q++) C[3 * q + k] = e[q];
+    }
+    /* The root's displacement scales with the legs: the root joints' heights
+     * above the lowest matched joint (the feet) of each skeleton. Joints,
+     * not vertices: one rig on two bodies moves its root alike (a floor
+     * from the vertices made snoutx10k → mrfixit 0.053% from the exact
+     * answer instead of 0.014%). */
+    int sr = -1, tr = -1;
+    double sfl = INFINITY, tfl = INFINITY;
+    for (int j = 0; j < ms; j++) {
+        if (match[j] < 0) continue;
+        if (sr < 0) sr = j, tr = match[j];
+        sfl = fmin(sfl, up_coord(sj + 3 * j, src->up));
+        tfl = fmin(tfl, up_coord(tj + 3 * match[j], tgt->up));
+    }
+    double hs = sr >= 0 ? up_coord(sj + 3 * sr, src->up) - sfl : 0;
+    double ht = tr >= 0 ? up_coord(tj + 3 * tr, tgt->up) - tfl : 0;
+    double scale = hs > 0 && ht > 0 ? ht / hs : 1;
+    if ((r = mimic_pose_transfer_prepare(&sk->pt, &src->skel, sj, &tgt->skel, tj, match, C, scale, err)))
+        goto done;
+    info->pose_disagreement_deg = sk->pt.max_disagreement_deg;
+    info->pose_aligned_deg = sk->pt.aligned_disagreement_deg;
+    /* The target's calibration pose: its rest re-posed onto the source's
+     * (the transfer of the source's rest). */
+    for (int j = 0; j < ms; j++)
+        for (int q = 0; q < 16; q++) sk->Ms[16 * j + q] = q % 5 == 0;
+    mimic_pose_transfer_apply(&sk->pt, sk->Ms, sk->Mt);
+    float *tmp = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(float));
+    if (!tmp) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    mimic_lbs(tgt->mesh.v, tgt->mesh.nv, sk->skin[1], sk->Mt, tmp);
+    for (size_t i = 0; i < 3 * (size_t)tgt->mesh.nv; i++) sk->calib_t[i] = tmp[i];
+    free(tmp);
+done:
+    free(sj);
+    free(tj);
+    if (r) mimic_skinned_free(sk);
+    return r;
+}
+
+void mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out, float *fit_out)
+{
+    mimic_skin_fit_frame(&sk->fit, src_frame, sk->Ms);
+    if (fit_out) mimic_lbs(sk->src->mesh.v, sk->src->mesh.nv, sk->skin[0], sk->Ms, fit_out);
+    if (!tgt_out) return;
+    mimic_pose_transfer_apply(&sk->pt, sk->Ms, sk->Mt);
+    mimic_lbs(sk->tgt->mesh.v, sk->tgt->mesh.nv, sk->skin[1], sk->Mt, tgt_out);
+}

@@ -1,0 +1,49 @@
+/* The skinned retargeting method (mimic_retarget_options.method
+ * MIMIC_METHOD_SKINNED): per frame, the source's joint transforms are read
+ * back from its vertices through its weights (its rig's, or automatic ones
+ * from its joints), carried onto the target's skeleton (pose_transfer.h) and
+ * applied to the target by linear blend skinning (its rig's weights, or
+ * automatic ones). Both sides may be rigged or not: a mesh sequence with
+ * joints drives an unrigged mesh with joints. */
+#ifndef MIMIC_RIG_SKINNED_H
+#define MIMIC_RIG_SKINNED_H
+#include "mimic.h"
+#include "rig/pose_transfer.h"
+#include "rig/skin_fit.h"
+
+typedef struct mimic_skinned {
+    const mimic_character *src, *tgt;
+    mimic_skin own[2];          /* automatic weights of a side without a rig */
+    const mimic_skin *skin[2];  /* the weights used: the rig's or own[] */
+    mimic_skin_fit fit;
+    mimic_pose_transfer pt;
+    double *Ms, *Mt;            /* a frame's source and target transforms */
+    double *calib_t;            /* target rest re-posed to the source's rest (nv×3) */
+} mimic_skinned;
+
+/* Prepares both sides. match: source joint → target joint (-1: none), with
+ * at least one match. info receives the skins' origin and the pose
+ * disagreement. */
+mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
+                                  const mimic_character *tgt, const int *match, int threads,
+                                  mimic_retarget_info *info, mimic_error *err);
+
+/* One source frame (source nv×3, raw order) → target frame (target nv×3);
+ * fit_out (source nv×3, may be NULL): the source re-skinned by the
+ * transforms read from the frame. */
+void mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out, float *fit_out);
+
+void mimic_skinned_free(mimic_skinned *sk);
+
+/* Which joints take automatic weights, and the skeleton their bones come
+ * from: joints well outside the mesh (IK goals, pole targets; winding number
+ * below 1/2 and farther than 2% of the height from the surface) and joints
+ * that sit on a joint of another chain (an IK goal on the hand) are cut from
+ * their parents, so that no bone runs to them; a joint deforms when a bone
+ * of non-zero length starts at it, or when it is a leaf inside the mesh on
+ * no other joint (finger tips, ears, a head end). out_skel is a copy of s
+ * with those parents removed. */
+mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
+                              int threads, mimic_skeleton *out_skel, unsigned char *deforming,
+                              mimic_error *err);
+#endif

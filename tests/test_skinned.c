@@ -1,0 +1,156 @@
+/* The skinned method (rig/): transforms read back from skinned frames, the
+ * pose transfer between skeletons, and the whole method between snoutx10k
+ * and mrfixit (one rig, identical bind joints, other bodies: the target
+ * skinned by the same clip is the exact answer). */
+#include "check.h"
+#include "rig/pose_transfer.h"
+#include "rig/skin_fit.h"
+
+static const char *snout(void) { return cube2_model("snoutx10k/snoutx10k.iqm"); }
+static const char *taunt(void) { return cube2_model("snoutx10k/taunt.md5anim.iqm"); }
+
+/* Skinning matrices of the rig at time t (njoints×16). */
+static void rig_matrices(const mimic_character *c, const mimic_clip *clip, double t, double *S)
+{
+    int n = c->skel.njoints;
+    double *g = malloc(sizeof(double) * 16 * n);
+    mimic_pose_globals(&c->skel, clip, t, g);
+    for (int j = 0; j < n; j++) mimic_mat4_mul(S + 16 * j, g + 16 * j, c->skel.joints[j].inv_bind);
+    free(g);
+}
+
+/* A rigged frame gives back its rig's matrices (joints that move vertices)
+ * and the frame itself when re-skinned. */
+TEST(fit_reads_the_rig_back)
+{
+    mimic_character c;
+    mimic_clip *cl = NULL;
+    int nc = 0;
+    CHECK_OK(mimic_load(snout(), NULL, &c, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &c.skel, &cl, &nc, &e_));
+    if (nc < 1) return;
+    int n = c.skel.njoints;
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+    double *S = malloc(sizeof(double) * 16 * n), *M = malloc(sizeof(double) * 16 * n);
+    float *fr = malloc(sizeof(float) * 3 * c.mesh.nv), *re = malloc(sizeof(float) * 3 * c.mesh.nv);
+    mimic_skin_fit f;
+    CHECK_OK(mimic_skin_fit_prepare(&f, &c.mesh, NULL, &c.skin, &c.skel, &e_));
+    rig_matrices(&c, &cl[0], 0.5 * cl[0].duration, S);
+    double *g = malloc(sizeof(double) * 16 * n);
+    mimic_pose_globals(&c.skel, &cl[0], 0.5 * cl[0].duration, g);
+    mimic_skin_positions(&c, g, fr);
+    mimic_skin_fit_frame(&f, fr, M);
+    double worst_rot = 0, worst_pos = 0, refit = 0;
+    for (int j = 0; j < n; j++) {
+        if (!f.supported[j]) continue;
+        for (int r = 0; r < 3; r++) {
+            for (int q = 0; q < 3; q++) worst_rot = fmax(worst_rot, fabs(S[16 * j + 4 * r + q] - M[16 * j + 4 * r + q]));
+            worst_pos = fmax(worst_pos, fabs(S[16 * j + 4 * r + 3] - M[16 * j + 4 * r + 3]) / h);
+        }
+    }
+    mimic_lbs(c.mesh.v, c.mesh.nv, &c.skin, M, re);
+    for (int i = 0; i < 3 * c.mesh.nv; i++) refit = fmax(refit, fabs(re[i] - fr[i]) / h);
+    /* measured: 1.7e-4 (a finger's rotation, 8 sweeps), 7e-5, 2.3e-6 */
+    CHECK(worst_rot < 5e-4);
+    CHECK(worst_pos < 2e-4);
+    CHECK(refit < 1e-5);
+    mimic_skin_fit_free(&f);
+    free(S), free(M), free(g), free(fr), free(re);
+    for (int i = 0; i < nc; i++) mimic_clip_free(&cl[i]);
+    free(cl);
+    mimic_character_free(&c);
+}
+
+/* One skeleton onto itself: the transfer is the identity on the rig's own
+ * matrices (every joint, IK goals included). */
+TEST(transfer_onto_the_same_skeleton)
+{
+    mimic_character c;
+    mimic_clip *cl = NULL;
+    int nc = 0;
+    CHECK_OK(mimic_load(snout(), NULL, &c, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &c.skel, &cl, &nc, &e_));
+    if (nc < 1) return;
+    int n = c.skel.njoints;
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+    double *j0 = malloc(sizeof(double) * 3 * n), *S = malloc(sizeof(double) * 16 * n),
+           *T = malloc(sizeof(double) * 16 * n);
+    int *match = malloc(sizeof(int) * n);
+    for (int j = 0; j < n; j++) {
+        memcpy(j0 + 3 * j, c.skel.joints[j].pos, 3 * sizeof(double));
+        match[j] = j;
+    }
+    static const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    mimic_pose_transfer pt;
+    CHECK_OK(mimic_pose_transfer_prepare(&pt, &c.skel, j0, &c.skel, j0, match, I, 1, &e_));
+    CHECK(pt.max_disagreement_deg < 1e-4);
+    double worst = 0;
+    for (int k = 0; k < cl[0].frames; k += 7) {
+        rig_matrices(&c, &cl[0], k / cl[0].fps, S);
+        mimic_pose_transfer_apply(&pt, S, T);
+        for (int j = 0; j < n; j++)
+            for (int q = 0; q < 12; q++) worst = fmax(worst, fabs(S[16 * j + q] - T[16 * j + q]) / (q % 4 == 3 ? h : 1));
+    }
+    CHECK(worst < 1e-4);   /* measured 2.2e-5: IK goals leaving their link */
+    mimic_pose_transfer_free(&pt);
+    free(j0), free(S), free(T), free(match);
+    for (int i = 0; i < nc; i++) mimic_clip_free(&cl[i]);
+    free(cl);
+    mimic_character_free(&c);
+}
+
+/* Rigged onto rigged across bodies, the default method, against the exact
+ * answer: the whole clip through mimic_retarget_frames. */
+TEST(snout_onto_mrfixit_is_exact)
+{
+    mimic_character s, t;
+    mimic_clip *cs = NULL, *ct = NULL;
+    int ns = 0, nt = 0;
+    mimic_anim a = {0}, ref = {0};
+    CHECK_OK(mimic_load(snout(), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &s.skel, &cs, &ns, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &t.skel, &ct, &nt, &e_));
+    if (ns < 1 || nt < 1) return;
+    CHECK_OK(mimic_bake_clip(&s, &cs[0], 0, &a, &e_));
+    CHECK_OK(mimic_bake_clip(&t, &ct[0], 0, &ref, &e_));
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &s, &t, NULL, &e_));
+    if (!rt) return;
+    mimic_retarget_info info;
+    mimic_retarget_get_info(rt, &info);
+    CHECK(info.method == MIMIC_METHOD_SKINNED && !info.source_auto_skin && !info.target_auto_skin);
+    CHECK(info.pose_aligned_deg < 1e-3 && info.matched == 75);
+    float *out = malloc(sizeof(float) * (size_t)a.frames * 3 * t.mesh.nv);
+    CHECK_OK(mimic_retarget_frames(rt, a.frames, a.pos, out, &e_));
+    double h = mimic_height(t.mesh.v, t.mesh.nv, t.up), sum = 0, mx = 0;
+    for (size_t i = 0; i < (size_t)a.frames * t.mesh.nv; i++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) d2 += pow(out[3 * i + k] - ref.pos[3 * i + k], 2);
+        sum += sqrt(d2);
+        mx = fmax(mx, sqrt(d2));
+    }
+    double mean = sum / ((double)a.frames * t.mesh.nv) / h;
+    if (getenv("VERBOSE")) fprintf(stderr, "snout->mrfixit taunt: mean %.3g max %.3g\n", mean, mx / h);
+    /* measured 1.4e-4 mean; max 2.3e-2 at the vertices mrfixit skins to a
+     * joint no snoutx10k vertex moves (Finger.R.003) */
+    CHECK(mean < 3e-4);
+    CHECK(mx / h < 5e-2);
+    free(out);
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a);
+    mimic_anim_free(&ref);
+    for (int i = 0; i < ns; i++) mimic_clip_free(&cs[i]);
+    for (int i = 0; i < nt; i++) mimic_clip_free(&ct[i]);
+    free(cs), free(ct);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
+int main(void)
+{
+    RUN(fit_reads_the_rig_back);
+    RUN(transfer_onto_the_same_skeleton);
+    RUN(snout_onto_mrfixit_is_exact);
+    DONE("test_skinned");
+}
