@@ -118,6 +118,9 @@ typedef struct mimic_joint {
     double bind_global[16];
     double inv_bind[16];
     double pos[3];              /* bind position = translation of bind_global */
+    int no_deform;              /* 1: known to move no vertex (a helper: IK goal,
+                                   socket; a rig's joint without weights, or a
+                                   joints file's "deform": false); 0: may deform */
 } mimic_joint;
 
 typedef struct mimic_skeleton {
@@ -196,9 +199,14 @@ typedef struct mimic_character {
 
 void mimic_character_free(mimic_character *c);
 
+/* Sets no_deform on the joints of a rigged character that move no vertex
+ * (nothing without a skin). */
+void mimic_mark_helper_joints(mimic_character *c);
+
 /* Leaves what a user without a rig has: the bind mesh and the joints' bind
- * positions as a joints file gives them (identity rotations, mimic_read_joints),
- * no skin and no skeletal clips (vertex animations stay). */
+ * positions as a joints file from `mimic convert` gives them (identity
+ * rotations, helper joints marked), no skin and no skeletal clips (vertex
+ * animations stay). */
 void mimic_character_strip_rig(mimic_character *c);
 
 /* A copy of c's mesh and joints, stripped as above (no animations). */
@@ -242,7 +250,9 @@ mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err)
 mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
 
 /* Joints file: {"up":"y"|"z","joints":[{"name":…,"position":[x,y,z],
- * "parent":null|"name"}…]}. Joints get identity rotations; pos and the
+ * "parent":null|"name"[,"deform":false]}…]} ("deform": false marks a helper
+ * joint, mimic_joint.no_deform; written for the joints of a rig that move no
+ * vertex). Joints get identity rotations; pos and the
  * translations of bind_global/rest_local are set, inv_bind is its inverse. */
 mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *up,
                                mimic_error *err);

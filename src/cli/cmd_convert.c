@@ -64,6 +64,7 @@ int cmd_convert(int argc, char **argv)
         if (!strcmp(ext, "json")) {
             if (!c.skel.njoints) r = mimic_fail(&err, MIMIC_ERR_INPUT, "has no joints");
             else {
+                mimic_mark_helper_joints(&c);   /* "deform": false on helpers */
                 for (int j = 0; j < c.skel.njoints && out_up; j++)
                     mimic_reorient_d(c.skel.joints[j].pos, 1, c.up, out_up);
                 r = mimic_write_joints(out, &c.skel, out_up ? out_up : c.up, &err);

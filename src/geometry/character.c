@@ -78,8 +78,19 @@ void mimic_character_free(mimic_character *c)
     memset(c, 0, sizeof *c);
 }
 
+void mimic_mark_helper_joints(mimic_character *c)
+{
+    if (c->skin.nv != c->mesh.nv || !c->skin.start) return;
+    for (int j = 0; j < c->skel.njoints; j++) c->skel.joints[j].no_deform = 1;
+    for (int i = 0; i < c->skin.nv; i++)
+        for (int k = c->skin.start[i]; k < c->skin.start[i + 1]; k++)
+            if (c->skin.joint[k] >= 0 && c->skin.joint[k] < c->skel.njoints && c->skin.weight[k] > 0)
+                c->skel.joints[c->skin.joint[k]].no_deform = 0;
+}
+
 void mimic_character_strip_rig(mimic_character *c)
 {
+    mimic_mark_helper_joints(c);
     mimic_skin_free(&c->skin);
     for (int i = 0; i < c->nclips; i++) mimic_clip_free(&c->clips[i]);
     free(c->clips);
@@ -116,6 +127,9 @@ mimic_result mimic_character_unrigged_copy(const mimic_character *c, mimic_chara
     memcpy(out->skel.joints, c->skel.joints, (size_t)c->skel.njoints * sizeof(mimic_joint));
     out->up = c->up;
     out->up_from_format = c->up_from_format;
+    out->skin = c->skin;            /* borrowed to mark the helpers, then dropped */
+    mimic_mark_helper_joints(out);
+    memset(&out->skin, 0, sizeof out->skin);
     mimic_character_strip_rig(out);
     return MIMIC_OK;
 }

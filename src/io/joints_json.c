@@ -27,7 +27,7 @@ static void translation(double m[16], const double t[3]) {
 
 /* Parses the joints of the document into file-order arrays. */
 static mimic_result parse_joints(const cJSON *arr, const char **names, double *pos,
-                                 const char **parent_names, mimic_error *err) {
+                                 const char **parent_names, int *no_deform, mimic_error *err) {
     int i = 0;
     const cJSON *j;
     cJSON_ArrayForEach(j, arr) {
@@ -55,6 +55,10 @@ static mimic_result parse_joints(const cJSON *arr, const char **names, double *p
         else if (cJSON_IsString(par) && par->valuestring) parent_names[i] = par->valuestring;
         else return mimic_fail(err, MIMIC_ERR_INPUT, "joint '%s' parent is not a name or null",
                                names[i]);
+        const cJSON *def = cJSON_GetObjectItemCaseSensitive(j, "deform");
+        if (def && !cJSON_IsBool(def))
+            return mimic_fail(err, MIMIC_ERR_INPUT, "joint '%s' deform is not true or false", names[i]);
+        no_deform[i] = def && cJSON_IsFalse(def);
         i++;
     }
     return MIMIC_OK;
@@ -73,6 +77,7 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
     if (!doc) return mimic_fail(err, MIMIC_ERR_INPUT, "not valid JSON");
     const char **names = NULL, **pnames = NULL;
     double *pos = NULL;
+    int *nodef = NULL;
     int *parent = NULL, *order = NULL, *state = NULL, *newidx = NULL;
     jentry *sorted = NULL;
     const cJSON *jup = cJSON_GetObjectItemCaseSensitive(doc, "up");
@@ -108,11 +113,12 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
     state = mimic_calloc((size_t)n, sizeof *state);
     newidx = mimic_calloc((size_t)n, sizeof *newidx);
     sorted = mimic_calloc((size_t)n, sizeof *sorted);
-    if (!names || !pnames || !pos || !parent || !order || !state || !newidx || !sorted) {
+    nodef = mimic_calloc((size_t)n, sizeof *nodef);
+    if (!nodef || !names || !pnames || !pos || !parent || !order || !state || !newidx || !sorted) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
         goto done;
     }
-    if ((r = parse_joints(arr, names, pos, pnames, err)) != MIMIC_OK) goto done;
+    if ((r = parse_joints(arr, names, pos, pnames, nodef, err)) != MIMIC_OK) goto done;
     for (int i = 0; i < n; i++) sorted[i] = (jentry){names[i], i};
     qsort(sorted, (size_t)n, sizeof *sorted, jentry_cmp);
     for (int i = 1; i < n; i++)
@@ -171,6 +177,7 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
         mimic_set_name(j->name, names[i], strlen(names[i]));
         j->parent = parent[i] < 0 ? -1 : newidx[parent[i]];
         memcpy(j->pos, pos + 3 * i, sizeof j->pos);
+        j->no_deform = nodef[i];
         double rel[3] = {j->pos[0], j->pos[1], j->pos[2]}, neg[3] = {-j->pos[0], -j->pos[1], -j->pos[2]};
         if (j->parent >= 0)
             for (int d = 0; d < 3; d++) rel[d] -= out->joints[j->parent].pos[d];
@@ -185,6 +192,7 @@ done:
     free(names);
     free(pnames);
     free(pos);
+    free(nodef);
     free(parent);
     free(order);
     free(state);

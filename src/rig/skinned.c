@@ -44,6 +44,21 @@ mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mi
         goto done;
     }
     memcpy(out_skel->joints, s->joints, (size_t)n * sizeof(mimic_joint));
+    int marked = 0;
+    for (int j = 0; j < n; j++) marked |= s->joints[j].no_deform;
+    if (marked) {
+        /* The file says which joints are helpers: they take no weight, and
+         * no bone runs into one that has children (an IK link from the spine
+         * to the hand); a helper leaf still ends its parent's bone (a hand
+         * joint ending the forearm). */
+        for (int j = 0; j < n; j++) {
+            int leaf = 1;
+            for (int c = 0; c < n && leaf; c++) leaf = s->joints[c].parent != j;
+            deforming[j] = !s->joints[j].no_deform;
+            if (s->joints[j].no_deform && !leaf) out_skel->joints[j].parent = -1;
+        }
+        goto done;
+    }
     for (int j = 0; j < n; j++) memcpy(pos + 3 * j, s->joints[j].pos, 3 * sizeof(double));
     if ((r = mimic_winding_numbers(verts, m->tri, m->ntri, pos, n, threads, wn, err)) ||
         (r = mimic_bvh_build(&bvh, verts, m->nv, m->tri, m->ntri, err)))

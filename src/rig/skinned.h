@@ -36,7 +36,9 @@ void mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_o
 void mimic_skinned_free(mimic_skinned *sk);
 
 /* Which joints take automatic weights, and the skeleton their bones come
- * from: joints well outside the mesh (IK goals, pole targets; winding number
+ * from. Joints marked no_deform (a joints file's "deform": false) decide
+ * it when any is marked: helpers take no weight, and no bone runs into a
+ * helper that has children. Else, guessed: joints well outside the mesh (IK goals, pole targets; winding number
  * below 1/2 and farther than 2% of the height from the surface) and joints
  * that sit on a joint of another chain (an IK goal on the hand) are cut from
  * their parents, so that no bone runs to them; a joint deforms when a bone
