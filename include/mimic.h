@@ -324,6 +324,32 @@ int mimic_apose(const mimic_character *c, double *globals, double *verts);
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
 
+/* ------------------------------------------------------------------ rigging */
+
+typedef struct mimic_auto_skin_options {
+    double heat;          /* c in H = c / d^2 (bone heat); 0: default (measure: 1..3) */
+    int max_influences;   /* kept per vertex, renormalised; 0: 4 */
+    int threads;          /* 0: 2 */
+} mimic_auto_skin_options;
+
+/* Automatic skin weights for a mesh from its joints (bone heat,
+ * Baran & Popović 2007, or better).
+ *   m          the mesh (raw vertices; weights are computed on welded
+ *              vertices and copied to raw ones)
+ *   verts      nv×3 positions to use instead of m->v (NULL: m->v)
+ *   s          skeleton; joint positions from `joints` (m×3) or, when
+ *              joints is NULL, from s->joints[j].pos
+ *   deforming  njoints flags: 1 = the joint may receive weight
+ *              (NULL: all). A bone runs from a joint to each child; it
+ *              is driven by (its weight goes to) the parent joint.
+ *   out        CSR skin over m->nv raw vertices (see mimic_skin),
+ *              weights summing to 1, at most max_influences each. */
+mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts,
+                             const mimic_skeleton *s, const double *joints,
+                             const unsigned char *deforming,
+                             const mimic_auto_skin_options *opt,
+                             mimic_skin *out, mimic_error *err);
+
 /* ------------------------------------------------------------------ retargeting */
 
 typedef enum mimic_calibration {

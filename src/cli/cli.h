@@ -79,6 +79,8 @@ int cmd_retarget(int argc, char **argv);
 int cmd_eval(int argc, char **argv);
 /* mimic eval retarget (eval_retarget.c); argv[0] is "retarget". */
 int eval_retarget(int argc, char **argv);
+/* mimic eval skin (eval_skin.c); argv[0] is "eval skin". */
+int eval_skin(int argc, char **argv);
 int cmd_segment(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_view(int argc, char **argv);

@@ -213,12 +213,14 @@ int cmd_eval(int argc, char **argv)
         fprintf(f, "usage: mimic eval self CHARACTER [options]   (the paper's Table 1: target = source)\n"
                    "       mimic eval retarget SOURCE TARGET [options]   (penetration, contacts, …\n"
                    "                                  against skinning and without the Context Graph)\n"
-                   "'mimic eval self --help', 'mimic eval retarget --help' for details.\n");
+                   "       mimic eval skin CHARACTER [options]   (automatic skin weights against the rig's)\n"
+                   "'mimic eval self --help', 'mimic eval retarget --help', 'mimic eval skin --help'\n"
+                   "for details.\n");
         return argc < 2 ? EXIT_USAGE : 0;
     }
     /* The sub-command's argv[0] names it in usage errors ("see 'mimic eval
        self --help'"). */
-    static char self_name[] = "eval self", retarget_name[] = "eval retarget";
+    static char self_name[] = "eval self", retarget_name[] = "eval retarget", skin_name[] = "eval skin";
     if (!strcmp(argv[1], "self")) {
         argv[1] = self_name;
         return eval_self(argc - 1, argv + 1);
@@ -227,5 +229,9 @@ int cmd_eval(int argc, char **argv)
         argv[1] = retarget_name;
         return eval_retarget(argc - 1, argv + 1);
     }
-    return cli_usage("eval", "unknown evaluation '%s' (self or retarget)", argv[1]);
+    if (!strcmp(argv[1], "skin")) {
+        argv[1] = skin_name;
+        return eval_skin(argc - 1, argv + 1);
+    }
+    return cli_usage("eval", "unknown evaluation '%s' (self, retarget or skin)", argv[1]);
 }

@@ -1,0 +1,491 @@
+/* Automatic skin weights by bone heat (Baran & Popović, "Automatic rigging
+ * and animation of 3D characters", SIGGRAPH 2007): for every deforming
+ * joint j, the weights w_j over the welded vertices solve
+ *     (−L + H) w_j = H p_j
+ * with L the cotangent Laplacian (area-normalised), H_ii = c / d_i² where
+ * d_i is the distance from vertex i to its nearest visible bone, and
+ * p_j(i) = 1 when that bone is driven by j. Multiplied through by the
+ * vertex areas A the system is symmetric positive definite,
+ *     (W + A H) w_j = A H p_j,
+ * so one CHOLMOD factorisation serves every joint; the weights of a vertex
+ * sum to 1 by linearity (Σ_j p_j = 1 wherever H > 0).
+ *
+ * Robustness: everything is computed on welded vertices (duplicates share
+ * one unknown); cotangents come from |cross| and dot products, so nothing
+ * depends on the winding; cotangents are clamped to [COT_MIN, COT_MAX] so
+ * obtuse and degenerate triangles keep their vertices connected without
+ * negative couplings; visibility rays ignore winding too (Embree without
+ * back-face culling); a connected component that sees no bone (a soup
+ * piece outside the skeleton, joints just outside the mesh) falls back to
+ * the nearest bone for all its vertices, so every component has H > 0 and
+ * the matrix is definite.
+ *
+ * Beyond the paper, measured on the cube2 rigs (mrfixit, snoutx10k: game
+ * characters whose artist weights are rigid on 75–80% of the vertices;
+ * `mimic eval skin`, scripts/autoskin-eval.sh):
+ *  - the heat solution is sharpened, w ← w⁴ renormalised over the kept
+ *    influences (mean error on punch+forward: mrfixit 0.34% → 0.24%,
+ *    snoutx10k 1.1% → 0.6%);
+ *  - a vertex whose nearest points on two bones coincide at the joint where
+ *    one ends and the next starts goes to the one ending there;
+ *  - bones bridge weightless helper joints when they stay inside the body,
+ *    and leaf bones continue their parent's direction (mimic_auto_skin_bones). */
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cholmod.h>
+
+#include "context/bvh.h"
+#include "rig/auto_skin.h"
+#include "util/util.h"
+
+#define DEFAULT_HEAT 2.0
+#define COT_MIN 1e-3    /* keeps obtuse and sliver triangles' edges coupled */
+#define COT_MAX 1e3
+#define MAX_TESTS 16    /* nearest bones tried for visibility per vertex */
+
+typedef struct bone { double a[3], b[3]; int owner; } bone;
+
+/* Squared distance from p to segment a→b (a point when a == b); q: the
+ * closest point. */
+static double seg_dist2(const double p[3], const bone *bn, double q[3]) {
+    double ab[3], ap[3], l2 = 0, t = 0;
+    for (int k = 0; k < 3; k++) {
+        ab[k] = bn->b[k] - bn->a[k];
+        ap[k] = p[k] - bn->a[k];
+        l2 += ab[k] * ab[k];
+        t += ap[k] * ab[k];
+    }
+    t = l2 > 0 ? t / l2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double d2 = 0;
+    for (int k = 0; k < 3; k++) {
+        q[k] = bn->a[k] + t * ab[k];
+        d2 += (p[k] - q[k]) * (p[k] - q[k]);
+    }
+    return d2;
+}
+
+static int is_leaf(const mimic_skeleton *s, int j) {
+    for (int g = j + 1; g < s->njoints; g++)
+        if (s->joints[g].parent == j) return 0;
+    return 1;
+}
+
+static void put_bone(double *seg, int *owner, int *nb, const double *a, const double *b, int o) {
+    memcpy(seg + 6 * *nb, a, 3 * sizeof(double));
+    memcpy(seg + 6 * *nb + 3, b, 3 * sizeof(double));
+    owner[(*nb)++] = o;
+}
+
+int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
+                          const mimic_bvh *bvh, double eps, double *seg, int *owner) {
+    int n = s->njoints, nb = 0;
+#define DEF(j) (!def || def[j])
+    for (int p = 0; p < n; p++) {
+        if (!DEF(p)) continue;
+        int any_def = 0, made = 0;
+        for (int c = p + 1; c < n; c++)
+            if (s->joints[c].parent == p && DEF(c)) any_def = 1;
+        /* Bones to the deforming children; to the non-deforming leaves (a
+           hand joint whose skin sits on an IK goal) only when there are no
+           deforming children, so a weapon socket does not claim the hand. */
+        for (int c = p + 1; c < n; c++) {
+            if (s->joints[c].parent != p) continue;
+            if (!DEF(c) && (any_def || !is_leaf(s, c))) continue;
+            put_bone(seg, owner, &nb, jp + 3 * p, jp + 3 * c, p);
+            made = 1;
+        }
+        /* A deforming joint under non-deforming helpers (snoutx10k's thigh
+           under a weightless hip pivot): a bone from the nearest deforming
+           ancestor, when it runs inside the body (an IK chain's goal under
+           the spine would cut through the arm, and its segment leaves the
+           surface). */
+        int a = s->joints[p].parent;
+        if (bvh && a >= 0 && !DEF(a)) {
+            while (a >= 0 && !DEF(a)) a = s->joints[a].parent;
+            if (a >= 0 && !mimic_bvh_segment_hits(bvh, jp + 3 * a, jp + 3 * p, eps))
+                put_bone(seg, owner, &nb, jp + 3 * a, jp + 3 * p, a);
+        }
+        if (made) continue;
+        /* A leaf (or a joint with no usable child): its bone continues the
+           parent's direction for the parent bone's length, stopping at the
+           surface (a fingertip, a toe); a point without a parent bone. */
+        double end[3];
+        memcpy(end, jp + 3 * p, sizeof end);
+        int q = s->joints[p].parent;
+        if (q >= 0) {
+            double d[3], len = 0;
+            for (int k = 0; k < 3; k++) { d[k] = jp[3 * p + k] - jp[3 * q + k]; len += d[k] * d[k]; }
+            len = sqrt(len);
+            if (len > eps) {
+                double t;
+                for (int k = 0; k < 3; k++) d[k] /= len;
+                if (bvh && mimic_bvh_ray(bvh, jp + 3 * p, d, 0, len, &t, NULL)) len = t;
+                for (int k = 0; k < 3; k++) end[k] += len * d[k];
+            }
+        }
+        put_bone(seg, owner, &nb, jp + 3 * p, end, p);
+    }
+#undef DEF
+    return nb;
+}
+
+/* For bones x and y meeting end to start at a joint: +1 when x is the one
+ * ending there, −1 when y is; 0 when they do not meet so. */
+static int ends_at_joint(const bone *x, const bone *y) {
+    if (!memcmp(x->b, y->a, sizeof x->b)) return 1;
+    if (!memcmp(y->b, x->a, sizeof y->b)) return -1;
+    return 0;
+}
+
+/* Per welded vertex: the nearest bone, and the nearest one it sees. */
+typedef struct vis_job {
+    const mimic_bvh *bvh;
+    const double *wv;
+    const bone *bones;
+    int nb, lo, hi;
+    double eps;
+    int *near_b, *vis_b, *tie_b;
+    double *near_d2, *vis_d2;
+} vis_job;
+
+static void *vis_run(void *arg) {
+    vis_job *J = arg;
+    double *d2 = malloc((size_t)J->nb * sizeof *d2);
+    if (!d2) return (void *)1;
+    for (int i = J->lo; i < J->hi; i++) {
+        const double *p = J->wv + 3 * (size_t)i;
+        double q[3];
+        for (int b = 0; b < J->nb; b++) d2[b] = seg_dist2(p, &J->bones[b], q);
+        J->vis_b[i] = J->tie_b[i] = -1;
+        J->vis_d2[i] = 0;
+        /* Nearest first; a tested bone is marked by a negated distance. */
+        for (int t = 0; t < MAX_TESTS && t < J->nb; t++) {
+            int best = -1;
+            for (int b = 0; b < J->nb; b++)
+                if (d2[b] >= 0 && (best < 0 || d2[b] < d2[best])) best = b;
+            if (best < 0) break;
+            if (t == 0) { J->near_b[i] = best; J->near_d2[i] = d2[best]; }
+            seg_dist2(p, &J->bones[best], q);
+            if (!mimic_bvh_segment_hits(J->bvh, p, q, J->eps)) {
+                J->vis_b[i] = best;
+                J->vis_d2[i] = d2[best];
+                /* A tie with another joint's bone: a vertex beyond a joint
+                   that ends one bone and starts the next is nearest to both
+                   at the joint itself. It stays with the bone ending there
+                   (a waist vertex above the hip joint with the pelvis, not
+                   the thigh; measured better on the cube2 rigs than sharing
+                   or a bisecting plane); other ties share the heat, as in
+                   Baran's paper. */
+                for (int b = 0; b < J->nb; b++)
+                    if (b != best && d2[b] >= 0 && d2[b] <= d2[best] * (1 + 1e-6) &&
+                        J->bones[b].owner != J->bones[best].owner) {
+                        int side = ends_at_joint(&J->bones[best], &J->bones[b]);
+                        if (side == 0) J->tie_b[i] = b;
+                        else if (side < 0) J->vis_b[i] = b;
+                        break;
+                    }
+                break;
+            }
+            d2[best] = -1;
+        }
+    }
+    free(d2);
+    return NULL;
+}
+
+static int uf_find(int *par, int x) {
+    while (par[x] != x) { par[x] = par[par[x]]; x = par[x]; }
+    return x;
+}
+
+mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
+                             const double *joints, const unsigned char *deforming,
+                             const mimic_auto_skin_options *opt, mimic_skin *out,
+                             mimic_error *err) {
+    memset(out, 0, sizeof *out);
+    if (!m || m->nv <= 0 || !m->weld || m->nwelded <= 0)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: the mesh has no vertices");
+    if (!s || s->njoints <= 0) return mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: no joints");
+    double heat = opt && opt->heat > 0 ? opt->heat : DEFAULT_HEAT;
+    int kmax = opt && opt->max_influences > 0 ? opt->max_influences : 4;
+    int threads = opt && opt->threads > 0 ? opt->threads : 2;
+    if (threads > 64) threads = 64;
+    const double *P = verts ? verts : m->v;
+    int n = s->njoints, nw = m->nwelded;
+    mimic_result r = MIMIC_OK;
+
+    double *jp = mimic_calloc(3 * (size_t)n, sizeof *jp);
+    if (!jp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    for (int j = 0; j < n; j++) memcpy(jp + 3 * j, joints ? joints + 3 * j : s->joints[j].pos, 3 * sizeof(double));
+    if (!mimic_all_finite_d(jp, 3 * (size_t)n) || !mimic_all_finite_d(P, 3 * (size_t)m->nv)) {
+        free(jp);
+        return mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: non-finite positions");
+    }
+    int nb = 0;
+    double *segs = mimic_calloc(6 * 3 * (size_t)n, sizeof *segs);
+    int *owner = mimic_calloc(3 * (size_t)n, sizeof *owner);
+    bone *bones = mimic_calloc(3 * (size_t)n, sizeof *bones);
+    int *col = mimic_calloc((size_t)n, sizeof *col);        /* joint -> unknown column, -1 */
+    double *wv = mimic_calloc(3 * (size_t)nw, sizeof *wv), *area = mimic_calloc((size_t)nw, sizeof *area);
+    int *wt = mimic_calloc(3 * (size_t)(m->ntri > 0 ? m->ntri : 1), sizeof *wt);
+    int *near_b = mimic_calloc((size_t)nw, sizeof(int)), *vis_b = mimic_calloc((size_t)nw, sizeof(int));
+    int *tie_b = mimic_calloc((size_t)nw, sizeof(int));
+    double *near_d2 = mimic_calloc((size_t)nw, sizeof(double)), *vis_d2 = mimic_calloc((size_t)nw, sizeof(double));
+    int *comp = mimic_calloc((size_t)nw, sizeof(int));
+    unsigned char *comp_sees = mimic_calloc((size_t)nw, 1), *set = mimic_calloc((size_t)nw, 1);
+    double *X = NULL;
+    mimic_bvh bvh = {0};
+    cholmod_common cc;
+    int cc_started = 0;
+    cholmod_triplet *T = NULL;
+    cholmod_sparse *A = NULL;
+    cholmod_factor *L = NULL;
+    cholmod_dense *B = NULL, *Xd = NULL;
+    if (!segs || !owner || !bones || !col || !wv || !area || !wt || !near_b || !vis_b || !tie_b || !near_d2 ||
+        !vis_d2 || !comp || !comp_sees || !set) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    /* Welded positions and triangles (those with a repeated welded vertex
+       carry no area and no edge of their own). */
+    for (int i = 0; i < m->nv; i++) {
+        int w = m->weld[i];
+        if (w < 0 || w >= nw) { r = mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: bad welding"); goto done; }
+        if (!set[w]) { set[w] = 1; memcpy(wv + 3 * (size_t)w, P + 3 * (size_t)i, 3 * sizeof(double)); }
+    }
+    int ntw = 0;
+    for (int t = 0; t < m->ntri; t++) {
+        int a = m->tri[3 * t], b = m->tri[3 * t + 1], c = m->tri[3 * t + 2];
+        if (a < 0 || b < 0 || c < 0 || a >= m->nv || b >= m->nv || c >= m->nv) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: triangle %d has a vertex out of range", t);
+            goto done;
+        }
+        a = m->weld[a]; b = m->weld[b]; c = m->weld[c];
+        if (a == b || b == c || a == c) continue;
+        wt[3 * ntw] = a; wt[3 * ntw + 1] = b; wt[3 * ntw + 2] = c;
+        ntw++;
+    }
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (int i = 0; i < nw; i++)
+        for (int k = 0; k < 3; k++) {
+            if (wv[3 * i + k] < lo[k]) lo[k] = wv[3 * i + k];
+            if (wv[3 * i + k] > hi[k]) hi[k] = wv[3 * i + k];
+        }
+    double diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                       (hi[2] - lo[2]) * (hi[2] - lo[2]));
+    if (!(diag > 0)) diag = 1;
+
+    /* Components (union-find over the welded triangles). */
+    for (int i = 0; i < nw; i++) comp[i] = i;
+    for (int t = 0; t < ntw; t++)
+        for (int k = 0; k < 2; k++) {
+            int x = uf_find(comp, wt[3 * t + k]), y = uf_find(comp, wt[3 * t + k + 1]);
+            if (x != y) comp[x] = y;
+        }
+    for (int i = 0; i < nw; i++) comp[i] = uf_find(comp, i);
+
+    if (ntw > 0 && (r = mimic_bvh_build(&bvh, wv, nw, wt, ntw, err))) goto done;
+    nb = mimic_auto_skin_bones(s, jp, deforming, ntw > 0 ? &bvh : NULL, 1e-4 * diag, segs, owner);
+    if (nb == 0) { r = mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: no deforming joints"); goto done; }
+    int ncol = 0;
+    for (int j = 0; j < n; j++) col[j] = -1;
+    for (int b = 0; b < nb; b++) {
+        memcpy(bones[b].a, segs + 6 * b, 3 * sizeof(double));
+        memcpy(bones[b].b, segs + 6 * b + 3, 3 * sizeof(double));
+        bones[b].owner = owner[b];
+        if (col[owner[b]] < 0) col[owner[b]] = ncol++;
+    }
+
+    /* Nearest visible bones. */
+    {
+        vis_job jobs[64];
+        pthread_t tid[64];
+        int started[64] = {0};
+        int failed = 0;
+        for (int t = 0; t < threads; t++) {
+            jobs[t] = (vis_job){.bvh = &bvh, .wv = wv, .bones = bones, .nb = nb,
+                                .lo = (int)((long)nw * t / threads), .hi = (int)((long)nw * (t + 1) / threads),
+                                .eps = 1e-4 * diag, .near_b = near_b, .vis_b = vis_b, .tie_b = tie_b,
+                                .near_d2 = near_d2, .vis_d2 = vis_d2};
+        }
+        if (ntw == 0) { /* no surface: nothing hides a bone */
+            for (int i = 0; i < nw; i++) {
+                double q[3], best = HUGE_VAL;
+                for (int b = 0; b < nb; b++) {
+                    double d = seg_dist2(wv + 3 * (size_t)i, &bones[b], q);
+                    if (d < best) { best = d; near_b[i] = vis_b[i] = b; near_d2[i] = vis_d2[i] = d; }
+                tie_b[i] = -1;
+                }
+            }
+        } else {
+            for (int t = 1; t < threads; t++) started[t] = pthread_create(&tid[t], NULL, vis_run, &jobs[t]) == 0;
+            if (vis_run(&jobs[0])) failed = 1;
+            for (int t = 1; t < threads; t++) {
+                void *ret = NULL;
+                if (started[t]) pthread_join(tid[t], &ret);
+                else ret = vis_run(&jobs[t]);
+                if (ret) failed = 1;
+            }
+        }
+        if (failed) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+    }
+    for (int i = 0; i < nw; i++)
+        if (vis_b[i] >= 0) comp_sees[comp[i]] = 1;
+
+    /* Areas (a third of each incident triangle) and cotangent weights. */
+    if (!cc_started) { cholmod_start(&cc); cc_started = 1; }
+    T = cholmod_allocate_triplet((size_t)nw, (size_t)nw, 3 * (size_t)ntw + (size_t)nw, 1, CHOLMOD_REAL, &cc);
+    if (!T) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+    int *Ti = T->i, *Tj = T->j;
+    double *Tx = T->x;
+    double *diagv = mimic_calloc((size_t)nw, sizeof *diagv);
+    if (!diagv) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+    size_t nz = 0;
+    double area_sum = 0;
+    for (int t = 0; t < ntw; t++) {
+        const int *v = wt + 3 * t;
+        double e[3][3];   /* e[k]: edge opposite corner k, from v[k+1] to v[k+2] */
+        for (int k = 0; k < 3; k++)
+            for (int d = 0; d < 3; d++)
+                e[k][d] = wv[3 * (size_t)v[(k + 2) % 3] + d] - wv[3 * (size_t)v[(k + 1) % 3] + d];
+        double cr[3] = {e[0][1] * e[1][2] - e[0][2] * e[1][1], e[0][2] * e[1][0] - e[0][0] * e[1][2],
+                        e[0][0] * e[1][1] - e[0][1] * e[1][0]};
+        double twice = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]);
+        for (int k = 0; k < 3; k++) area[v[k]] += twice / 6;
+        area_sum += twice / 2;
+        for (int k = 0; k < 3; k++) {
+            /* The angle at corner k is between the edges to its neighbours:
+               −e[k+2] (v[k]→v[k+1]) and e[k+1] (v[k]→v[k+2]). */
+            const double *u = e[(k + 2) % 3], *w = e[(k + 1) % 3];
+            double dot = -(u[0] * w[0] + u[1] * w[1] + u[2] * w[2]);
+            double cot = twice > 0 ? dot / twice : COT_MIN;
+            cot = cot < COT_MIN ? COT_MIN : cot > COT_MAX ? COT_MAX : cot;
+            int a = v[(k + 1) % 3], b = v[(k + 2) % 3];
+            double wgt = 0.5 * cot;
+            Ti[nz] = a < b ? a : b;
+            Tj[nz] = a < b ? b : a;
+            Tx[nz++] = -wgt;
+            diagv[a] += wgt;
+            diagv[b] += wgt;
+        }
+    }
+    /* Isolated or zero-area vertices keep a small area so H pins them. */
+    double amin = 1e-6 * (ntw > 0 && area_sum > 0 ? area_sum / nw : diag * diag);
+    double dmin2 = 1e-6 * diag * diag;
+    X = mimic_calloc((size_t)nw * (size_t)(ncol > 0 ? ncol : 1), sizeof *X);
+    B = cholmod_zeros((size_t)nw, (size_t)ncol, CHOLMOD_REAL, &cc);
+    if (!X || !B) { free(diagv); r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+    double *bx = B->x;
+    for (int i = 0; i < nw; i++) {
+        int b = vis_b[i] >= 0 ? vis_b[i] : comp_sees[comp[i]] ? -1 : near_b[i];
+        double d2 = vis_b[i] >= 0 ? vis_d2[i] : near_d2[i];
+        double ai = area[i] > amin ? area[i] : amin;
+        double h = b >= 0 ? ai * heat / (d2 > dmin2 ? d2 : dmin2) : 0;
+        Ti[nz] = Tj[nz] = i;
+        Tx[nz++] = diagv[i] + h;
+        if (b >= 0 && vis_b[i] >= 0 && tie_b[i] >= 0) {
+            bx[(size_t)col[bones[b].owner] * B->d + (size_t)i] = h / 2;
+            bx[(size_t)col[bones[tie_b[i]].owner] * B->d + (size_t)i] += h / 2;
+        } else if (b >= 0) bx[(size_t)col[bones[b].owner] * B->d + (size_t)i] = h;
+    }
+    free(diagv);
+    T->nnz = nz;
+    A = cholmod_triplet_to_sparse(T, nz, &cc);
+    L = A ? cholmod_analyze(A, &cc) : NULL;
+    if (!L || !cholmod_factorize(A, L, &cc) || cc.status != CHOLMOD_OK) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "auto skin: the heat system is singular (CHOLMOD status %d)",
+                       cc.status);
+        goto done;
+    }
+    Xd = cholmod_solve(CHOLMOD_A, L, B, &cc);
+    if (!Xd) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "auto skin: solve failed"); goto done; }
+    for (int c = 0; c < ncol; c++)
+        for (int i = 0; i < nw; i++) X[(size_t)i * ncol + c] = ((double *)Xd->x)[(size_t)c * Xd->d + (size_t)i];
+    r = mimic_auto_skin_finish(m, X, ncol, col, n, kmax, out, err);
+done:
+    if (Xd) cholmod_free_dense(&Xd, &cc);
+    if (B) cholmod_free_dense(&B, &cc);
+    if (L) cholmod_free_factor(&L, &cc);
+    if (A) cholmod_free_sparse(&A, &cc);
+    if (T) cholmod_free_triplet(&T, &cc);
+    if (cc_started) cholmod_finish(&cc);
+    mimic_bvh_free(&bvh);
+    free(jp); free(segs); free(owner); free(bones); free(col); free(wv); free(area); free(wt);
+    free(near_b); free(vis_b); free(tie_b); free(near_d2); free(vis_d2); free(comp); free(comp_sees); free(set);
+    free(X);
+    return r;
+}
+
+mimic_result mimic_auto_skin_finish(const mimic_mesh *m, const double *X, int ncol, const int *col,
+                                    int njoints, int kmax, mimic_skin *out, mimic_error *err) {
+    int nw = m->nwelded;
+    int *cj = mimic_calloc((size_t)(ncol > 0 ? ncol : 1), sizeof *cj);   /* column -> joint */
+    int *cnt = mimic_calloc((size_t)nw, sizeof *cnt);
+    int *wj = mimic_calloc((size_t)nw * (size_t)kmax, sizeof *wj);
+    float *ww = mimic_calloc((size_t)nw * (size_t)kmax, sizeof *ww);
+    if (!cj || !cnt || !wj || !ww) {
+        free(cj); free(cnt); free(wj); free(ww);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (int j = 0; j < njoints; j++)
+        if (col[j] >= 0) cj[col[j]] = j;
+    for (int i = 0; i < nw; i++) {
+        const double *x = X + (size_t)i * ncol;
+        int top[64];
+        double tw[64];
+        int k = 0, K = kmax < 64 ? kmax : 64;
+        /* The K largest of the weights raised to the 4th power (see the
+           file comment), by insertion. */
+        for (int c = 0; c < ncol; c++) {
+            double v = x[c];
+            if (!(v > 1e-6)) continue;
+            v = v * v * v * v;
+            int at = k < K ? k++ : K;
+            if (at == K) {
+                if (v <= tw[K - 1]) continue;
+                at = K - 1;
+            }
+            while (at > 0 && tw[at - 1] < v) { tw[at] = tw[at - 1]; top[at] = top[at - 1]; at--; }
+            tw[at] = v;
+            top[at] = c;
+        }
+        if (k == 0) { /* no positive weight (cannot happen with H > 0 nearby): the largest */
+            int best = 0;
+            for (int c = 1; c < ncol; c++) if (x[c] > x[best]) best = c;
+            top[0] = best; tw[0] = 1; k = 1;
+        }
+        double sum = 0;
+        for (int a = 0; a < k; a++) sum += tw[a];
+        cnt[i] = k;
+        for (int a = 0; a < k; a++) {
+            wj[(size_t)i * kmax + a] = cj[top[a]];
+            ww[(size_t)i * kmax + a] = (float)(tw[a] / sum);
+        }
+    }
+    out->nv = m->nv;
+    out->start = mimic_calloc((size_t)m->nv + 1, sizeof *out->start);
+    size_t total = 0;
+    for (int i = 0; i < m->nv; i++) total += (size_t)cnt[m->weld[i]];
+    out->joint = mimic_calloc(total, sizeof *out->joint);
+    out->weight = mimic_calloc(total, sizeof *out->weight);
+    if (!out->start || !out->joint || !out->weight) {
+        mimic_skin_free(out);
+        free(cj); free(cnt); free(wj); free(ww);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    size_t at = 0;
+    for (int i = 0; i < m->nv; i++) {
+        int w = m->weld[i];
+        out->start[i] = (int)at;
+        for (int a = 0; a < cnt[w]; a++) {
+            out->joint[at] = wj[(size_t)w * kmax + a];
+            out->weight[at++] = ww[(size_t)w * kmax + a];
+        }
+    }
+    out->start[m->nv] = (int)at;
+    free(cj); free(cnt); free(wj); free(ww);
+    return MIMIC_OK;
+}

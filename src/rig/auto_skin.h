@@ -1,0 +1,26 @@
+/* Internal parts of mimic_auto_skin (bone heat), shared with its tests and
+ * the skinning evaluation. */
+#ifndef MIMIC_RIG_AUTO_SKIN_H
+#define MIMIC_RIG_AUTO_SKIN_H
+#include "context/bvh.h"
+
+/* The bones of skeleton s with joint positions jp (njoints×3) and deforming
+ * flags def (NULL: all), each owned by (its weight going to) one deforming
+ * joint p:
+ *  - p → each deforming child; when p has none, p → each non-deforming leaf
+ *    child (a hand joint whose skin sits on an IK goal);
+ *  - a → p from p's nearest deforming ancestor a when p's parent does not
+ *    deform, if the segment crosses no surface of bvh (NULL: never);
+ *  - for p with no child bone: from p along its parent bone's direction for
+ *    that bone's length, stopped at the surface (a point without a parent).
+ * eps: the surface tolerance (model units). seg (≥ 3·njoints×6: a then b)
+ * and owner (≥ 3·njoints) receive the bones. Returns their count. */
+int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
+                          const mimic_bvh *bvh, double eps, double *seg, int *owner);
+
+/* Weights X (nwelded×ncol, column c for the joint j with col[j] == c, -1:
+ * none) to a CSR skin over m's raw vertices: per welded vertex the kmax
+ * largest positive weights, renormalised to sum 1, copied to each raw copy. */
+mimic_result mimic_auto_skin_finish(const mimic_mesh *m, const double *X, int ncol, const int *col,
+                                    int njoints, int kmax, mimic_skin *out, mimic_error *err);
+#endif
