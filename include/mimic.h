@@ -268,6 +268,16 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
                              const mimic_glb_options *opt, double *rms_error,
                              mimic_error *err);
 
+/* A rigged GLB: m in its bind pose (positions verts, nv×3, or m->v when
+ * NULL), a skin with JOINTS_0/WEIGHTS_0 (the 4 largest influences of each
+ * vertex of `skin`, renormalised) and inverse bind matrices (s's inv_bind),
+ * and s's joints as a node hierarchy in their bind pose. Blender imports it
+ * as an armature with one vertex group per joint. up: the data's up axis (Z
+ * is turned to glTF's y-up). Refuses a vertex without weight. */
+mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, const double *verts,
+                                     const mimic_skeleton *s, const mimic_skin *skin, mimic_up up,
+                                     mimic_error *err);
+
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
  * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
  * fixes y-up, turns a z-up character upright; the caches keep the frame). */

@@ -18,6 +18,7 @@ static const struct {
     {"view", cmd_view, "write an offline WebGL viewer folder of an animation (--serve serves it)"},
     {"joints", cmd_joints, "place a rig's joints inside an unrigged mesh by registration"},
     {"segment", cmd_segment, "split a mesh into body parts (coloured PLY)"},
+    {"skin", cmd_skin, "automatic skin weights for a mesh and its joints (rigged GLB)"},
 };
 
 static void usage(FILE *f)

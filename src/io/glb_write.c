@@ -44,6 +44,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/glb.h"
 #include "util/util.h"
 
 /* Largest K chosen automatically: a few dozen components already reach
@@ -382,8 +383,8 @@ static int add_accessor(glb_doc *d, const float *f32, const uint32_t *u32, size_
     return d->nviews++;
 }
 
-static mimic_result write_file(const char *path, const char *json, const unsigned char *bin,
-                               size_t binlen, mimic_error *err)
+mimic_result mimic_glb_write_chunks(const char *path, const char *json, const unsigned char *bin,
+                                   size_t binlen, mimic_error *err)
 {
     size_t jlen = strlen(json), jpad = (4 - jlen % 4) % 4;
     size_t total = 12 + 8 + jlen + jpad + (binlen ? 8 + binlen : 0);
@@ -557,7 +558,7 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
         rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory building the glTF JSON");
         goto done;
     }
-    rc = write_file(path, json, d.bin, d.len, err);
+    rc = mimic_glb_write_chunks(path, json, d.bin, d.len, err);
 done:
     enc_free(&e);
     free(normals);
