@@ -206,17 +206,21 @@ mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, cons
                            s->joints[J->parent].name);
             goto done;
         } else mimic_mat4_mul(local, inv, J->bind_global);
-        cJSON *jn = cJSON_CreateObject(), *mat = cJSON_CreateArray();
+        cJSON *jn = cJSON_CreateObject();
         cJSON_AddItemToArray(nodes, jn);
         cJSON_AddStringToObject(jn, "name", J->name);
         float f[16];
         to_gltf(local, f);
-        for (int k = 0; k < 16; k++) {
-            char num[32];
-            snprintf(num, sizeof num, "%.9g", (double)f[k]);
-            cJSON_AddItemToArray(mat, cJSON_CreateRaw(num));
+        int identity = 1;
+        for (int k = 0; k < 16; k++) identity &= f[k] == (k % 5 == 0 ? 1.0f : 0.0f);
+        if (!identity) { /* the validator flags a default matrix */
+            cJSON *mat = cJSON_AddArrayToObject(jn, "matrix");
+            for (int k = 0; k < 16; k++) {
+                char num[32];
+                snprintf(num, sizeof num, "%.9g", (double)f[k]);
+                cJSON_AddItemToArray(mat, cJSON_CreateRaw(num));
+            }
         }
-        cJSON_AddItemToObject(jn, "matrix", mat);
         cJSON_AddItemToArray(sj, cJSON_CreateNumber(1 + j));
         if (J->parent < 0) cJSON_AddItemToArray(sn, cJSON_CreateNumber(1 + j));
     }

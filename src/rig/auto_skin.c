@@ -11,8 +11,9 @@
  * sum to 1 by linearity (Σ_j p_j = 1 wherever H > 0).
  *
  * Robustness: everything is computed on welded vertices (duplicates share
- * one unknown); cotangents come from |cross| and dot products, so nothing
- * depends on the winding; cotangents are clamped to [COT_MIN, COT_MAX] so
+ * one unknown); cotangents come from |cross| and dot products and every
+ * triangle's corners are put in index order, so nothing depends on the
+ * winding, not even rounding; cotangents are clamped to [COT_MIN, COT_MAX] so
  * obtuse and degenerate triangles keep their vertices connected without
  * negative couplings; visibility rays ignore winding too (Embree without
  * back-face culling); a connected component that sees no bone (a soup
@@ -265,6 +266,11 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
         }
         a = m->weld[a]; b = m->weld[b]; c = m->weld[c];
         if (a == b || b == c || a == c) continue;
+        /* Corners in increasing order: the same arithmetic (areas,
+           cotangents, their sums, the ray structure) whatever the winding. */
+        if (a > b) { int x = a; a = b; b = x; }
+        if (b > c) { int x = b; b = c; c = x; }
+        if (a > b) { int x = a; a = b; b = x; }
         wt[3 * ntw] = a; wt[3 * ntw + 1] = b; wt[3 * ntw + 2] = c;
         ntw++;
     }

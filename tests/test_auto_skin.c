@@ -1,0 +1,359 @@
+/* mimic_auto_skin (bone heat): weights' invariants, a two-bone cylinder,
+ * winding invariance, soups, joints outside the mesh, the quality against
+ * the cube2 rigs' own weights (mimic_eval_skin) and the rigged GLB. */
+#include "check.h"
+#include "eval/skin_eval.h"
+#include "util/util.h"
+
+/* A closed cylinder along z, radius r, from z0 to z1, `rings` rings of `seg`
+ * vertices, fan caps; appended to m's polygons (triangles) with vertex
+ * offset m->nv. soup: every triangle gets its own three vertices. flip:
+ * reversed winding. */
+static void cylinder(mimic_mesh *m, double cx, double cy, double z0, double z1, double r, int rings,
+                     int seg, int soup, int flip) {
+    int nv = rings * seg + 2, ntri = 2 * seg * (rings - 1) + 2 * seg;
+    double *v = mimic_calloc(3 * (size_t)nv, sizeof *v);
+    int *t = mimic_calloc(3 * (size_t)ntri, sizeof *t), k = 0;
+    for (int a = 0; a < rings; a++)
+        for (int b = 0; b < seg; b++) {
+            double th = 2 * M_PI * b / seg;
+            double *p = v + 3 * (a * seg + b);
+            p[0] = cx + r * cos(th); p[1] = cy + r * sin(th); p[2] = z0 + (z1 - z0) * a / (rings - 1);
+        }
+    double *c0 = v + 3 * (rings * seg), *c1 = c0 + 3;
+    c0[0] = c1[0] = cx; c0[1] = c1[1] = cy; c0[2] = z0; c1[2] = z1;
+    for (int a = 0; a + 1 < rings; a++)
+        for (int b = 0; b < seg; b++) {
+            int i00 = a * seg + b, i01 = a * seg + (b + 1) % seg, i10 = i00 + seg, i11 = i01 + seg;
+            int q[6] = {i00, i01, i11, i00, i11, i10};
+            memcpy(t + 3 * k, q, sizeof q);
+            k += 2;
+        }
+    for (int b = 0; b < seg; b++) {
+        int q[6] = {rings * seg, (b + 1) % seg, b, rings * seg + 1, (rings - 1) * seg + b, (rings - 1) * seg + (b + 1) % seg};
+        memcpy(t + 3 * k, q, sizeof q);
+        k += 2;
+    }
+    int add_v = soup ? 3 * ntri : nv;
+    m->v = mimic_realloc(m->v, 3 * (size_t)(m->nv + add_v), sizeof *m->v);
+    m->poly_start = mimic_realloc(m->poly_start, (size_t)(m->npoly + ntri + 1), sizeof *m->poly_start);
+    m->poly_idx = mimic_realloc(m->poly_idx, 3 * (size_t)(m->npoly + ntri), sizeof *m->poly_idx);
+    if (soup)
+        for (int f = 0; f < ntri; f++)
+            for (int c = 0; c < 3; c++) memcpy(m->v + 3 * (size_t)(m->nv + 3 * f + c), v + 3 * t[3 * f + c], 3 * sizeof(double));
+    else
+        memcpy(m->v + 3 * (size_t)m->nv, v, 3 * (size_t)nv * sizeof(double));
+    m->poly_start[0] = 0;
+    for (int f = 0; f < ntri; f++) {
+        int P = m->npoly + f;
+        m->poly_start[P + 1] = 3 * (P + 1);
+        for (int c = 0; c < 3; c++) {
+            int cc = flip ? 2 - c : c;
+            m->poly_idx[3 * P + c] = m->nv + (soup ? 3 * f + cc : t[3 * f + cc]);
+        }
+    }
+    m->nv += add_v;
+    m->npoly += ntri;
+    free(v);
+    free(t);
+}
+
+static void finish(mimic_mesh *m) { CHECK_OK(mimic_mesh_finish(m, &e_)); }
+
+/* A chain of joints at the given positions (joint j's parent j−1, or the
+ * explicit parents). */
+static void skeleton(mimic_skeleton *s, int n, const double *pos, const int *parent) {
+    s->njoints = n;
+    s->joints = mimic_calloc((size_t)n, sizeof *s->joints);
+    for (int j = 0; j < n; j++) {
+        snprintf(s->joints[j].name, MIMIC_NAME_MAX, "j%d", j);
+        s->joints[j].parent = parent ? parent[j] : j - 1;
+        memcpy(s->joints[j].pos, pos + 3 * j, 3 * sizeof(double));
+        mimic_mat4_identity(s->joints[j].bind_global);
+        for (int k = 0; k < 3; k++) s->joints[j].bind_global[4 * k + 3] = pos[3 * j + k];
+        mimic_mat4_invert(s->joints[j].inv_bind, s->joints[j].bind_global);
+    }
+}
+
+/* Dense weights nv×n from a CSR skin. */
+static double *dense(const mimic_skin *w, int n) {
+    double *d = mimic_calloc((size_t)w->nv * n, sizeof *d);
+    for (int i = 0; i < w->nv; i++)
+        for (int k = w->start[i]; k < w->start[i + 1]; k++) d[(size_t)i * n + w->joint[k]] += w->weight[k];
+    return d;
+}
+
+/* Every vertex: 1..kmax influences on valid joints, positive, summing to 1;
+ * returns the number of violations. */
+static int bad_weights(const mimic_skin *w, int nv, int n, int kmax) {
+    int bad = w->nv != nv;
+    for (int i = 0; i < w->nv && !bad; i++) {
+        int c = w->start[i + 1] - w->start[i];
+        double sum = 0;
+        bad += c < 1 || c > kmax;
+        for (int k = w->start[i]; k < w->start[i + 1]; k++) {
+            bad += w->joint[k] < 0 || w->joint[k] >= n || !(w->weight[k] > 0);
+            sum += w->weight[k];
+        }
+        bad += fabs(sum - 1) > 1e-6;
+    }
+    return bad;
+}
+
+static const double two_bone[9] = {0, 0, 0.1, 0, 0, 1.0, 0, 0, 1.9};
+
+TEST(two_bone_cylinder) {
+    mimic_mesh m = {0};
+    cylinder(&m, 0, 0, 0, 2, 0.2, 41, 24, 0, 0);
+    finish(&m);
+    mimic_skeleton s = {0};
+    skeleton(&s, 3, two_bone, NULL);
+    unsigned char def[3] = {1, 1, 0};   /* j2: a non-deforming leaf, the end of j1's bone */
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, def, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 3, 4) == 0);
+    double *d = dense(&w, 3);
+    double lo_end = 1, hi_end = 1, prev = -1;
+    int monotone = 1, blend = 0;
+    for (int a = 0; a < 41; a++) {
+        int i = a * 24;   /* one line of vertices along the side, x = r */
+        double z = m.v[3 * i + 2], w1 = d[(size_t)i * 3 + 1];
+        if (z < 0.35 && d[(size_t)i * 3] < lo_end) lo_end = d[(size_t)i * 3];
+        if (z > 1.65 && w1 < hi_end) hi_end = w1;
+        if (w1 < prev - 1e-6) monotone = 0;
+        blend += w1 > 0.01 && w1 < 0.99;
+        prev = w1;
+    }
+    CHECK(d[(size_t)(41 * 24) * 3] > 0.999 && d[(size_t)(41 * 24 + 1) * 3 + 1] > 0.999);   /* cap centres */
+    CHECK(lo_end > 0.99);
+    CHECK(hi_end > 0.99);
+    /* A blend around the joint, not a cut nor a spread: measured 4 rings
+       (z 0.95–1.10, w 0.03, 0.20, 0.80, 0.97: half a radius each side),
+       symmetric about the joint (the ring at z = 1 ties and stays with the
+       lower bone, which ends there). */
+    CHECK(blend >= 3 && blend <= 6);
+    CHECK_NEAR(d[(size_t)(20 * 24) * 3 + 1] + d[(size_t)(21 * 24) * 3 + 1], 1, 0.01);
+    CHECK(monotone);
+    /* One influence more than needed is never kept. */
+    CHECK(d[2] == 0);
+    free(d);
+    mimic_skin_free(&w);
+    /* max_influences 1: rigid, still valid. */
+    mimic_auto_skin_options o = {.max_influences = 1};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, def, &o, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 3, 1) == 0);
+    mimic_skin_free(&w);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&m);
+}
+
+/* Reversed winding gives the same weights (cylinder, with its leaf bone
+ * deforming too, and mrfixit). */
+TEST(winding_invariance) {
+    mimic_mesh a = {0}, b = {0};
+    cylinder(&a, 0, 0, 0, 2, 0.2, 41, 24, 0, 0);
+    cylinder(&b, 0, 0, 0, 2, 0.2, 41, 24, 0, 1);
+    finish(&a);
+    finish(&b);
+    mimic_skeleton s = {0};
+    skeleton(&s, 3, two_bone, NULL);
+    mimic_skin wa = {0}, wb = {0};
+    CHECK_OK(mimic_auto_skin(&a, NULL, &s, NULL, NULL, NULL, &wa, &e_));
+    CHECK_OK(mimic_auto_skin(&b, NULL, &s, NULL, NULL, NULL, &wb, &e_));
+    double *da = dense(&wa, 3), *db = dense(&wb, 3), worst = 0;
+    for (size_t i = 0; i < 3 * (size_t)a.nv; i++) worst = fmax(worst, fabs(da[i] - db[i]));
+    CHECK(worst <= 1e-9);
+    free(da); free(db);
+    mimic_skin_free(&wa); mimic_skin_free(&wb);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&a); mimic_mesh_free(&b);
+
+    mimic_character c;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    mimic_mesh f = {0};
+    CHECK_OK(mimic_mesh_copy(&f, &c.mesh, &e_));
+    for (int p = 0; p < f.npoly; p++)   /* reverse every polygon */
+        for (int x = f.poly_start[p], y = f.poly_start[p + 1] - 1; x < y; x++, y--) {
+            int t = f.poly_idx[x]; f.poly_idx[x] = f.poly_idx[y]; f.poly_idx[y] = t;
+        }
+    free(f.tri); f.tri = NULL; free(f.weld); f.weld = NULL;
+    finish(&f);
+    CHECK_OK(mimic_auto_skin(&c.mesh, NULL, &c.skel, NULL, NULL, NULL, &wa, &e_));
+    CHECK_OK(mimic_auto_skin(&f, NULL, &c.skel, NULL, NULL, NULL, &wb, &e_));
+    int n = c.skel.njoints;
+    da = dense(&wa, n); db = dense(&wb, n); worst = 0;
+    for (size_t i = 0; i < (size_t)n * c.mesh.nv; i++) worst = fmax(worst, fabs(da[i] - db[i]));
+    CHECK(worst <= 1e-9);
+    free(da); free(db);
+    mimic_skin_free(&wa); mimic_skin_free(&wb);
+    mimic_mesh_free(&f);
+    mimic_character_free(&c);
+}
+
+/* A polygon soup (every triangle its own vertices) of two legs with a bone
+ * each under a hips joint, and a stray box far from every bone: duplicates
+ * get equal weights, each leg its own bone, the stray piece its nearest. */
+TEST(soup_components) {
+    mimic_mesh m = {0};
+    cylinder(&m, -0.5, 0, 0, 2, 0.2, 21, 16, 1, 0);
+    int first_right = m.nv;
+    cylinder(&m, 0.5, 0, 0, 2, 0.2, 21, 16, 1, 1);
+    int first_stray = m.nv;
+    cylinder(&m, 3, 0, 0, 0.3, 0.1, 3, 6, 1, 0);
+    finish(&m);
+    double pos[9] = {0, 0, 2.2, -0.5, 0, 1.9, 0.5, 0, 1.9};
+    double leg[12] = {-0.5, 0, 1.9, -0.5, 0, 0.1, 0.5, 0, 1.9, 0.5, 0, 0.1};
+    double all[21];
+    memcpy(all, pos, sizeof pos);
+    memcpy(all + 9, leg + 3, 3 * sizeof(double));
+    memcpy(all + 12, leg + 9, 3 * sizeof(double));
+    int parent[5] = {-1, 0, 0, 1, 2};
+    mimic_skeleton s = {0};
+    skeleton(&s, 5, all, parent);
+    unsigned char def[5] = {1, 1, 1, 0, 0};
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, def, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 5, 4) == 0);
+    double *d = dense(&w, 5);
+    int dup_differs = 0, wrong_leg = 0;
+    for (int i = 0; i < m.nv; i++)
+        for (int k = i + 1; k < m.nv && k < i + 400; k++)
+            if (m.weld[k] == m.weld[i])
+                for (int j = 0; j < 5; j++) dup_differs += d[(size_t)i * 5 + j] != d[(size_t)k * 5 + j];
+    for (int i = 0; i < first_stray; i++) {
+        if (m.v[3 * i + 2] > 1.5) continue;   /* below the hips' reach */
+        int own = i < first_right ? 1 : 2;
+        wrong_leg += d[(size_t)i * 5 + own] < 0.99;
+    }
+    CHECK(dup_differs == 0);
+    CHECK(wrong_leg == 0);
+    for (int i = first_stray; i < m.nv; i++) CHECK(d[(size_t)i * 5 + 2] > 0.99);   /* nearest: the right leg */
+    free(d);
+    mimic_skin_free(&w);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&m);
+}
+
+/* The root joint just below the bottom cap (outside the mesh): the weights
+ * stay valid and each end on its bone. */
+TEST(joint_outside) {
+    mimic_mesh m = {0};
+    cylinder(&m, 0, 0, 0, 2, 0.2, 41, 24, 0, 0);
+    finish(&m);
+    double pos[9] = {0, 0, -0.05, 0, 0, 1.0, 0, 0, 1.9};
+    mimic_skeleton s = {0};
+    skeleton(&s, 3, pos, NULL);
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, NULL, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 3, 4) == 0);
+    double *d = dense(&w, 3);
+    CHECK(d[(size_t)(5 * 24) * 3] > 0.99);    /* z = 0.25: the lower bone */
+    CHECK(d[(size_t)(30 * 24) * 3 + 1] > 0.99);   /* z = 1.5: the upper bone */
+    free(d);
+    mimic_skin_free(&w);
+    /* Joints given apart from the skeleton (the `joints` argument) and
+       positions apart from the mesh (`verts`), both shifted alike: the same
+       weights. */
+    double shifted[9], *v = mimic_calloc(3 * (size_t)m.nv, sizeof *v);
+    for (int k = 0; k < 9; k++) shifted[k] = pos[k] + (k % 3 == 0 ? 5 : 0);
+    for (int i = 0; i < 3 * m.nv; i++) v[i] = m.v[i] + (i % 3 == 0 ? 5 : 0);
+    mimic_skin w2 = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, NULL, NULL, &w, &e_));
+    CHECK_OK(mimic_auto_skin(&m, v, &s, shifted, NULL, NULL, &w2, &e_));
+    double *da = dense(&w, 3), *db = dense(&w2, 3), worst = 0;
+    for (size_t i = 0; i < 3 * (size_t)m.nv; i++) worst = fmax(worst, fabs(da[i] - db[i]));
+    CHECK(worst < 1e-4);
+    free(da); free(db); free(v);
+    mimic_skin_free(&w); mimic_skin_free(&w2);
+    /* No deforming joint: refused. */
+    unsigned char none[3] = {0, 0, 0};
+    mimic_error err = {{0}};
+    CHECK(mimic_auto_skin(&m, NULL, &s, NULL, none, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    CHECK(strstr(err.msg, "no deforming joints") != NULL);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&m);
+}
+
+/* The cube2 rigs against their own weights (tuned on punch and forward;
+ * these clips held out). Measured: mrfixit idle 0.173% (max 5.06), taunt
+ * 0.208%; snoutx10k pain 0.438%, taunt 0.451% of the height. */
+static void quality(const char *model, const char *const *clips, int nclips, double bar) {
+    mimic_character c;
+    CHECK_OK(mimic_load(model, NULL, &c, &e_));
+    for (int k = 0; k < nclips; k++)
+        CHECK_OK(mimic_load_iqm_clips(cube2_model(clips[k]), &c.skel, &c.clips, &c.nclips, &e_));
+    for (int k = 0; k < c.nclips; k++) {
+        if (!(c.clips[k].fps > 0)) c.clips[k].fps = 30;
+        c.clips[k].frames = (int)floor(c.clips[k].duration * c.clips[k].fps + 0.5) + 1;
+    }
+    mimic_skin_eval e;
+    CHECK_OK(mimic_eval_skin(&c, NULL, &e, &e_));
+    CHECK(e.nclips == c.nclips && e.vertices == c.mesh.nwelded);
+    for (int k = 0; k < e.nclips; k++) printf("  %s %s: mean %.3f%%, max %.2f%%\n", model, e.clips[k].name,
+                                              100 * e.clips[k].mean, 100 * e.clips[k].max);
+    printf("  %s pooled: mean %.3f%%, max %.2f%%\n", model, 100 * e.mean, 100 * e.max);
+    CHECK(e.mean > 0 && e.mean <= bar);
+    mimic_skin_eval_free(&e);
+    mimic_character_free(&c);
+}
+
+TEST(quality_mrfixit) {
+    const char *clips[] = {"snoutx10k/taunt.md5anim.iqm"};
+    quality(assimp_model("IQM/mrfixit.iqm"), clips, 1, 0.0024);   /* measured 0.183% pooled (idle + taunt) */
+}
+
+TEST(quality_snoutx10k) {
+    const char *clips[] = {"snoutx10k/pain.md5anim.iqm", "snoutx10k/taunt.md5anim.iqm"};
+    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0055);   /* measured 0.447% pooled */
+}
+
+/* The rigged GLB: valid glTF, and it reads back through assimp with the
+ * weights and joints written. */
+TEST(glb_skinned) {
+    mimic_character c;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    unsigned char *def = mimic_calloc((size_t)c.skel.njoints, 1);
+    memset(def, 1, (size_t)c.skel.njoints);
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&c.mesh, NULL, &c.skel, NULL, NULL, NULL, &w, &e_));
+    char path[512];
+    snprintf(path, sizeof path, "%s/skinned.glb", test_tmpdir());
+    CHECK_OK(mimic_write_glb_skinned(path, &c.mesh, NULL, &c.skel, &w, c.up, &e_));
+    const char *cli = "node_modules/@gltf-transform/cli/bin/cli.js";
+    if (access(cli, R_OK) == 0) {
+        char cmd[1024], line[4096];
+        snprintf(cmd, sizeof cmd, "node %s validate --format csv '%s' 2>&1", cli, path);
+        FILE *p = popen(cmd, "r");
+        int rows = 0;
+        while (p && fgets(line, sizeof line, p)) rows += strchr(line, ',') && strncmp(line, "code,", 5);
+        CHECK(p && pclose(p) == 0);
+        CHECK(rows == 0);
+    }
+    mimic_character g;
+    CHECK_OK(mimic_load(path, NULL, &g, &e_));
+    CHECK(g.skel.njoints == c.skel.njoints);
+    CHECK(g.mesh.nv == c.mesh.nv && g.skin.nv == c.mesh.nv);
+    /* Bind pose, skinned through the read-back rig: the mesh itself. */
+    double *G = mimic_calloc(16 * (size_t)g.skel.njoints, sizeof *G);
+    float *out = mimic_calloc(3 * (size_t)g.mesh.nv, sizeof *out);
+    mimic_pose_globals(&g.skel, NULL, 0, G);
+    mimic_skin_positions(&g, G, out);
+    double worst = 0;
+    for (int i = 0; i < 3 * g.mesh.nv; i++) worst = fmax(worst, fabs(out[i] - g.mesh.v[i]));
+    CHECK(worst < 1e-4);
+    free(G); free(out); free(def);
+    mimic_character_free(&g);
+    mimic_skin_free(&w);
+    mimic_character_free(&c);
+}
+
+int main(void) {
+    RUN(two_bone_cylinder);
+    RUN(winding_invariance);
+    RUN(soup_components);
+    RUN(joint_outside);
+    RUN(quality_mrfixit);
+    RUN(quality_snoutx10k);
+    RUN(glb_skinned);
+    DONE("test_auto_skin");
+}
