@@ -83,6 +83,7 @@ static void put_bone(double *seg, int *owner, int *nb, const double *a, const do
 int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
                           const mimic_bvh *bvh, double eps, double *seg, int *owner) {
     int n = s->njoints, nb = 0;
+    double pivot = 100 * eps;
 #define DEF(j) (!def || def[j])
     for (int p = 0; p < n; p++) {
         if (!DEF(p)) continue;
@@ -92,10 +93,20 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
         /* Bones to the deforming children; to the non-deforming leaves (a
            hand joint whose skin sits on an IK goal) only when there are no
            deforming children, so a weapon socket does not claim the hand. */
+        /* A pivot, a joint on its deforming parent's position (mrfixit's
+           hip joints on the hips), hands its bones to the parent: they lie
+           in the parent's body, and the pivot's swing would carry the
+           pelvis with the leg (all 34 clips: mrfixit 0.333% → 0.307%). */
+        int o = p, q = s->joints[p].parent;
+        if (q >= 0 && DEF(q)) {
+            double d2 = 0;
+            for (int k = 0; k < 3; k++) d2 += (jp[3 * p + k] - jp[3 * q + k]) * (jp[3 * p + k] - jp[3 * q + k]);
+            if (d2 <= pivot * pivot) o = q;
+        }
         for (int c = p + 1; c < n; c++) {
             if (s->joints[c].parent != p) continue;
             if (!DEF(c) && (any_def || !is_leaf(s, c))) continue;
-            put_bone(seg, owner, &nb, jp + 3 * p, jp + 3 * c, p);
+            put_bone(seg, owner, &nb, jp + 3 * p, jp + 3 * c, o);
             made = 1;
         }
         /* A deforming joint under non-deforming helpers (snoutx10k's thigh
@@ -115,7 +126,6 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
            surface (a fingertip, a toe); a point without a parent bone. */
         double end[3];
         memcpy(end, jp + 3 * p, sizeof end);
-        int q = s->joints[p].parent;
         if (q >= 0) {
             double d[3], len = 0;
             for (int k = 0; k < 3; k++) { d[k] = jp[3 * p + k] - jp[3 * q + k]; len += d[k] * d[k]; }

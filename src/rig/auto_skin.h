@@ -8,7 +8,9 @@
  * flags def (NULL: all), each owned by (its weight going to) one deforming
  * joint p:
  *  - p → each deforming child; when p has none, p → each non-deforming leaf
- *    child (a hand joint whose skin sits on an IK goal);
+ *    child (a hand joint whose skin sits on an IK goal); these bones go to
+ *    p's parent instead when p is a pivot on it (closer than 100·eps: a hip
+ *    joint on the hips);
  *  - a → p from p's nearest deforming ancestor a when p's parent does not
  *    deform, if the segment crosses no surface of bvh (NULL: never);
  *  - for p with no child bone: from p along its parent bone's direction for
