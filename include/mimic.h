@@ -287,6 +287,16 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
                              const mimic_glb_options *opt, double *rms_error,
                              mimic_error *err);
 
+/* A rigged GLB: m in its bind pose (positions verts, nv×3, or m->v when
+ * NULL), a skin with JOINTS_0/WEIGHTS_0 (the 4 largest influences of each
+ * vertex of `skin`, renormalised) and inverse bind matrices (s's inv_bind),
+ * and s's joints as a node hierarchy in their bind pose. Blender imports it
+ * as an armature with one vertex group per joint. up: the data's up axis (Z
+ * is turned to glTF's y-up). Refuses a vertex without weight. */
+mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, const double *verts,
+                                     const mimic_skeleton *s, const mimic_skin *skin, mimic_up up,
+                                     mimic_error *err);
+
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
  * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
  * fixes y-up, turns a z-up character upright; the caches keep the frame). */
@@ -339,29 +349,35 @@ void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
  * the bind pose). */
 int mimic_apose(const mimic_character *c, double *globals, double *verts);
 
+/* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
+mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
+                             mimic_anim *out, mimic_error *err);
+
+/* ------------------------------------------------------------------ rigging */
+
 typedef struct mimic_auto_skin_options {
-    double heat;          /* c in H = c / d^2 (bone heat); 0: default */
+    double heat;          /* c in H = c / d^2 (bone heat); 0: default (measure: 1..3) */
     int max_influences;   /* kept per vertex, renormalised; 0: 4 */
     int threads;          /* 0: 2 */
 } mimic_auto_skin_options;
 
-/* Automatic skin weights for a mesh from its joints.
- *   m          the mesh (raw vertices)
+/* Automatic skin weights for a mesh from its joints (bone heat,
+ * Baran & Popović 2007, or better).
+ *   m          the mesh (raw vertices; weights are computed on welded
+ *              vertices and copied to raw ones)
  *   verts      nv×3 positions to use instead of m->v (NULL: m->v)
- *   s          skeleton; joint positions from `joints` (m×3) or, when NULL,
- *              from s->joints[j].pos
- *   deforming  njoints flags: 1 = the joint may receive weight (NULL: all).
- *              A bone runs from a joint to each child and is driven by the
- *              parent joint.
- *   out        CSR skin over m->nv raw vertices, weights summing to 1. */
-mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
-                             const double *joints, const unsigned char *deforming,
-                             const mimic_auto_skin_options *opt, mimic_skin *out,
-                             mimic_error *err);
-
-/* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
-mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
-                             mimic_anim *out, mimic_error *err);
+ *   s          skeleton; joint positions from `joints` (m×3) or, when
+ *              joints is NULL, from s->joints[j].pos
+ *   deforming  njoints flags: 1 = the joint may receive weight
+ *              (NULL: all). A bone runs from a joint to each child; it
+ *              is driven by (its weight goes to) the parent joint.
+ *   out        CSR skin over m->nv raw vertices (see mimic_skin),
+ *              weights summing to 1, at most max_influences each. */
+mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts,
+                             const mimic_skeleton *s, const double *joints,
+                             const unsigned char *deforming,
+                             const mimic_auto_skin_options *opt,
+                             mimic_skin *out, mimic_error *err);
 
 /* ------------------------------------------------------------------ retargeting */
 
