@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Cross-character accuracy over every snoutx10k clip of 2 frames or more:
 # SOURCE's clip retargeted onto TARGET (the same rig, another body), against
-# TARGET skinned by the same clip. Prints a markdown table of the mean
-# per-vertex distance to that reference and the bone-length deviation, % (of
-# height / of length), for mimic and for skinning with transferred weights.
+# TARGET skinned by the same clip. Prints a markdown table per clip: mean and
+# largest per-vertex distance to that reference (% of height), the jerk ratio
+# and the bone-length deviation (%), for mimic (the options given) and for
+# skinning with transferred weights (rigged sources only), then the means.
 # Usage: scripts/cross-clips.sh [snout-to-mrfixit|mrfixit-to-snout]
+#          [--source-as rigged|sequence] [--target-as rigged|unrigged] [retarget options]
 set -eu
 cd "$(dirname "$0")/.."
 dir=.cache/cube2/usr/share/games/cube2/packages/models/snoutx10k
@@ -13,20 +15,40 @@ mrfixit=${MIMIC_ASSIMP_MODELS:-/usr/share/assimp/models}/IQM/mrfixit.iqm
 case "${1:-snout-to-mrfixit}" in
   snout-to-mrfixit) src=$snout; tgt=$mrfixit ;;
   mrfixit-to-snout) src=$mrfixit; tgt=$snout ;;
-  *) echo "usage: $0 [snout-to-mrfixit|mrfixit-to-snout]" >&2; exit 1 ;;
+  *) echo "usage: $0 [snout-to-mrfixit|mrfixit-to-snout] [eval retarget options]" >&2; exit 1 ;;
 esac
-echo "| clip | frames | mimic reference error | mimic bone dev | lbs reference error | lbs bone dev |"
-echo "|---|---|---|---|---|---|"
+[ $# -gt 0 ] && shift
+tmp=$(mktemp -d /tmp/mimic-cross-XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+echo "| clip | frames | mimic ref mean | mimic ref max | mimic jerk | mimic bone dev | lbs ref mean | lbs jerk |"
+echo "|---|---|---|---|---|---|---|---|"
 for clip in "$dir"/*.md5anim.iqm; do
   name=$(basename "$clip" .md5anim.iqm)
-  frames=$(build/mimic bake "$src" --anim "$clip" -o /tmp/mimic-cross-$$.pc2 --quiet && \
-           build/mimic info /tmp/mimic-cross-$$.pc2 --json | sed -E 's/.*"frames":([0-9]+).*/\1/')
+  frames=$(build/mimic bake "$src" --anim "$clip" -o "$tmp/c.pc2" --quiet && \
+           build/mimic info "$tmp/c.pc2" --json | sed -E 's/.*"frames":([0-9]+).*/\1/')
   [ "$frames" -ge 2 ] || continue
-  build/mimic eval retarget "$src" "$tgt" --anim "$clip" --json --quiet | /usr/bin/env python3 -c '
+  build/mimic eval retarget "$src" "$tgt" --anim "$clip" --json --quiet --methods mimic,lbs "$@" \
+    > "$tmp/$name.json"
+  /usr/bin/env python3 - "$name" "$tmp/$name.json" <<'PY'
 import json, sys
-d = json.load(sys.stdin); m = d["methods"]
+d = json.load(open(sys.argv[2])); m = d["methods"]
 f = lambda x: "%.2f" % (100 * x) if x is not None else "-"
-print("| %s | %d | %s | %s | %s | %s |" % (sys.argv[1], d["frames"], f(m["mimic"]["reference_error"]),
-      f(m["mimic"]["bone_length_dev"]), f(m["lbs"]["reference_error"]), f(m["lbs"]["bone_length_dev"])))' "$name"
+g = lambda x: "%.3f" % x if x is not None else "-"
+mi, lb = m["mimic"], m.get("lbs", {})
+print("| %s | %d | %s | %s | %s | %s | %s | %s |" % (sys.argv[1], d["frames"], f(mi["reference_error"]),
+      f(mi["reference_error_max"]), g(mi["jerk_ratio"]), f(mi["bone_length_dev"]),
+      f(lb.get("reference_error")), g(lb.get("jerk_ratio"))))
+PY
 done
-rm -f /tmp/mimic-cross-$$.pc2
+/usr/bin/env python3 - "$tmp" <<'PY'
+import glob, json, sys
+rows = [json.load(open(p))["methods"] for p in sorted(glob.glob(sys.argv[1] + "/*.json"))]
+mi = [r["mimic"] for r in rows]
+mean = lambda k: sum(x[k] for x in mi) / len(mi)
+print("\nmimic over %d clips: reference error mean %.3f%%, max %.2f%%; jerk ratio mean %.3f, max %.3f"
+      % (len(mi), 100 * mean("reference_error"), 100 * max(x["reference_error_max"] for x in mi),
+         mean("jerk_ratio"), max(x["jerk_ratio"] for x in mi)))
+lb = [r["lbs"] for r in rows if "lbs" in r]
+if lb:
+    print("lbs over %d clips: reference error mean %.3f%%" % (len(lb), 100 * sum(x["reference_error"] for x in lb) / len(lb)))
+PY

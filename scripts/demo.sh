@@ -17,8 +17,8 @@ echo "== what the characters hold"
 $mimic info "$bcn" | head -9
 $mimic info "$mrfixit" | head -9
 
-echo "== the paper's Table 1 on BCN_Epileptic (target = source; % of height)"
-$mimic eval self "$bcn" --quiet | tee "$out/bcn_self.txt"
+echo "== the paper's Table 1 on BCN_Epileptic, its harmonic method (target = source; % of height)"
+$mimic eval self "$bcn" --method harmonic --quiet | tee "$out/bcn_self.txt"
 
 echo "== BCN_Epileptic onto itself (bake, retarget, error heat map)"
 $mimic bake "$bcn" -o "$out/bcn_source.pc2" --quiet
