@@ -426,6 +426,12 @@ typedef struct mimic_retarget_options {
     mimic_method method;    /* MIMIC_METHOD_SKINNED (0) or MIMIC_METHOD_HARMONIC; the
                                options above from `singularities` to `near_edge`
                                and `calibration` are the harmonic method's */
+    const mimic_anim *source_motion;   /* the frames to come, when known in advance
+                               (may be NULL): the skinned method refits an
+                               unrigged source's automatic weights to them
+                               (rig/skin_refine.h); frames of other counts are
+                               ignored */
+    int refine_iterations;  /* that refit's iterations; 0: 2; < 0: none */
 } mimic_retarget_options;
 
 typedef struct mimic_retarget mimic_retarget;
@@ -448,6 +454,7 @@ typedef struct mimic_retarget_info {
                                        summed over the frames */
     mimic_method method;
     int source_auto_skin, target_auto_skin;  /* 1: weights computed from the joints */
+    int source_refined;             /* 1: the source's weights refitted to its motion */
     double pose_disagreement_deg;   /* skinned: largest angle between matched rest
                                        bones of the two sides, before alignment */
     double pose_aligned_deg;        /* ... and in the calibration poses used */

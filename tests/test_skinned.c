@@ -147,10 +147,78 @@ TEST(snout_onto_mrfixit_is_exact)
     mimic_character_free(&t);
 }
 
+/* The four combinations on one clip: what a user without the rigs gives
+ * (bind meshes, joint positions with helpers marked, the clip as a vertex
+ * cache), against the exact answer. */
+static double combo_error(int src_seq, int tgt_unrigged, int refine, double *max)
+{
+    mimic_character s, t, su = {0}, tu = {0};
+    mimic_clip *cs = NULL, *ct = NULL;
+    int ns = 0, nt = 0;
+    mimic_anim a = {0}, ref = {0};
+    double mean = INFINITY;
+    CHECK_OK(mimic_load(snout(), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &s.skel, &cs, &ns, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &t.skel, &ct, &nt, &e_));
+    if (ns < 1 || nt < 1) return mean;
+    CHECK_OK(mimic_bake_clip(&s, &cs[0], 0, &a, &e_));
+    CHECK_OK(mimic_bake_clip(&t, &ct[0], 0, &ref, &e_));
+    CHECK_OK(mimic_character_unrigged_copy(&s, &su, &e_));
+    CHECK_OK(mimic_character_unrigged_copy(&t, &tu, &e_));
+    mimic_retarget_options o = {.source_motion = &a, .refine_iterations = refine};
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, src_seq ? &su : &s, tgt_unrigged ? &tu : &t, &o, &e_));
+    if (!rt) return mean;
+    mimic_retarget_info info;
+    mimic_retarget_get_info(rt, &info);
+    CHECK(info.source_auto_skin == src_seq && info.target_auto_skin == tgt_unrigged);
+    CHECK(info.source_refined == (src_seq && refine >= 0));
+    float *out = malloc(sizeof(float) * (size_t)a.frames * 3 * t.mesh.nv);
+    CHECK_OK(mimic_retarget_frames(rt, a.frames, a.pos, out, &e_));
+    double h = mimic_height(t.mesh.v, t.mesh.nv, t.up), sum = 0, mx = 0;
+    for (size_t i = 0; i < (size_t)a.frames * t.mesh.nv; i++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) d2 += pow(out[3 * i + k] - ref.pos[3 * i + k], 2);
+        sum += sqrt(d2);
+        mx = fmax(mx, sqrt(d2));
+    }
+    mean = sum / ((double)a.frames * t.mesh.nv) / h;
+    *max = mx / h;
+    free(out);
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a);
+    mimic_anim_free(&ref);
+    for (int i = 0; i < ns; i++) mimic_clip_free(&cs[i]);
+    for (int i = 0; i < nt; i++) mimic_clip_free(&ct[i]);
+    free(cs), free(ct);
+    mimic_character_free(&s), mimic_character_free(&t);
+    mimic_character_free(&su), mimic_character_free(&tu);
+    return mean;
+}
+
+TEST(four_combinations)
+{
+    double mx[4], e[4];
+    e[0] = combo_error(0, 1, 0, &mx[0]);    /* rigged -> unrigged */
+    e[1] = combo_error(1, 0, 0, &mx[1]);    /* sequence -> rigged */
+    e[2] = combo_error(1, 1, 0, &mx[2]);    /* sequence -> unrigged */
+    e[3] = combo_error(1, 0, -1, &mx[3]);   /* sequence -> rigged, weights not refitted */
+    if (getenv("VERBOSE"))
+        for (int k = 0; k < 4; k++) fprintf(stderr, "combination %d: mean %.4g max %.4g\n", k, e[k], mx[k]);
+    /* measured (raw vertices, every frame): 0.214% / 6.4%, 0.275% / 3.4%,
+     * 0.389% / 6.4%, and without the refit 0.331% / 22% */
+    CHECK(e[0] < 0.0030 && mx[0] < 0.09);
+    CHECK(e[1] < 0.0037 && mx[1] < 0.05);
+    CHECK(e[2] < 0.0052 && mx[2] < 0.09);
+    CHECK(e[3] > e[1] + 0.0004 && mx[3] > 3 * mx[1]);   /* the refit earns its place */
+}
+
 int main(void)
 {
     RUN(fit_reads_the_rig_back);
     RUN(transfer_onto_the_same_skeleton);
     RUN(snout_onto_mrfixit_is_exact);
+    RUN(four_combinations);
     DONE("test_skinned");
 }

@@ -57,6 +57,7 @@ int cmd_retarget(int argc, char **argv)
     }
     mimic_retarget *rt = NULL;
     mimic_error err = {{0}};
+    p.ro.source_motion = &a;   /* an unrigged source's weights are refitted to it */
     mimic_result r = mimic_retarget_create(&rt, &src, &tgt, &p.ro, &err);
     if (r) {
         rc = cli_report(r == MIMIC_ERR_INPUT ? in[0] : "retarget", r, &err);
@@ -111,6 +112,7 @@ int cmd_retarget(int argc, char **argv)
         if (info.method == MIMIC_METHOD_SKINNED) {
             cJSON_AddBoolToObject(o, "source_auto_skin", info.source_auto_skin);
             cJSON_AddBoolToObject(o, "target_auto_skin", info.target_auto_skin);
+            cJSON_AddBoolToObject(o, "source_weights_refined", info.source_refined);
             cJSON_AddNumberToObject(o, "rest_pose_disagreement_deg", info.pose_disagreement_deg);
             cJSON_AddNumberToObject(o, "calibration_pose_disagreement_deg", info.pose_aligned_deg);
         }

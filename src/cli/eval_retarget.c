@@ -340,6 +340,7 @@ int eval_retarget(int argc, char **argv)
             continue;
         }
         mimic_retarget_options ro = p.ro;
+        ro.source_motion = &anim;
         if (m != M_MIMIC) ro.method = MIMIC_METHOD_HARMONIC;
         if (m == M_NO_CONTEXT) ro.no_context = 1;
         mimic_retarget *rt = NULL;

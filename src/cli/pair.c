@@ -19,6 +19,8 @@ const char *cli_pair_help =
     "  --anim FILE            an animation-only .iqm on the source's rig, or a vertex\n"
     "                         cache (.pc2 .mdd .md2, folder of .obj) of the source mesh\n"
     "  --source-joints J      joints file for an unrigged source\n"
+    "  --refine N             skinned: iterations refitting an unrigged source's\n"
+    "                         automatic weights to its own motion (2; 0: none)\n"
     "  --target-joints J      joints file for an unrigged target\n"
     "  --joint-map FILE       JSON {\"source name\": \"target name\", …} for rigs whose\n"
     "                         names differ (default: joints matched by equal names)\n"
@@ -56,6 +58,10 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
         if (!strcmp(v, "skinned")) o->method = MIMIC_METHOD_SKINNED;
         else if (!strcmp(v, "harmonic")) o->method = MIMIC_METHOD_HARMONIC;
         else exit(cli_usage(argv[0], "--method takes skinned or harmonic"));
+    } else if ((v = cli_opt(argc, argv, i, "--refine"))) {
+        int n = cli_int("--refine", v);
+        if (n < 0 || n > 20) exit(cli_usage(argv[0], "--refine must be in [0, 20]"));
+        o->refine_iterations = n ? n : -1;
     } else if ((v = cli_opt(argc, argv, i, "--source-joints"))) p->source_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--target-joints"))) p->target_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--joint-map"))) p->joint_map_file = v;

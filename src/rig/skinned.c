@@ -7,6 +7,7 @@
 
 #include "context/bvh.h"
 #include "geometry/winding_number.h"
+#include "rig/skin_refine.h"
 #include "util/util.h"
 
 static double dist3(const double *a, const double *b)
@@ -136,9 +137,11 @@ static mimic_result side_skin(mimic_skinned *sk, int s, const mimic_character *c
 static double up_coord(const double *p, mimic_up up) { return up == MIMIC_UP_Z ? p[2] : p[1]; }
 
 mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
-                                  const mimic_character *tgt, const int *match, int threads,
-                                  mimic_retarget_info *info, mimic_error *err)
+                                  const mimic_character *tgt, const int *match,
+                                  const mimic_retarget_options *o, mimic_retarget_info *info,
+                                  mimic_error *err)
 {
+    int threads = o->threads > 0 ? o->threads : 2;
     memset(sk, 0, sizeof *sk);
     sk->src = src;
     sk->tgt = tgt;
@@ -151,6 +154,13 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     if (!sj || !tj || !sk->Ms || !sk->Mt || !sk->calib_t) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     if (!r) r = side_skin(sk, 0, src, threads, &info->source_auto_skin, err);
     if (!r) r = side_skin(sk, 1, tgt, threads, &info->target_auto_skin, err);
+    const mimic_anim *mo = o->source_motion;
+    if (!r && info->source_auto_skin && mo && mo->nv == src->mesh.nv && mo->frames >= 2 &&
+        o->refine_iterations >= 0) {
+        r = mimic_skin_refine(&sk->own[0], &src->mesh, &src->skel, mo->pos, mo->frames,
+                              o->refine_iterations ? o->refine_iterations : 2, err);
+        info->source_refined = !r;
+    }
     if (!r) r = mimic_skin_fit_prepare(&sk->fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);
     if (r) goto done;
     for (int j = 0; j < ms; j++) memcpy(sj + 3 * j, src->skel.joints[j].pos, 3 * sizeof(double));

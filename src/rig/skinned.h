@@ -22,11 +22,12 @@ typedef struct mimic_skinned {
 } mimic_skinned;
 
 /* Prepares both sides. match: source joint → target joint (-1: none), with
- * at least one match. info receives the skins' origin and the pose
- * disagreement. */
+ * at least one match; o: threads, source_motion, refine_iterations. info
+ * receives the skins' origin and the pose disagreement. */
 mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
-                                  const mimic_character *tgt, const int *match, int threads,
-                                  mimic_retarget_info *info, mimic_error *err);
+                                  const mimic_character *tgt, const int *match,
+                                  const mimic_retarget_options *o, mimic_retarget_info *info,
+                                  mimic_error *err);
 
 /* One source frame (source nv×3, raw order) → target frame (target nv×3);
  * fit_out (source nv×3, may be NULL): the source re-skinned by the

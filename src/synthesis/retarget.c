@@ -315,8 +315,7 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
     if (m < 1)
         r = mimic_fail(err, MIMIC_ERR_INPUT, "no joint matched by name; unmatched: %s (give a "
                        "--joint-map)", rt->info.unmatched[0] ? rt->info.unmatched : "none");
-    if (!r) r = mimic_skinned_create(rt->sk, src, tgt, match, o->threads > 0 ? o->threads : 2,
-                                     &rt->info, err);
+    if (!r) r = mimic_skinned_create(rt->sk, src, tgt, match, o, &rt->info, err);
     free(match);
     if (r) {
         free(rt->sk);
