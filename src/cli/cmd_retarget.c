@@ -109,12 +109,12 @@ int cmd_retarget(int argc, char **argv)
         cJSON_AddNumberToObject(o, "near_rows", (double)info.near_rows);
         cJSON_AddNumberToObject(o, "contact_rows", (double)info.contact_rows);
         cJSON_AddStringToObject(o, "method", info.method == MIMIC_METHOD_HARMONIC ? "harmonic" : "skinned");
+        cJSON_AddNumberToObject(o, "calibration_pose_disagreement_deg", info.pose_aligned_deg);
         if (info.method == MIMIC_METHOD_SKINNED) {
             cJSON_AddBoolToObject(o, "source_auto_skin", info.source_auto_skin);
             cJSON_AddBoolToObject(o, "target_auto_skin", info.target_auto_skin);
             cJSON_AddBoolToObject(o, "source_weights_refined", info.source_refined);
             cJSON_AddNumberToObject(o, "rest_pose_disagreement_deg", info.pose_disagreement_deg);
-            cJSON_AddNumberToObject(o, "calibration_pose_disagreement_deg", info.pose_aligned_deg);
         }
         char *s = cJSON_PrintUnformatted(o);
         puts(s ? s : "{}");

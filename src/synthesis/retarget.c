@@ -99,29 +99,73 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* Calibration mesh and joint positions (m×3) of one character. */
-static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, double *verts,
-                              double *joints, int *reposed, mimic_error *err)
+/* Calibration mesh and joint positions (m×3) of one character. A side with
+ * joints but no rig is re-posed through automatic weights (rig/skinned.h),
+ * so both sides reach the same A-pose whichever is rigged. */
+static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, int threads,
+                              double *verts, double *joints, int *reposed, mimic_error *err)
 {
     int m = c->skel.njoints;
     int rigged = m > 0 && c->skin.nv == c->mesh.nv;
     *reposed = 0;
-    if (mode == MIMIC_CALIB_APOSE && !rigged)
-        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs a rigged character");
+    mimic_character view;
+    mimic_skin own = {0};
+    if (mode != MIMIC_CALIB_BIND && !rigged && m > 0) {
+        mimic_skeleton bones = {0};
+        unsigned char *def = mimic_calloc((size_t)m, 1);
+        if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        mimic_auto_skin_options ao = {.threads = threads};
+        mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
+        if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, &own, err);
+        mimic_skeleton_free(&bones);
+        free(def);
+        if (r) return r;
+        view = *c;
+        view.skin = own;
+        c = &view;
+        rigged = 1;
+    }
     if (mode != MIMIC_CALIB_BIND && rigged) {
         double *g = mimic_calloc((size_t)m * 16, sizeof(double));
-        if (!g) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        if (!g) {
+            mimic_skin_free(&own);
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        }
         *reposed = mimic_apose(c, g, verts);
         for (int j = 0; j < m; j++)
             for (int k = 0; k < 3; k++) joints[3 * j + k] = g[16 * j + 4 * k + 3];
         free(g);
+        mimic_skin_free(&own);
         if (mode == MIMIC_CALIB_APOSE && !*reposed)
             return mimic_fail(err, MIMIC_ERR_INPUT, "no arm or leg joints recognised for the A-pose");
         return MIMIC_OK;
     }
+    if (mode == MIMIC_CALIB_APOSE)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs joints");
     memcpy(verts, c->mesh.v, 3 * (size_t)c->mesh.nv * sizeof(double));
     for (int j = 0; j < m; j++) memcpy(joints + 3 * j, c->skel.joints[j].pos, 3 * sizeof(double));
     return MIMIC_OK;
+}
+
+/* The largest angle (degrees) between matched bones of the two calibration
+ * poses (m used joints, ps/pt m×3, parent m), the source turned to the
+ * target's up axis. */
+static double pose_disagreement(const double *ps, const double *pt, const int *parent, int m,
+                                mimic_up sup, mimic_up tup)
+{
+    double worst = 0;
+    for (int k = 0; k < m; k++) {
+        int p = parent[k];
+        if (p < 0) continue;
+        double a[3], b[3], na = 0, nb = 0, d = 0;
+        for (int q = 0; q < 3; q++) a[q] = ps[3 * k + q] - ps[3 * p + q], b[q] = pt[3 * k + q] - pt[3 * p + q];
+        mimic_reorient_d(a, 1, sup, tup);
+        for (int q = 0; q < 3; q++) na += a[q] * a[q], nb += b[q] * b[q], d += a[q] * b[q];
+        if (!(na > 1e-12 && nb > 1e-12)) continue;
+        double c = d / sqrt(na * nb);
+        worst = fmax(worst, acos(c > 1 ? 1 : c < -1 ? -1 : c) * 180 / M_PI);
+    }
+    return worst;
 }
 
 static const char *mapped_name(const mimic_retarget_options *o, const char *src_name)
@@ -161,16 +205,16 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
     double *js = mimic_calloc(3 * (size_t)(m ? m : 1), sizeof(double));
     rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
     mimic_result r = !js || !rt->calib[0] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
-                                          : calibrate(src, o->calibration, rt->calib[0], js,
-                                                      &rt->info.source_limbs_reposed, err);
+                                          : calibrate(src, o->calibration, o->threads > 0 ? o->threads : 2,
+                                                      rt->calib[0], js, &rt->info.source_limbs_reposed, err);
     free(js);
     mimic_basis_options bo;
     if (!r) {
         basis_options(src, rt->calib[0], o, &bo);
         r = mimic_harmonic_basis_build(&rt->basis[0], rt->calib[0], src->mesh.nv, src->mesh.tri,
                                        src->mesh.ntri, &bo, err);
+        mimic_harmonic_set_threads(bo.threads);
     }
-    mimic_harmonic_set_threads(bo.threads);
     if (!r) r = mimic_analysis_prepare(&rt->an, &rt->basis[0], NULL, 0, o->svd_cutoff, err);
     if (!r && !(rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double))))
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -368,8 +412,9 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    if ((r = calibrate(src, o->calibration, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
-        (r = calibrate(tgt, o->calibration, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
+    int nthreads = o->threads > 0 ? o->threads : 2;
+    if ((r = calibrate(src, o->calibration, nthreads, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
+        (r = calibrate(tgt, o->calibration, nthreads, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
         goto done;
 
     /* Joints by name; a joint is used only when it lies inside both bodies
@@ -437,6 +482,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         while (a >= 0 && used[a] < 0) a = src->skel.joints[a].parent;
         parent[k] = a >= 0 ? used[a] : -1;
     }
+    rt->info.pose_disagreement_deg = rt->info.pose_aligned_deg =
+        pose_disagreement(ps, pt, parent, m, src->up, tgt->up);
 
     /* Bases: each character normalised by its own height. */
     for (int s = 0; s < 2; s++) {
