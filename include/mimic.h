@@ -432,6 +432,13 @@ typedef struct mimic_retarget_options {
                                (rig/skin_refine.h); frames of other counts are
                                ignored */
     int refine_iterations;  /* that refit's iterations; 0: 2; < 0: none */
+    int contact;            /* skinned method: 1 adds the contact response (a harmonic
+                               correction field pushing limbs out of the body,
+                               synthesis/correction.h; frames in order); off by
+                               default: it costs accuracy where the source itself
+                               touches or penetrates (snoutx10k taunt as a vertex
+                               cache onto mrfixit 0.28% -> 0.51% of the height
+                               from the exact answer) and the limbs it stops jolt */
 } mimic_retarget_options;
 
 typedef struct mimic_retarget mimic_retarget;

@@ -3,6 +3,9 @@
  * and mrfixit (one rig, identical bind joints, other bodies: the target
  * skinned by the same clip is the exact answer). */
 #include "check.h"
+#include "context/segment.h"
+#include "eval/metrics.h"
+#include "eval/variants.h"
 #include "rig/pose_transfer.h"
 #include "rig/skin_fit.h"
 
@@ -214,11 +217,72 @@ TEST(four_combinations)
     CHECK(e[3] > e[1] + 0.0004 && mx[3] > 3 * mx[1]);   /* the refit earns its place */
 }
 
+/* The skinned method's contact response (--contact): mrfixit's taunt onto
+ * an inflated mrfixit, every frame in order (the response carries its field
+ * from frame to frame), penetration beyond the target's rest with and
+ * without it. */
+TEST(contact_response_keeps_limbs_out)
+{
+    mimic_character s, t;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &s.skel, &s.clips, &s.nclips, &e_));
+    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
+    mimic_anim a = {0};
+    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
+    if (a.frames < 20) return;
+    mimic_parts parts = {0};
+    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
+    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
+    mimic_deforming_joints(&t, def);
+    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
+    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
+    mimic_eval_body body;
+    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
+    double rest = 0;
+    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
+    float *out = malloc(sizeof(float) * 3 * t.mesh.nv);
+    double pen[2] = {0, 0};
+    for (int on = 0; on < 2; on++) {
+        mimic_retarget_options o = {.contact = on};
+        mimic_retarget *rt = NULL;
+        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
+        if (!rt) break;
+        int n = 0;
+        for (int k = 0; k < a.frames; k++) {
+            CHECK_OK(mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, out, NULL, &e_));
+            if (k % 4) continue;
+            double sh = 0;
+            CHECK_OK(mimic_eval_penetration(&body, out, 2, &sh, &e_));
+            pen[on] += sh - rest;
+            n++;
+        }
+        pen[on] /= n;
+        mimic_retarget_info info;
+        mimic_retarget_get_info(rt, &info);
+        CHECK(on ? info.contact_rows > 0 : info.contact_rows == 0);
+        mimic_retarget_destroy(rt);
+    }
+    if (getenv("VERBOSE"))
+        fprintf(stderr, "inflated taunt, skinned: penetration beyond rest %.3f%% without, %.3f%% with\n",
+                100 * pen[0], 100 * pen[1]);
+    CHECK(pen[0] > 0.015);          /* measured 2.5%: the frames do penetrate */
+    CHECK(pen[1] < 0.16 * pen[0]);  /* measured 0.199%, 0.08 of it */
+    free(out);
+    free(def);
+    mimic_eval_body_free(&body);
+    mimic_parts_free(&parts);
+    mimic_anim_free(&a);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
 int main(void)
 {
     RUN(fit_reads_the_rig_back);
     RUN(transfer_onto_the_same_skeleton);
     RUN(snout_onto_mrfixit_is_exact);
     RUN(four_combinations);
+    RUN(contact_response_keeps_limbs_out);
     DONE("test_skinned");
 }

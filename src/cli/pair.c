@@ -39,6 +39,9 @@ const char *cli_pair_help =
     "  --near-edge L          their longest length, fraction of height (0.05)\n"
     "  --w-contact W          contact response: target points found inside a part\n"
     "                         they may not touch are pushed out (3000)\n"
+    "  --contact              skinned: add the contact response (a harmonic field\n"
+    "                         that pushes limbs out of the body; --w-contact W its\n"
+    "                         weight, 30)\n"
     "  --no-context           without the Context Graph (spatial, volume, near\n"
     "                         edges, contacts)\n"
     "  --graph-max-edge L     longest Context Graph edge, fraction of height (1)\n"
@@ -98,6 +101,7 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
         if (!(o->near_edge > 0 && o->near_edge <= 1)) exit(cli_usage(argv[0], "--near-edge must be in (0, 1]"));
     }
     else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
+    else if (!strcmp(argv[*i], "--contact")) o->contact = 1;
     else if ((v = cli_opt(argc, argv, i, "--graph-max-edge"))) {
         o->graph_max_edge = cli_num("--graph-max-edge", v);
         if (!(o->graph_max_edge > 0 && o->graph_max_edge <= 2))

@@ -23,6 +23,8 @@ void mimic_contact_free(mimic_contact *c)
     free(c->at_rest);
     free(c->Kx);
     free(c->y);
+    free(c->row_pair);
+    free(c->row_w);
     memset(c, 0, sizeof *c);
 }
 
@@ -59,7 +61,10 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     c->at_rest = mimic_calloc((size_t)ns, 1);
     c->Kx = mimic_calloc((size_t)ns * nb, sizeof(double));
     c->y = mimic_calloc(3 * (size_t)ns, sizeof(double));
-    if (!wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
+    c->row_pair = mimic_calloc(2 * (size_t)ns, sizeof(int));
+    c->row_w = mimic_calloc((size_t)ns, sizeof(double));
+    c->ramp = 0.02;
+    if (!c->row_w || !c->row_pair || !wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
         !c->bucket_start || !c->bucket_item || !c->row_of || !c->at_rest || !c->Kx || !c->y) {
         free(wn);
         mimic_contact_free(c);
@@ -114,6 +119,12 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     return MIMIC_OK;
 }
 
+void mimic_contact_set_base(mimic_contact *c, const double *base_p, const double *base_n)
+{
+    c->base_p = base_p;
+    c->base_n = base_n;
+}
+
 void mimic_contact_reset(mimic_contact *c)
 {
     c->nrows = 0;
@@ -142,6 +153,12 @@ static int bucket(const mimic_contact *c, const int64_t cell[3])
 static int normal_of(mimic_contact *c, int j, const double *Wt)
 {
     if (c->have_n[j]) return c->have_n[j] == 1;
+    if (c->base_n) {
+        memcpy(c->N + 3 * j, c->base_n + 3 * j, 3 * sizeof(double));
+        double l = sqrt(c->N[3 * j] * c->N[3 * j] + c->N[3 * j + 1] * c->N[3 * j + 1] + c->N[3 * j + 2] * c->N[3 * j + 2]);
+        c->have_n[j] = l > 0.5 ? 1 : 2;
+        return l > 0.5;
+    }
     const double *D = c->D + 3 * (size_t)j * c->nb;
     double F[9]; /* F[r][col] = ∂f_r/∂x_col */
     for (int col = 0; col < 3; col++)
@@ -173,8 +190,9 @@ static int normal_of(mimic_contact *c, int j, const double *Wt)
 int mimic_contact_detect(mimic_contact *c, const double *Wt)
 {
     int ns = c->ns, nb = c->nb, added = 0;
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3, 0.0,
-                c->P, 3);
+    if (c->base_p) memcpy(c->P, c->base_p, 3 * (size_t)ns * sizeof(double));
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
+                c->base_p ? 1.0 : 0.0, c->P, 3);
     memset(c->have_n, 0, (size_t)ns);
     /* Hash grid of cell size radius (counting sort into buckets). */
     memset(c->bucket_start, 0, ((size_t)c->nbuckets + 1) * sizeof(int));
@@ -221,7 +239,12 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         if (best < 0 || !normal_of(c, best, Wt)) continue;
         const double *pj = c->P + 3 * best, *n = c->N + 3 * best;
         double depth = -((p[0] - pj[0]) * n[0] + (p[1] - pj[1]) * n[1] + (p[2] - pj[2]) * n[2]);
-        if (depth <= c->tolerance) continue;
+        double f = 1;
+        if (c->base_p) {
+            if (depth <= -c->ramp) continue;
+            double u = (depth + c->ramp) / (c->ramp + c->tolerance);
+            f = u >= 1 ? 1 : u * u * (3 - 2 * u);
+        } else if (depth <= c->tolerance) continue;
         /* The pair's offset, grown by the depth along n_j: relative, so the
            other terms decide which of the two moves. A row already there
            asks again from its last target (the solve falls short of each
@@ -230,6 +253,8 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         double base[3] = {p[0] - pj[0], p[1] - pj[1], p[2] - pj[2]};
         if (r < 0) {
             r = c->row_of[i] = c->nrows++;
+            c->row_pair[2 * r] = i;
+            c->row_pair[2 * r + 1] = best;
             double *row = c->Kx + (size_t)r * nb;
             const double *kj = c->K + (size_t)best * nb;
             memcpy(row, c->K + (size_t)i * nb, (size_t)nb * sizeof(double));
@@ -237,8 +262,11 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         } else {
             memcpy(base, c->y + 3 * r, sizeof base);
         }
-        for (int k = 0; k < 3; k++) c->y[3 * r + k] = base[k] + (depth + c->margin) * n[k];
-        added++;
+        double push = depth + c->margin;
+        if (c->base_p && push < 0) push = 0;   /* outside: hold, never pull in */
+        for (int k = 0; k < 3; k++) c->y[3 * r + k] = base[k] + push * n[k];
+        c->row_w[r] = f;
+        if (depth > c->tolerance) added++;
     }
     return added;
 }

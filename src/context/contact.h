@@ -61,6 +61,12 @@ typedef struct mimic_contact {
     int nrows;
     double *Kx;             /* nrows×nb (capacity ns) */
     double *y;              /* nrows×3 */
+    int *row_pair;          /* nrows×2: the sample of each row and its nearest */
+    double *row_w;          /* nrows: with a base, each row's weight factor in [0, 1] */
+    double ramp;            /* with a base: samples up to this far outside (normalized)
+                               get rows too, weighted up from 0 as they near */
+    /* A base the map is added to (mimic_contact_set_base), or NULL */
+    const double *base_p, *base_n;
 } mimic_contact;
 
 /* Builds the samples from the target basis tb (built on tcalib), its mesh
@@ -71,6 +77,17 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
                                  const mimic_mesh *tm, const double *tcalib,
                                  const int *vertex_part, const unsigned char *adj,
                                  const mimic_contact_options *opt, mimic_error *err);
+
+/* Makes the samples' positions base_p + K·Wt and their normals base_n (both
+ * ns×3, normalized; the arrays must outlive the frame's detections): the map
+ * is then a correction added to another deformation (the skinned method's
+ * contact response). A row's target y stays the pair's whole offset: the
+ * correction's share is y − (base_p[i] − base_p[j]), row_pair gives i, j.
+ * With a base, detection is continuous in the depth: a sample from `ramp`
+ * outside to the tolerance inside gets a row of weight row_w rising
+ * smoothly from 0 to 1 (a barrier that stiffens as two parts near), its
+ * target at least as far out as it is. NULL, NULL: the map alone. */
+void mimic_contact_set_base(mimic_contact *c, const double *base_p, const double *base_n);
 
 /* Starts a frame: forgets the rows of the previous one. */
 void mimic_contact_reset(mimic_contact *c);

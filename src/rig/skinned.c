@@ -107,6 +107,8 @@ void mimic_skinned_free(mimic_skinned *sk)
     free(sk->Ms);
     free(sk->Mt);
     free(sk->calib_t);
+    if (sk->corr) mimic_correction_free(sk->corr);
+    free(sk->corr);
     memset(sk, 0, sizeof *sk);
 }
 
@@ -205,6 +207,13 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     mimic_lbs(tgt->mesh.v, tgt->mesh.nv, sk->skin[1], sk->Mt, tmp);
     for (size_t i = 0; i < 3 * (size_t)tgt->mesh.nv; i++) sk->calib_t[i] = tmp[i];
     free(tmp);
+    if (o->contact && !o->no_context && !(o->w_contact < 0)) {
+        if (!(sk->corr = calloc(1, sizeof *sk->corr))) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        else if ((r = mimic_correction_prepare(sk->corr, tgt, o->w_contact, 0, threads, err))) {
+            free(sk->corr);
+            sk->corr = NULL;
+        }
+    }
 done:
     free(sj);
     free(tj);
@@ -212,11 +221,13 @@ done:
     return r;
 }
 
-void mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out, float *fit_out)
+mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out,
+                                 float *fit_out, mimic_error *err)
 {
     mimic_skin_fit_frame(&sk->fit, src_frame, sk->Ms);
     if (fit_out) mimic_lbs(sk->src->mesh.v, sk->src->mesh.nv, sk->skin[0], sk->Ms, fit_out);
-    if (!tgt_out) return;
+    if (!tgt_out) return MIMIC_OK;
     mimic_pose_transfer_apply(&sk->pt, sk->Ms, sk->Mt);
     mimic_lbs(sk->tgt->mesh.v, sk->tgt->mesh.nv, sk->skin[1], sk->Mt, tgt_out);
+    return sk->corr ? mimic_correction_frame(sk->corr, tgt_out, err) : MIMIC_OK;
 }

@@ -10,6 +10,7 @@
 #include "mimic.h"
 #include "rig/pose_transfer.h"
 #include "rig/skin_fit.h"
+#include "synthesis/correction.h"
 
 typedef struct mimic_skinned {
     const mimic_character *src, *tgt;
@@ -19,6 +20,7 @@ typedef struct mimic_skinned {
     mimic_pose_transfer pt;
     double *Ms, *Mt;            /* a frame's source and target transforms */
     double *calib_t;            /* target rest re-posed to the source's rest (nv×3) */
+    mimic_correction *corr;     /* the contact response (NULL: off) */
 } mimic_skinned;
 
 /* Prepares both sides. match: source joint → target joint (-1: none), with
@@ -31,8 +33,10 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
 
 /* One source frame (source nv×3, raw order) → target frame (target nv×3);
  * fit_out (source nv×3, may be NULL): the source re-skinned by the
- * transforms read from the frame. */
-void mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out, float *fit_out);
+ * transforms read from the frame. With the contact response, frames must
+ * come in order (synthesis/correction.h). */
+mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out,
+                                 float *fit_out, mimic_error *err);
 
 void mimic_skinned_free(mimic_skinned *sk);
 

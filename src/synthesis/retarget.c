@@ -603,10 +603,11 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
     double t0 = now_s();
     if (rt->sk) {
-        mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out);
+        mimic_result r = mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out, err);
         rt->info.frames++;
         rt->info.synthesis_s += now_s() - t0;
-        return MIMIC_OK;
+        if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+        return r;
     }
     mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
     double t1 = now_s();

@@ -1,0 +1,196 @@
+/* The skinned method's contact response; see correction.h. */
+#include "synthesis/correction.h"
+
+#include <cblas.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "context/segment.h"
+#include "harmonic/singularities.h"
+#include "util/util.h"
+
+/* Weight of a contact row against the field's mean square (both in the
+ * basis's normalized units), the share of the last frame's field kept, the
+ * detection passes, and the two output smoothers' share of the last value.
+ * Measured on taunt, the clip that brings a fist to the face (penetration
+ * beyond the target's rest, points of %, and jerk ratio; s = snoutx10k,
+ * m = mrfixit, + inflated 3%; skinning with transferred weights s→m 0.84 /
+ * 1.13, m→m+ 3.36 / 1.01; no response 0.83 / 1.13, 2.80 / 1.01):
+ *   keep 0.8, no smoothing            s→m 0.09 / 1.26   m→m+ −0.03 / 2.89
+ *   + rows ramped in from 0.02 outside      0.08 / 1.32         −0.03 / 2.25
+ *   + smoothing 0.3 (chosen)                0.41 / 1.18          0.52 / 1.37
+ *   smoothing 0.5                           0.53 / 1.14          1.03 / 1.23
+ *   smoothing 0.7                           0.69 / 1.13          1.46 / 1.06
+ *   keep 0.5 / 0.9, smoothing 0.3           0.39 / 1.20, 0.37 / 1.18   0.63 / 1.40, 0.52 / 1.28
+ * The response keeps the penetration bar (half of skinning's) but a limb
+ * stopped at a body still jolts: no setting here keeps both the bar and a
+ * jerk ratio of 1.15. */
+#define ROW_WEIGHT 30.0
+#define KEEP 0.8
+#define PASSES 4
+#define SMOOTH 0.3
+
+void mimic_correction_free(mimic_correction *c)
+{
+    mimic_harmonic_basis_free(&c->basis);
+    mimic_contact_free(&c->contact);
+    mimic_mfs_eval_free(&c->eval);
+    free(c->NK);
+    free(c->N);
+    free(c->W);
+    free(c->Wprev);
+    free(c->rhs);
+    free(c->bp);
+    free(c->bn);
+    free(c->vn);
+    free(c->field);
+    free(c->Z1);
+    free(c->Z2);
+    memset(c, 0, sizeof *c);
+}
+
+mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character *tgt,
+                                      double w_contact, double keep, int threads,
+                                      mimic_error *err)
+{
+    memset(c, 0, sizeof *c);
+    const mimic_mesh *m = &tgt->mesh;
+    c->mesh = m;
+    c->keep = keep > 0 && keep < 1 ? keep : KEEP;
+    c->passes = PASSES;
+    mimic_basis_options bo = {.height = mimic_height(m->v, m->nv, tgt->up), .threads = threads};
+    mimic_result r = mimic_harmonic_basis_build(&c->basis, m->v, m->nv, m->tri, m->ntri, &bo, err);
+    if (r) return r;
+    unsigned char *def = mimic_calloc((size_t)tgt->skel.njoints + 1, 1);
+    mimic_parts parts = {0};
+    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
+    if (!def) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (!r) {
+        mimic_deforming_joints(tgt, def);
+        r = mimic_segment(m, &tgt->skel, def, tgt->up, &parts, err);
+    }
+    if (!r) r = mimic_parts_adjacency(&parts, m, &tgt->skel, 0.02, adj, err);
+    if (!r) r = mimic_contact_build(&c->contact, &c->basis, m, m->v, parts.vertex_part, adj, NULL, err);
+    free(def);
+    mimic_parts_free(&parts);
+    if (!r) r = mimic_mfs_eval_prepare(&c->eval, &c->basis, m->v, m->nv, err);
+    if (r) {
+        mimic_correction_free(c);
+        return r;
+    }
+    int nb = c->nb = c->basis.nb, ns = c->ns = c->contact.ns;
+    c->w_row = (w_contact > 0 ? w_contact : ROW_WEIGHT) / ns;
+    c->NK = mimic_calloc((size_t)nb * nb, sizeof(double));
+    c->N = mimic_calloc((size_t)nb * nb, sizeof(double));
+    c->W = mimic_calloc((size_t)nb * 3, sizeof(double));
+    c->Wprev = mimic_calloc((size_t)nb * 3, sizeof(double));
+    c->rhs = mimic_calloc((size_t)nb * 3, sizeof(double));
+    c->bp = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    c->bn = mimic_calloc(3 * (size_t)ns, sizeof(double));
+    c->vn = mimic_calloc(3 * (size_t)(m->nwelded > 0 ? m->nwelded : m->nv), sizeof(double));
+    c->field = mimic_calloc(3 * (size_t)m->nv, sizeof(float));
+    c->Z1 = mimic_calloc((size_t)nb * 3, sizeof(double));
+    c->Z2 = mimic_calloc((size_t)nb * 3, sizeof(double));
+    c->smooth = SMOOTH;
+    if (!c->Z1 || !c->Z2 || !c->NK || !c->N || !c->W || !c->Wprev || !c->rhs || !c->bp || !c->bn || !c->vn || !c->field) {
+        mimic_correction_free(c);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, nb, ns, 1.0 / ns, c->contact.K, nb, 0.0, c->NK, nb);
+    /* a ridge relative to the mean diagonal: K is ill-conditioned (MFS) */
+    double tr = 0;
+    for (int i = 0; i < nb; i++) tr += c->NK[(size_t)i * nb + i];
+    for (int i = 0; i < nb; i++) c->NK[(size_t)i * nb + i] += 1e-8 * tr / nb;
+    for (int i = 0; i < nb; i++)
+        for (int j = 0; j < i; j++) c->NK[(size_t)i * nb + j] = c->NK[(size_t)j * nb + i];
+    return MIMIC_OK;
+}
+
+/* The frame's sample positions (normalized) and outward unit normals
+ * (area-weighted over the welded vertex). */
+static void frame_samples(mimic_correction *c, const float *frame)
+{
+    const mimic_mesh *m = c->mesh;
+    int nw = m->nwelded > 0 ? m->nwelded : m->nv;
+    memset(c->vn, 0, 3 * (size_t)nw * sizeof(double));
+    for (int t = 0; t < m->ntri; t++) {
+        const int *f = m->tri + 3 * t;
+        const float *a = frame + 3 * (size_t)f[0], *b = frame + 3 * (size_t)f[1], *d = frame + 3 * (size_t)f[2];
+        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; k++) {
+            int w = m->nwelded > 0 ? m->weld[f[k]] : f[k];
+            for (int e = 0; e < 3; e++) c->vn[3 * (size_t)w + e] += n[e];
+        }
+    }
+    const mimic_harmonic_basis *b = &c->basis;
+    for (int i = 0; i < c->ns; i++) {
+        int v = b->coll[i], w = m->nwelded > 0 ? m->weld[v] : v;
+        double x[3] = {frame[3 * (size_t)v], frame[3 * (size_t)v + 1], frame[3 * (size_t)v + 2]};
+        mimic_harmonic_normalize(b, x, c->bp + 3 * i);
+        const double *n = c->vn + 3 * (size_t)w;
+        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int e = 0; e < 3; e++) c->bn[3 * i + e] = l > 0 ? n[e] / l : 0;
+    }
+}
+
+/* N W = keep·NK·W_prev + w Σ_r Kx_rᵀ (t_r − Δbase_r). */
+static mimic_result solve(mimic_correction *c, mimic_error *err)
+{
+    int nb = c->nb;
+    const mimic_contact *ct = &c->contact;
+    memcpy(c->N, c->NK, (size_t)nb * nb * sizeof(double));
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, nb, 3, nb, c->keep, c->NK, nb, c->Wprev, 3,
+                0.0, c->rhs, 3);
+    for (int r = 0; r < ct->nrows; r++) {
+        int i = ct->row_pair[2 * r], j = ct->row_pair[2 * r + 1];
+        double w = c->w_row * ct->row_w[r], t[3];
+        if (!(w > 0)) continue;
+        const double *row = ct->Kx + (size_t)r * nb;
+        cblas_dsyr(CblasRowMajor, CblasUpper, nb, w, row, 1, c->N, nb);
+        for (int k = 0; k < 3; k++) t[k] = w * (ct->y[3 * r + k] - (c->bp[3 * i + k] - c->bp[3 * j + k]));
+        for (int a = 0; a < nb; a++)
+            for (int k = 0; k < 3; k++) c->rhs[3 * a + k] += row[a] * t[k];
+    }
+    lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', nb, c->N, nb);
+    if (info == 0) info = LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', nb, 3, c->N, nb, c->rhs, 3);
+    if (info != 0) return mimic_fail(err, MIMIC_ERR_INTERNAL, "contact response: factorisation failed (%d)", (int)info);
+    memcpy(c->W, c->rhs, (size_t)nb * 3 * sizeof(double));
+    return MIMIC_OK;
+}
+
+mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err)
+{
+    int nb = c->nb;
+    frame_samples(c, frame);
+    mimic_contact_set_base(&c->contact, c->bp, c->bn);
+    mimic_contact_reset(&c->contact);
+    for (int i = 0; i < 3 * nb; i++) c->W[i] = c->keep * c->Wprev[i];
+    mimic_result r = MIMIC_OK;
+    for (int pass = 0; pass < c->passes && !r; pass++) {
+        int found = mimic_contact_detect(&c->contact, c->W);
+        if (!c->contact.nrows || (pass > 0 && !found)) break;
+        r = solve(c, err);
+    }
+    c->rows += c->contact.nrows;
+    mimic_contact_set_base(&c->contact, NULL, NULL);
+    if (r) return r;
+    memcpy(c->Wprev, c->W, (size_t)nb * 3 * sizeof(double));
+    /* What is applied: the solutions through two first-order smoothers, so
+     * that a contact that starts or ends bends the motion without a jolt. */
+    double mag = 0;
+    for (int i = 0; i < 3 * nb; i++) {
+        c->Z1[i] = c->smooth * c->Z1[i] + (1 - c->smooth) * c->W[i];
+        c->Z2[i] = c->smooth * c->Z2[i] + (1 - c->smooth) * c->Z1[i];
+        mag = fmax(mag, fabs(c->Z2[i]));
+    }
+    if (!(mag > 1e-12)) return MIMIC_OK;
+    /* The field in model units: the evaluator denormalizes a map, so its
+     * centre comes off a displacement. */
+    mimic_mfs_eval_apply(&c->eval, c->Z2, c->field);
+    for (int i = 0; i < c->mesh->nv; i++)
+        for (int k = 0; k < 3; k++) frame[3 * (size_t)i + k] += (float)(c->field[3 * (size_t)i + k] - c->eval.center[k]);
+    return MIMIC_OK;
+}

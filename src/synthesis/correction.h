@@ -1,0 +1,45 @@
+/* The skinned method's contact response: a harmonic map (METHOD.md §2, on
+ * the target's rest mesh) used as a smooth displacement field added to the
+ * skinned frame, solved each frame from the Context Graph's contact rows
+ * (context/contact.h: target samples inside a part they may not touch are
+ * moved out relative to it) and carried from frame to frame:
+ *     E(W) = keep ‖W − W_prev‖²_K + (1 − keep) ‖W‖²_K + w Σ_r ‖K_r W − t_r‖²
+ * with ‖W‖²_K the mean squared field over the samples. With no contact the
+ * field fades by `keep` a frame; a contact that starts pulls it in through
+ * the same term; so the response neither switches on nor off between two
+ * frames (no popping). Frames must come in order. */
+#ifndef MIMIC_SYNTHESIS_CORRECTION_H
+#define MIMIC_SYNTHESIS_CORRECTION_H
+#include "context/contact.h"
+#include "harmonic/mfs.h"
+
+typedef struct mimic_correction {
+    mimic_harmonic_basis basis;
+    mimic_contact contact;
+    mimic_mfs_eval eval;        /* the field at every target vertex */
+    const mimic_mesh *mesh;
+    int nb, ns;
+    double *NK;                 /* nb×nb: KᵀK / ns over the samples */
+    double *N, *W, *Wprev, *rhs;
+    double *bp, *bn;            /* ns×3: a frame's sample positions and normals */
+    double *vn;                 /* nwelded×3 scratch: vertex normals */
+    float *field;               /* nv×3 scratch */
+    double *Z1, *Z2;            /* nb×3: the smoothed solutions (two stages) */
+    double w_row, keep, smooth;
+    int passes;
+    long rows;                  /* contact rows over the frames */
+} mimic_correction;
+
+/* Builds the field's basis on tgt's rest mesh, its body parts (from its
+ * joints) and the contact samples. w_contact: weight of a contact row
+ * (0: default); keep: the fraction of the previous frame's field kept
+ * (0: default). */
+mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character *tgt,
+                                      double w_contact, double keep, int threads,
+                                      mimic_error *err);
+
+/* Adds this frame's field to frame (target nv×3 float, in place). */
+mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err);
+
+void mimic_correction_free(mimic_correction *c);
+#endif
