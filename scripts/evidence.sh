@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The Context Graph's evidence (issue 4, item 7): `mimic eval retarget --json`
-# on real clips with self-contact or near contact, onto targets whose body
-# differs from the source's, for mimic / lbs / no_context; writes the JSON
+# The Context Graph's evidence (issue 4, item 7): `mimic eval retarget --json
+# --method harmonic` (the Context Graph is the harmonic method's) on real
+# clips with self-contact or near contact, onto targets whose body differs
+# from the source's, for mimic / lbs / no_context; writes the JSON
 # reports to out/evidence/ and the tables to docs/evidence.md.
 #   scripts/evidence.sh [extra options for every mimic eval retarget]
 # e.g. scripts/evidence.sh --w-spatial 20 (then docs/evidence.md is left
@@ -29,7 +30,7 @@ run() {   # name label source target clip-label [options...]
     shift 5
     n=$((n + 1))
     echo "[$n] $label, $clip" >&2
-    $mimic eval retarget "$src" "$tgt" --json --quiet "$@" |
+    $mimic eval retarget "$src" "$tgt" --json --quiet --method harmonic --methods mimic,no_context,lbs "$@" |
         jq -c --arg pair "$label" --arg clip "$clip" --arg cmd "mimic eval retarget $src $tgt $*" \
             '. + {pair: $pair, clip_label: $clip, command: $cmd}' >"$out/$(printf %02d $n)_$name.json"
 }

@@ -23,7 +23,8 @@ static const char *help =
     "                           [--methods LIST] [retarget options]\n\n"
     "Retargets the source clip onto TARGET with\n"
     "  mimic       the method as the options choose (default: skinned)\n"
-    "  harmonic    the paper's harmonic method with the Context Graph\n"
+    "  harmonic    the paper's harmonic method with the Context Graph (left out\n"
+    "              when mimic is already --method harmonic)\n"
     "  no_context  the harmonic method without the Context Graph\n"
     "  lbs         the target skinned with weights transferred from the source\n"
     "              (closest point after registration), driven by the source's bones\n"
@@ -326,6 +327,8 @@ int eval_retarget(int argc, char **argv)
     /* The methods' animations. */
     for (int m = 0; m < M_COUNT; m++) {
         if (!want[m] || (m == M_LBS && (!rigged || src_seq))) continue;
+        /* "harmonic" would repeat "mimic" */
+        if (m == M_HARMONIC && p.ro.method == MIMIC_METHOD_HARMONIC) continue;
         out[m] = mimic_calloc((size_t)nf * fst + 1, sizeof(float));
         if (!out[m]) {
             r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
