@@ -440,7 +440,7 @@ TEST(pc2_mdd_roundtrip) {
     mimic_anim p = {0}, q = {0};
     CHECK_OK(mimic_read_pc2(tmp_path("s.pc2"), &p, &e_));
     CHECK_OK(mimic_read_mdd(tmp_path("s.mdd"), &q, &e_));
-    CHECK(p.frames == a->frames && p.nv == a->nv && p.fps == 0);
+    CHECK(p.frames == a->frames && p.nv == a->nv && fabs(p.fps - 10) < 1e-5);
     CHECK(q.frames == a->frames && q.nv == a->nv && q.fps == 10);
     if (p.pos && p.frames == a->frames && p.nv == a->nv) CHECK(memcmp(p.pos, a->pos, bytes) == 0);
     if (q.pos && q.frames == a->frames && q.nv == a->nv) CHECK(memcmp(q.pos, a->pos, bytes) == 0);
@@ -450,9 +450,19 @@ TEST(pc2_mdd_roundtrip) {
     CHECK(stat(tmp_path("s.mdd"), &st) == 0 && (size_t)st.st_size == 8 + 4 * (size_t)a->frames + bytes);
     mimic_anim_free(&p);
     mimic_anim_free(&q);
-    /* fps 0 is written as 30; 24 fps survives. */
+    /* PC2: 24 fps survives; no rate (or a rate in frames per sample) reads as 0. */
     mimic_anim b = c.anims[1];
+    b.fps = 24;
+    CHECK_OK(mimic_write_pc2(tmp_path("b.pc2"), &b, &e_));
+    CHECK_OK(mimic_read_pc2(tmp_path("b.pc2"), &p, &e_));
+    CHECK(fabs(p.fps - 24) < 1e-5);
+    mimic_anim_free(&p);
     b.fps = 0;
+    CHECK_OK(mimic_write_pc2(tmp_path("b.pc2"), &b, &e_));
+    CHECK_OK(mimic_read_pc2(tmp_path("b.pc2"), &p, &e_));
+    CHECK(p.fps == 0);
+    mimic_anim_free(&p);
+    /* MDD: fps 0 is written as 30; 24 fps survives. */
     CHECK_OK(mimic_write_mdd(tmp_path("b.mdd"), &b, &e_));
     CHECK_OK(mimic_read_mdd(tmp_path("b.mdd"), &q, &e_));
     CHECK(q.fps == 30);

@@ -1,9 +1,12 @@
 /* PC2 point cache (Blender, 3ds Max): a 32-byte little-endian header
  * "POINTCACHE2\0", int32 version (1), int32 points, float32 start frame,
  * float32 sample rate, int32 samples; then samples × points × 3 float32.
- * PC2 stores no frame rate: the reader leaves fps 0 (the caller's default)
- * and the writer stores start frame 0 and sample rate 1 (one sample per
- * frame). */
+ * The sample-rate field holds the time between samples. mimic writes start
+ * 0 and 1/fps (seconds per sample, as Blender's Mesh Cache modifier reads it
+ * in its Seconds mode), so a 24 fps cache reads back at 24 fps. Writers that
+ * count it in frames (3ds Max, Blender's PC2 exporter: 1 = one sample per
+ * frame, 0.5 = two) store no rate: a field of 1/6 s or more, or none at all,
+ * leaves fps 0 (the caller's default). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -50,7 +53,10 @@ mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err)
         rc = mimic_fail(err, MIMIC_ERR_INPUT, "PC2 position is not a finite number");
         goto done;
     }
-    out->fps = 0;
+    float step = mimic_lef32(buf + 24);
+    double fps = step > 0 && step <= 1.0f / 6 ? 1.0 / step : 0;
+    /* 1/fps went through a float: 24 comes back as 24.0000009. */
+    out->fps = fabs(fps - round(fps)) < 1e-5 * fps ? round(fps) : fps;
     anim_name(out->name, path);
 done:
     free(buf);
@@ -64,8 +70,8 @@ mimic_result mimic_write_pc2(const char *path, const mimic_anim *a, mimic_error 
     memcpy(h, "POINTCACHE2", 12);
     mimic_put_le32(h + 12, 1);
     mimic_put_le32(h + 16, (uint32_t)a->nv);
-    mimic_put_lef32(h + 20, 0.0f);   /* start frame */
-    mimic_put_lef32(h + 24, 1.0f);   /* one sample per frame */
+    mimic_put_lef32(h + 20, 0.0f);   /* start */
+    mimic_put_lef32(h + 24, a->fps > 0 ? (float)(1.0 / a->fps) : 1.0f);
     mimic_put_le32(h + 28, (uint32_t)a->frames);
     return mimic_write_float_frames(path, a, h, sizeof h, 0, "write_pc2", err);
 }
