@@ -128,19 +128,107 @@ done:
     return r;
 }
 
-/* Joints: the nodes named by a bone of a kept mesh, in preorder. */
+/* The global transform of the first node that references mesh i (a mesh
+ * instanced by several nodes: the first placement); identity if none. */
+static void mesh_placement(const flat_node *nodes, int nn, unsigned i, double M[16]) {
+    mimic_mat4_identity(M);
+    for (int n = 0; n < nn; n++) {
+        const struct aiNode *nd = nodes[n].node;
+        for (unsigned k = 0; k < nd->mNumMeshes; k++)
+            if (nd->mMeshes[k] == i) {
+                memcpy(M, nodes[n].global, sizeof(double) * 16);
+                return;
+            }
+    }
+}
+
+static int name_cmp(const void *a, const void *b) {
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* 1 if a and b agree to 1e-4 of their largest element (at least 1). */
+static int mat_agree(const double a[16], const double b[16]) {
+    double big = 1, d = 0;
+    for (int i = 0; i < 16; i++) {
+        big = fmax(big, fabs(a[i]));
+        d = fmax(d, fabs(a[i] - b[i]));
+    }
+    return d <= 1e-4 * big;
+}
+
+/* Bind pose of the bones of kept meshes. For each mesh, C = G(j)·offset(j)
+ * (G: the bone node's global transform) is the matrix that takes the mesh's
+ * vertices to the rest pose. When the bones of every mesh agree on it, the
+ * nodes are the bind pose and bind_global(j) = G(j). When they do not, the
+ * file was saved posed away from its bind pose (Blender's FBX exporter writes
+ * the current pose into the nodes; the bind pose lives only in the offsets):
+ * the mesh's rest is then where its node puts it, C = M, and the bind pose of
+ * a bone is M·offset(j)⁻¹ (from the first mesh that uses it). Sets
+ * *posed. */
+static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, int nn,
+                              bone_name *names, size_t nnames, mimic_skeleton *skel,
+                              int *posed, mimic_error *err) {
+    *posed = 0;
+    for (unsigned i = 0; i < sc->mNumMeshes && !*posed; i++) {
+        const struct aiMesh *m = sc->mMeshes[i];
+        double C0[16], C[16], off[16];
+        int have = 0;
+        if (!mesh_kept(m)) continue;
+        for (unsigned b = 0; b < m->mNumBones && !*posed; b++) {
+            const struct aiBone *bo = m->mBones[b];
+            if (bo->mNumWeights == 0) continue;
+            ai_mat(off, &bo->mOffsetMatrix);
+            mimic_mat4_mul(C, skel->joints[bone_find(names, nnames, bo->mName.data)->joint].bind_global, off);
+            if (!mimic_all_finite_d(C, 16)) continue;   /* build_mesh reports it */
+            if (!have) memcpy(C0, C, sizeof C0), have = 1;
+            else if (!mat_agree(C0, C)) *posed = 1;
+        }
+    }
+    if (!*posed) return MIMIC_OK;
+    char *done = mimic_calloc((size_t)skel->njoints, 1);
+    if (!done) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
+    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
+        const struct aiMesh *m = sc->mMeshes[i];
+        if (!mesh_kept(m)) continue;
+        double M[16];
+        mesh_placement(nodes, nn, i, M);
+        for (unsigned b = 0; b < m->mNumBones; b++) {
+            const struct aiBone *bo = m->mBones[b];
+            int j = bone_find(names, nnames, bo->mName.data)->joint;
+            double off[16], inv[16];
+            ai_mat(off, &bo->mOffsetMatrix);
+            if (done[j] || bo->mNumWeights == 0 || !mimic_mat4_invert(inv, off)) continue;
+            mimic_mat4_mul(skel->joints[j].bind_global, M, inv);
+            done[j] = 1;
+        }
+    }
+    free(done);
+    return MIMIC_OK;
+}
+
+/* Joints: the nodes named by a bone of a kept mesh and the animated nodes
+ * above them (an animated armature object, a moving root: without them their
+ * motion would be lost), in preorder. */
 static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, int nn,
                                    bone_name **names_out, size_t *nnames_out,
                                    mimic_skeleton *skel, mimic_error *err) {
-    size_t nb = 0;
+    size_t nb = 0, nch = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++)
         if (mesh_kept(sc->mMeshes[i])) nb += sc->mMeshes[i]->mNumBones;
     *names_out = NULL;
     *nnames_out = 0;
     if (nb == 0) return MIMIC_OK;
     if (nb > MIMIC_MAX_COUNT) return mimic_fail(err, MIMIC_ERR_INPUT, "scene has too many bones");
-    bone_name *names = mimic_calloc(nb, sizeof *names);
-    if (!names) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for bones");
+    for (unsigned a = 0; a < sc->mNumAnimations; a++) nch += sc->mAnimations[a]->mNumChannels;
+    if (nch > MIMIC_MAX_COUNT) return mimic_fail(err, MIMIC_ERR_INPUT, "scene has too many channels");
+    bone_name *names = mimic_calloc(nb + (size_t)nn, sizeof *names);
+    const char **animated = mimic_calloc(nch + 1, sizeof *animated);
+    char *below = mimic_calloc((size_t)nn, 1);   /* 1: a bone node is at or below */
+    mimic_result r = MIMIC_OK;
+    if (!names || !animated || !below) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for bones");
+        goto done;
+    }
     size_t k = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++) {
         const struct aiMesh *m = sc->mMeshes[i];
@@ -154,24 +242,63 @@ static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, i
     size_t u = 0;
     for (size_t i = 0; i < nb; i++)
         if (u == 0 || strcmp(names[u - 1].name, names[i].name) != 0) names[u++] = names[i];
-    *names_out = names;
-    *nnames_out = u;
-
-    int nj = 0;
+    size_t nbones = u;
     for (int i = 0; i < nn; i++) {
-        bone_name *bn = bone_find(names, u, nodes[i].node->mName.data);
+        bone_name *bn = bone_find(names, nbones, nodes[i].node->mName.data);
         /* A name used by several nodes: the first in preorder, as assimp's FindNode. */
         if (bn && bn->joint < 0) {
-            bn->joint = nj++;
-            nodes[i].joint = bn->joint;
+            bn->joint = 0;
+            nodes[i].joint = 0;
+            below[i] = 1;
         }
     }
+    for (size_t i = 0; i < nbones; i++)
+        if (names[i].joint < 0) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has no node in the scene",
+                           names[i].name);
+            goto done;
+        }
+    k = 0;
+    for (unsigned a = 0; a < sc->mNumAnimations; a++)
+        for (unsigned ch = 0; ch < sc->mAnimations[a]->mNumChannels; ch++)
+            animated[k++] = sc->mAnimations[a]->mChannels[ch]->mNodeName.data;
+    qsort(animated, nch, sizeof *animated, name_cmp);
+    for (int i = nn; i-- > 1;)   /* parents precede children */
+        if (below[i] && nodes[i].parent >= 0) below[nodes[i].parent] = 1;
+    for (int i = 0; i < nn; i++) {
+        const char *nm = nodes[i].node->mName.data;
+        if (nodes[i].joint < 0 && below[i] && nch &&
+            bsearch(&nm, animated, nch, sizeof *animated, name_cmp) &&
+            !bone_find(names, nbones, nm)) {
+            nodes[i].joint = 0;
+            names[u].name = nm;
+            names[u++].joint = 0;
+        }
+    }
+    qsort(names, u, sizeof *names, bone_name_cmp);
+    size_t w = 0;   /* promoted nodes sharing a name: the first keeps it */
     for (size_t i = 0; i < u; i++)
-        if (names[i].joint < 0)
-            return mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has no node in the scene",
-                              names[i].name);
+        if (w == 0 || strcmp(names[w - 1].name, names[i].name) != 0) names[w++] = names[i];
+    u = w;
+    *names_out = names;
+    *nnames_out = u;
+    names = NULL;
+
+    int nj = 0;
+    for (int i = 0; i < nn; i++)
+        if (nodes[i].joint >= 0) nodes[i].joint = nj++;
+    for (size_t i = 0; i < u; i++) (*names_out)[i].joint = -1;
+    /* A name's channels drive its first node in preorder. */
+    for (int i = 0; i < nn; i++) {
+        if (nodes[i].joint < 0) continue;
+        bone_name *bn = bone_find(*names_out, u, nodes[i].node->mName.data);
+        if (bn && bn->joint < 0) bn->joint = nodes[i].joint;
+    }
     skel->joints = mimic_calloc((size_t)nj, sizeof *skel->joints);
-    if (!skel->joints) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
+    if (!skel->joints) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
+        goto done;
+    }
     skel->njoints = nj;
     for (int i = 0; i < nn; i++) {
         flat_node *fn = &nodes[i];
@@ -189,13 +316,31 @@ static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, i
         else memcpy(j->pre, nodes[p].chain, sizeof j->pre);
         memcpy(j->rest_local, fn->local, sizeof j->rest_local);
         memcpy(j->bind_global, fn->global, sizeof j->bind_global);
-        if (!mimic_mat4_invert(j->inv_bind, j->bind_global))
-            return mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has a singular transform", j->name);
+    }
+    int posed;
+    r = bind_pose(sc, nodes, nn, *names_out, u, skel, &posed, err);
+    for (int i = 0; r == MIMIC_OK && i < nj; i++) {
+        mimic_joint *j = &skel->joints[i];
+        if (!mimic_mat4_invert(j->inv_bind, j->bind_global)) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has a singular transform", j->name);
+            break;
+        }
         j->pos[0] = j->bind_global[3];
         j->pos[1] = j->bind_global[7];
         j->pos[2] = j->bind_global[11];
+        /* Posed files: rest_local is the bind pose's, so that the rest pose
+         * is the bind pose (global = global(parent) · pre · local). */
+        double base[16], inv[16];
+        if (!posed) continue;
+        if (j->parent >= 0) mimic_mat4_mul(base, skel->joints[j->parent].bind_global, j->pre);
+        else memcpy(base, j->pre, sizeof base);
+        if (mimic_mat4_invert(inv, base)) mimic_mat4_mul(j->rest_local, inv, j->bind_global);
     }
-    return MIMIC_OK;
+done:
+    free(names);
+    free(animated);
+    free(below);
+    return r;
 }
 
 /* Mesh, skin and placement (see the top of the file). */
@@ -275,17 +420,7 @@ static mimic_result build_mesh(const struct aiScene *sc, const flat_node *nodes,
         const struct aiMesh *m = sc->mMeshes[i];
         if (!mesh_kept(m)) continue;
         double M[16];
-        mimic_mat4_identity(M);
-        for (int n = 0; n < nn; n++) {
-            const struct aiNode *nd = nodes[n].node;
-            int found = 0;
-            for (unsigned k = 0; k < nd->mNumMeshes && !found; k++) found = nd->mMeshes[k] == i;
-            /* A mesh instanced by several nodes: the first placement. */
-            if (found) {
-                memcpy(M, nodes[n].global, sizeof M);
-                break;
-            }
-        }
+        mesh_placement(nodes, nn, i, M);
         mimic_submesh *sub = &me->sub[isub++];
         if (m->mName.length > 0) mimic_set_name(sub->name, m->mName.data, m->mName.length);
         else snprintf(sub->name, sizeof sub->name, "mesh%u", i);
@@ -375,7 +510,7 @@ static mimic_result copy_times(double **t, int *n, const void *keys, unsigned nk
 }
 
 static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size_t nnames,
-                                mimic_character *c, mimic_error *err) {
+                                int gltf, mimic_character *c, mimic_error *err) {
     if (sc->mNumAnimations == 0 || c->skel.njoints == 0) return MIMIC_OK;
     c->clips = mimic_calloc(sc->mNumAnimations, sizeof *c->clips);
     if (!c->clips) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for clips");
@@ -445,11 +580,32 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
                     if (ts[s][k] > ts[s][k - 1] && ts[s][k] - ts[s][k - 1] < dt_min)
                         dt_min = ts[s][k] - ts[s][k - 1];
         }
-        /* Native rate: the densest key spacing, when it is a plausible frame
-         * rate; otherwise 30. */
+        /* The clip starts at its first key, as in Blender (Blender's glTF
+         * and Collada exporters put frame 1 at 1/fps). Channels of one key
+         * are constant (assimp's glTF loader adds them at time 0 for the
+         * paths a node does not animate) and do not count. */
+        double t0 = INFINITY;
+        for (int k = 0; k < cl->ntracks; k++) {
+            mimic_track *t = &cl->tracks[k];
+            if (t->npos > 1) t0 = fmin(t0, t->pos_t[0]);
+            if (t->nrot > 1) t0 = fmin(t0, t->rot_t[0]);
+            if (t->nscale > 1) t0 = fmin(t0, t->scale_t[0]);
+        }
+        if (isfinite(t0) && t0 > 0) {
+            for (int k = 0; k < cl->ntracks; k++) {
+                mimic_track *t = &cl->tracks[k];
+                for (int i = 0; i < t->npos; i++) t->pos_t[i] -= t0;
+                for (int i = 0; i < t->nrot; i++) t->rot_t[i] -= t0;
+                for (int i = 0; i < t->nscale; i++) t->scale_t[i] -= t0;
+            }
+            cl->duration = fmax(0, cl->duration - t0);
+        }
+        /* Native rate: glTF stores none (0: the caller's, by default 30, so
+         * that motion between sparse keys is kept); otherwise the densest
+         * key spacing, when it is a plausible frame rate, else 30. */
         double fps = isfinite(dt_min) ? round(1.0 / dt_min) : 30;
-        cl->fps = fps >= 1 && fps <= 240 ? fps : 30;
-        double fr = round(cl->duration * cl->fps) + 1;
+        cl->fps = gltf ? 0 : fps >= 1 && fps <= 240 ? fps : 30;
+        double fr = round(cl->duration * (cl->fps > 0 ? cl->fps : 30)) + 1;
         if (fr > MIMIC_MAX_COUNT)
             return mimic_fail(err, MIMIC_ERR_INPUT, "animation '%s' is too long", cl->name);
         cl->frames = (int)fr;
@@ -523,7 +679,10 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     if (r == MIMIC_OK) r = flatten(sc, &nodes, &nn, err);
     if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, &names, &nnames, &out->skel, err);
     if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, out, err);
-    if (r == MIMIC_OK) r = build_clips(sc, names, nnames, out, err);
+    char ext[16];
+    mimic_path_ext(path, ext, sizeof ext);
+    int gltf = !strcmp(ext, "gltf") || !strcmp(ext, "glb");
+    if (r == MIMIC_OK) r = build_clips(sc, names, nnames, gltf, out, err);
     if (r == MIMIC_OK) r = mimic_mesh_finish(&out->mesh, err);
     if (r == MIMIC_OK) scene_up(sc, path, out);
     free(nodes);

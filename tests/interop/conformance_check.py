@@ -96,7 +96,7 @@ def run_case(name, path, outdir):
     f0 = min(a.frame_range[0] for a in acts)
     f1 = max(a.frame_range[1] for a in acts)
     fps = sc.render.fps / sc.render.fps_base
-    sc.frame_set(int(round(f0)))
+    sc.frame_set(int(math.floor(f0)), subframe=f0 - math.floor(f0))
     for a in arms:
         a.data.pose_position = "REST"
     rest = world(meshes)
@@ -104,8 +104,11 @@ def run_case(name, path, outdir):
         a.data.pose_position = "POSE"
     H = float(rest[:, 2].max() - rest[:, 2].min())
     frames = []
-    for f in range(int(round(f0)), int(round(f1)) + 1):
-        sc.frame_set(f)
+    # From the first key, one frame apart (glTF keys at 24 fps played at 30
+    # fall between frames: subframes).
+    for k in range(int(math.floor(f1 - f0 + 1e-3)) + 1):
+        f = f0 + k
+        sc.frame_set(int(math.floor(f)), subframe=f - math.floor(f))
         frames.append(world(meshes))
     ref = np.stack(frames)
 
