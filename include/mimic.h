@@ -160,6 +160,8 @@ typedef struct mimic_clip {
     int frames;
     int ntracks;
     mimic_track *tracks;
+    int nlerp;              /* 1: rotation keys blended component-wise and
+                               normalised, as Blender plays glTF; 0: slerp */
 } mimic_clip;
 
 void mimic_clip_free(mimic_clip *c);

@@ -84,7 +84,8 @@ static void sample_vec3(const double *times, const float *v, int n, double t, do
     }
 }
 
-static void sample_quat(const double *times, const float *v, int n, double t, double out[4])
+static void sample_quat(const double *times, const float *v, int n, double t, int nlerp,
+                        double out[4])
 {
     double u;
     int i = key_at(times, n, t, &u);
@@ -101,7 +102,7 @@ static void sample_quat(const double *times, const float *v, int n, double t, do
         for (int k = 0; k < 4; k++) b[k] = -b[k];
     }
     double wa, wb;
-    if (d > 0.9995) { /* nearly parallel: lerp, then normalise in from_trs */
+    if (nlerp || d > 0.9995) { /* lerp, then normalise in from_trs */
         wa = 1 - u;
         wb = u;
     } else {
@@ -130,7 +131,7 @@ void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double 
             double T[3], Q[4], S[3];
             decompose(jt->rest_local, T, Q, S);
             if (tr->npos) sample_vec3(tr->pos_t, tr->pos, tr->npos, t, T);
-            if (tr->nrot) sample_quat(tr->rot_t, tr->rot, tr->nrot, t, Q);
+            if (tr->nrot) sample_quat(tr->rot_t, tr->rot, tr->nrot, t, clip->nlerp, Q);
             if (tr->nscale) sample_vec3(tr->scale_t, tr->scale, tr->nscale, t, S);
             mimic_mat4_from_trs(local, T, Q, S);
         } else {

@@ -156,6 +156,23 @@ static int mat_agree(const double a[16], const double b[16]) {
     return d <= 1e-4 * big;
 }
 
+/* The matrix that takes a bone's mesh's vertices to the bone's space at bind
+ * time: assimp's offset matrix, after the mesh node's placement for Collada.
+ * Collada says a skin ignores the node that instances it; Blender's importer
+ * (and exporter) place the mesh by that node first, which only differs when
+ * the node is not the identity (an armature rotated or scaled 0.01 above its
+ * mesh). The placement is taken in the file's frame: without the root node,
+ * into which assimp folds <up_axis>. */
+static void bone_offset(const struct aiBone *bo, const flat_node *nodes, const double M[16],
+                        int collada, double off[16]) {
+    ai_mat(off, &bo->mOffsetMatrix);
+    double inv[16], P[16], t[16];
+    if (!collada || !mimic_mat4_invert(inv, nodes[0].local)) return;
+    mimic_mat4_mul(P, inv, M);
+    mimic_mat4_mul(t, off, P);
+    memcpy(off, t, sizeof t);
+}
+
 /* Bind pose of the bones of kept meshes. For each mesh, C = G(j)·offset(j)
  * (G: the bone node's global transform) is the matrix that takes the mesh's
  * vertices to the rest pose. When the bones of every mesh agree on it, the
@@ -166,18 +183,19 @@ static int mat_agree(const double a[16], const double b[16]) {
  * a bone is M·offset(j)⁻¹ (from the first mesh that uses it). Sets
  * *posed. */
 static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, int nn,
-                              bone_name *names, size_t nnames, mimic_skeleton *skel,
-                              int *posed, mimic_error *err) {
+                              bone_name *names, size_t nnames, int collada,
+                              mimic_skeleton *skel, int *posed, mimic_error *err) {
     *posed = 0;
     for (unsigned i = 0; i < sc->mNumMeshes && !*posed; i++) {
         const struct aiMesh *m = sc->mMeshes[i];
-        double C0[16], C[16], off[16];
+        double C0[16], C[16], off[16], M[16];
         int have = 0;
         if (!mesh_kept(m)) continue;
+        mesh_placement(nodes, nn, i, M);
         for (unsigned b = 0; b < m->mNumBones && !*posed; b++) {
             const struct aiBone *bo = m->mBones[b];
             if (bo->mNumWeights == 0) continue;
-            ai_mat(off, &bo->mOffsetMatrix);
+            bone_offset(bo, nodes, M, collada, off);
             mimic_mat4_mul(C, skel->joints[bone_find(names, nnames, bo->mName.data)->joint].bind_global, off);
             if (!mimic_all_finite_d(C, 16)) continue;   /* build_mesh reports it */
             if (!have) memcpy(C0, C, sizeof C0), have = 1;
@@ -196,7 +214,7 @@ static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, 
             const struct aiBone *bo = m->mBones[b];
             int j = bone_find(names, nnames, bo->mName.data)->joint;
             double off[16], inv[16];
-            ai_mat(off, &bo->mOffsetMatrix);
+            bone_offset(bo, nodes, M, collada, off);
             if (done[j] || bo->mNumWeights == 0 || !mimic_mat4_invert(inv, off)) continue;
             mimic_mat4_mul(skel->joints[j].bind_global, M, inv);
             done[j] = 1;
@@ -210,7 +228,7 @@ static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, 
  * above them (an animated armature object, a moving root: without them their
  * motion would be lost), in preorder. */
 static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, int nn,
-                                   bone_name **names_out, size_t *nnames_out,
+                                   int collada, bone_name **names_out, size_t *nnames_out,
                                    mimic_skeleton *skel, mimic_error *err) {
     size_t nb = 0, nch = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++)
@@ -318,7 +336,7 @@ static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, i
         memcpy(j->bind_global, fn->global, sizeof j->bind_global);
     }
     int posed;
-    r = bind_pose(sc, nodes, nn, *names_out, u, skel, &posed, err);
+    r = bind_pose(sc, nodes, nn, *names_out, u, collada, skel, &posed, err);
     for (int i = 0; r == MIMIC_OK && i < nj; i++) {
         mimic_joint *j = &skel->joints[i];
         if (!mimic_mat4_invert(j->inv_bind, j->bind_global)) {
@@ -345,8 +363,8 @@ done:
 
 /* Mesh, skin and placement (see the top of the file). */
 static mimic_result build_mesh(const struct aiScene *sc, const flat_node *nodes, int nn,
-                               bone_name *names, size_t nnames, mimic_character *c,
-                               mimic_error *err) {
+                               bone_name *names, size_t nnames, int collada,
+                               mimic_character *c, mimic_error *err) {
     size_t nv = 0, npoly = 0, nidx = 0, nsub = 0, ninf = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++) {
         const struct aiMesh *m = sc->mMeshes[i];
@@ -455,7 +473,7 @@ static mimic_result build_mesh(const struct aiScene *sc, const flat_node *nodes,
             const struct aiBone *bo = m->mBones[b];
             int j = bone_find(names, nnames, bo->mName.data)->joint;
             double off[16];
-            ai_mat(off, &bo->mOffsetMatrix);
+            bone_offset(bo, nodes, M, collada, off);
             if (!mimic_all_finite_d(off, 16))
                 return mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has a non-finite offset matrix",
                                   bo->mName.data);
@@ -605,6 +623,10 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
          * key spacing, when it is a plausible frame rate, else 30. */
         double fps = isfinite(dt_min) ? round(1.0 / dt_min) : 30;
         cl->fps = gltf ? 0 : fps >= 1 && fps <= 240 ? fps : 30;
+        /* glTF asks for slerp; Blender 3.4 blends quaternion components
+         * (1.1e-3 of the height apart on simple_skin, whose keys are 0.5 s
+         * apart): we play it as Blender does. */
+        cl->nlerp = gltf;
         double fr = round(cl->duration * (cl->fps > 0 ? cl->fps : 30)) + 1;
         if (fr > MIMIC_MAX_COUNT)
             return mimic_fail(err, MIMIC_ERR_INPUT, "animation '%s' is too long", cl->name);
@@ -677,11 +699,12 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     mimic_result r = MIMIC_OK;
     if (!sc->mRootNode) r = mimic_fail(err, MIMIC_ERR_INPUT, "scene has no root node");
     if (r == MIMIC_OK) r = flatten(sc, &nodes, &nn, err);
-    if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, &names, &nnames, &out->skel, err);
-    if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, out, err);
     char ext[16];
     mimic_path_ext(path, ext, sizeof ext);
     int gltf = !strcmp(ext, "gltf") || !strcmp(ext, "glb");
+    int collada = !strcmp(ext, "dae") || !strcmp(ext, "zae");
+    if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, collada, &names, &nnames, &out->skel, err);
+    if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, collada, out, err);
     if (r == MIMIC_OK) r = build_clips(sc, names, nnames, gltf, out, err);
     if (r == MIMIC_OK) r = mimic_mesh_finish(&out->mesh, err);
     if (r == MIMIC_OK) scene_up(sc, path, out);

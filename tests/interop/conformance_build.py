@@ -135,12 +135,16 @@ def character(variant):
             arm.rotation_euler = (0.0, 0.0, 0.8 * t)
             arm.keyframe_insert("location", frame=f)
             arm.keyframe_insert("rotation_euler", frame=f)
-    bpy.context.scene.frame_set(13 if variant == "posed" else 1)
-    bpy.context.view_layer.update()
     base = "%s/%s" % (DIR, variant)
+    # Each exporter writes the current frame's pose into the nodes (and may
+    # leave another frame current): set it before each.
+    frame = 13 if variant == "posed" else 1
+    bpy.context.scene.frame_set(frame)
     bpy.ops.export_scene.fbx(filepath=base + ".fbx", add_leaf_bones=False, bake_anim=True,
                              bake_anim_use_nla_strips=False, bake_anim_use_all_actions=False)
+    bpy.context.scene.frame_set(frame)
     bpy.ops.export_scene.gltf(filepath=base + ".glb", export_format="GLB", export_animations=True)
+    bpy.context.scene.frame_set(frame)
     bpy.ops.wm.collada_export(filepath=base + ".dae", include_animations=True,
                               sampling_rate=1, keep_keyframes=False)
 

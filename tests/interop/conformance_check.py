@@ -6,8 +6,8 @@
 # mesh) and anim.pc2 (`mimic bake FILE --out-up z -o anim.pc2`). For each case
 # Blender imports FILE into an empty scene, evaluates every mesh (armature
 # modifiers, parents, object animation) in world space with the armatures at
-# their rest position (the rest mesh) and on every frame of the imported
-# actions, and checks, in fractions of the height H (Blender's rest mesh along
+# their rest position and the objects at the file's transforms (the rest
+# mesh), and on every frame of the imported actions, and checks, in fractions of the height H (Blender's rest mesh along
 # z):
 #   rest   every mimic rest vertex lies on a Blender rest vertex and every
 #          Blender vertex is matched (≤ 1e-4 H)
@@ -96,12 +96,21 @@ def run_case(name, path, outdir):
     f0 = min(a.frame_range[0] for a in acts)
     f1 = max(a.frame_range[1] for a in acts)
     fps = sc.render.fps / sc.render.fps_base
-    sc.frame_set(int(math.floor(f0)), subframe=f0 - math.floor(f0))
+    # The rest mesh: armatures at rest, objects where the file puts them
+    # (their actions detached, so an animated armature object stays at the
+    # file's transform rather than at its first key).
+    held = [(o, o.animation_data.action) for o in sc.objects
+            if o.animation_data and o.animation_data.action]
+    for o, _ in held:
+        o.animation_data.action = None
     for a in arms:
         a.data.pose_position = "REST"
+    sc.frame_set(int(math.floor(f0)))
     rest = world(meshes)
     for a in arms:
         a.data.pose_position = "POSE"
+    for o, a in held:
+        o.animation_data.action = a
     H = float(rest[:, 2].max() - rest[:, 2].min())
     frames = []
     # From the first key, one frame apart (glTF keys at 24 fps played at 30
