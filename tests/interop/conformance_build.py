@@ -9,7 +9,8 @@
 #   split   three meshes on one armature
 #   moving  the armature object itself is animated (a moving root)
 #   posed   exported at frame 13, posed away from the rest pose
-# Writes DIR/NAME.fbx, DIR/NAME.glb, DIR/NAME.dae.
+# Writes DIR/NAME.fbx, DIR/NAME.glb, DIR/NAME.dae and DIR/NAME.scene.npy
+# (no moving.dae: see below).
 import math
 import sys
 
@@ -114,6 +115,36 @@ def animate(arm_ob, scale):
             k.interpolation = "LINEAR"
 
 
+def world(objs):
+    dg = bpy.context.evaluated_depsgraph_get()
+    out = []
+    for o in sorted(objs, key=lambda o: o.name):
+        ev = o.evaluated_get(dg)
+        me = ev.to_mesh()
+        m = ev.matrix_world
+        out += [tuple(m @ v.co) for v in me.vertices]
+        ev.to_mesh_clear()
+    return out
+
+
+def save_scene(base, meshes, arm, frame):
+    """The scene itself, for cases where Blender's importer does not play
+    its own export back: NAME.scene.npy, the rest mesh (armature at rest, the
+    objects as at the export frame) then frames 1..FRAMES, world space."""
+    import numpy as np
+    sc = bpy.context.scene
+    act = arm.animation_data.action
+    arm.animation_data.action = None
+    arm.data.pose_position = "REST"
+    out = [world(meshes)]
+    arm.data.pose_position = "POSE"
+    arm.animation_data.action = act
+    for f in range(1, FRAMES + 1):
+        sc.frame_set(f)
+        out.append(world(meshes))
+    np.save(base + ".scene.npy", np.array(out, dtype=np.float64))
+
+
 def character(variant):
     clear()
     scale = 100.0 if variant == "xform" else 1.0
@@ -144,6 +175,14 @@ def character(variant):
                              bake_anim_use_nla_strips=False, bake_anim_use_all_actions=False)
     bpy.context.scene.frame_set(frame)
     bpy.ops.export_scene.gltf(filepath=base + ".glb", export_format="GLB", export_animations=True)
+    # Collada of the moving root is left out: Blender's Collada exporter
+    # writes the armature node at the last frame it sampled and the inverse
+    # bind matrices at the current one, so the file holds neither the scene
+    # nor a consistent bind (Blender's own importer plays it 1.05 H away).
+    if variant == "moving":
+        return
+    bpy.context.scene.frame_set(frame)
+    save_scene(base, meshes, arm, frame)
     bpy.context.scene.frame_set(frame)
     bpy.ops.wm.collada_export(filepath=base + ".dae", include_animations=True,
                               sampling_rate=1, keep_keyframes=False)

@@ -22,6 +22,7 @@
 # Blender's default 24 fps, which mimic finds from the key spacing.
 # Prints one line per check and closes with "conformance: N passed, N failed".
 import math
+import os
 import struct
 import sys
 
@@ -121,6 +122,26 @@ def run_case(name, path, outdir):
         frames.append(world(meshes))
     ref = np.stack(frames)
 
+    # Blender's own scene, for the Collada files it exported (a matrix per
+    # frame, so the file holds the scene exactly): where Blender's importer
+    # does not play its export back (an armature scaled 0.01: the motion
+    # comes back 100 times larger), the scene is the reference. Not for FBX,
+    # whose exporter simplifies curves (the import is 4e-4 H off the scene).
+    scene = path.rsplit(".", 1)[0] + ".scene.npy"
+    note = ""
+    if path.endswith(".dae") and os.path.exists(scene):
+        sd = np.load(scene)
+        if len(sd) - 1 == len(ref):
+            tree = kdtree.KDTree(len(sd[0]))
+            for i, p in enumerate(sd[0]):
+                tree.insert(p, i)
+            tree.balance()
+            m = np.array([tree.find(p)[1] for p in rest])
+            dev = float(np.max(np.linalg.norm(ref - sd[1:, m], axis=2))) / H
+            if dev > TOL:
+                note = ", against the exported scene: Blender's import plays %.2e H away" % dev
+                rest, ref = sd[0], sd[1:]
+                H = float(rest[:, 2].max() - rest[:, 2].min())
     mrest = read_obj(outdir + "/rest.obj")
     manim, mrate = read_pc2(outdir + "/anim.pc2")
     mH = float(mrest[:, 2].max() - mrest[:, 2].min())
@@ -148,8 +169,8 @@ def run_case(name, path, outdir):
     if len(manim) == len(ref):
         err = float(np.max(np.linalg.norm(manim - ref[:, match], axis=2))) / H
     check(name + " anim", same and err <= TOL,
-          "%d frames at %.4g fps (Blender: %d at %.4g), max %.2e H"
-          % (len(manim), mfps, len(ref), fps, err))
+          "%d frames at %.4g fps (Blender: %d at %.4g), max %.2e H%s"
+          % (len(manim), mfps, len(ref), fps, err, note))
     return err
 
 

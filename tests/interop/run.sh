@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Blender interop: builds tests/interop/gen_fixtures.c against build/libmimic.a,
 # writes a real baked clip (mrfixit.iqm) as OBJ + PC2 + MDD + GLB, and has
-# Debian's Blender import and play them (blender_check.py). The last line is
+# Debian's Blender import and play them (blender_check.py); then the bake
+# conformance of FBX, GLB and Collada (conformance.sh). The last line is
 # "interop: N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
@@ -39,4 +40,15 @@ fi
 pass=$(sed -E 's/^blender: ([0-9]+) passed.*/\1/' <<<"$line")
 fail=$(sed -E 's/.*passed, ([0-9]+) failed$/\1/' <<<"$line")
 if [ "$rc" -ne 0 ] && [ "$fail" -eq 0 ]; then fail=1; fi
+# Bake conformance: mimic bake against Blender's playback of FBX, GLB, Collada.
+mkdir -p "$tmp/conformance"
+out=$(tests/interop/conformance.sh "$tmp/conformance" 2>&1)
+printf '%s\n' "$out" | grep -E '^(ok  |FAIL) '
+line=$(printf '%s\n' "$out" | grep -E '^conformance: [0-9]+ passed, [0-9]+ failed$' | tail -n 1)
+if [ -z "$line" ]; then
+  printf '%s\n' "$out" | tail -n 30; echo "FAIL conformance printed no result"; fail=$((fail + 1))
+else
+  pass=$((pass + $(sed -E 's/^conformance: ([0-9]+) passed.*/\1/' <<<"$line")))
+  fail=$((fail + $(sed -E 's/.*passed, ([0-9]+) failed$/\1/' <<<"$line")))
+fi
 finish
