@@ -103,7 +103,8 @@ mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, 
 /* ------------------------------------------------------------------ skeleton */
 
 /* A joint. `rest_local` is the transform relative to the parent joint in the
- * bind/rest pose (for a root: relative to the model). `pre` is the fixed
+ * bind/rest pose (for a root: relative to the model); a joint may carry no
+ * skin (an animated armature object or root node above the bones). `pre` is the fixed
  * transform of any non-joint scene nodes between the parent joint (or the
  * model root) and this joint, applied before rest_local:
  *   global(j) = global(parent) · pre(j) · local(j).

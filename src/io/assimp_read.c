@@ -1,18 +1,19 @@
 /* Reader for every format assimp knows (X, Collada, FBX, glTF…), through its
  * C API. We keep assimp's polygons and raw vertices (no triangulation, no
  * joining: mimic_mesh_finish does both our way) and build the skeleton from
- * the nodes that are bones.
+ * the nodes that are bones and the animated nodes above them.
  *
  * Placement. A static mesh is moved by the global transform M of the node
  * that references it. A rigged vertex is placed where assimp's skinning puts
- * it in the rest pose, Σ w · G(j) · offset(j) · v (G: the bone node's global
- * transform; the offset already maps mesh space to bone space, so M is not
- * applied on top). With inv_bind(j) = G(j)⁻¹ the rest pose then reproduces
- * the bind mesh exactly, and any pose G'(j) gives G'·G⁻¹·(G·offset·v) =
- * G'·offset·v, assimp's own result, whenever the bones of a vertex agree on
- * G·offset. They do when the file's rest pose is its bind pose: the common
- * value is then M for most exporters, and the identity (to 3e-6) for
- * X/BCN_Epileptic.X, whose mesh nodes carry a -90° rotation the skin ignores. */
+ * it in the bind pose, Σ w · B(j) · offset(j) · v (offset: mesh space to
+ * bone space at bind; for Collada after M, see bone_offset). B(j) is the bone
+ * node's global transform G(j) when the bones of each mesh agree on
+ * G(j)·offset(j) (the file's nodes are its bind pose: the common value is M
+ * for most exporters, the identity for X/BCN_Epileptic.X, whose mesh nodes
+ * carry a -90° rotation the skin ignores), else M·offset(j)⁻¹ (a file saved
+ * posed: Blender's FBX exporter writes the current pose into the nodes). With
+ * inv_bind(j) = B(j)⁻¹ any pose G'(j) then gives G'·offset·v, assimp's own
+ * result, and the rest mesh is Blender's (tests/interop/conformance.sh). */
 #include <assimp/cimport.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
