@@ -21,6 +21,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "util/util.h"
 
 /* assimp's aiMatrix4x4 is row-major with the translation in a4 b4 c4, the
@@ -180,9 +181,11 @@ static void bone_offset(const struct aiBone *bo, const flat_node *nodes, const d
  * nodes are the bind pose and bind_global(j) = G(j). When they do not, the
  * file was saved posed away from its bind pose (Blender's FBX exporter writes
  * the current pose into the nodes; the bind pose lives only in the offsets):
- * the mesh's rest is then where its node puts it, C = M, and the bind pose of
- * a bone is M·offset(j)⁻¹ (from the first mesh that uses it). Sets
- * *posed. */
+ * the mesh's rest is then where its node puts it, C = M, the bind pose of a
+ * bone is M·offset(j)⁻¹ (from the first mesh that uses it), and a joint that
+ * skins nothing keeps its node transform relative to its parent. Expects
+ * bind_global to hold the nodes' global transforms, pre and rest_local the
+ * nodes'. Sets *posed. */
 static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, int nn,
                               bone_name *names, size_t nnames, int collada,
                               mimic_skeleton *skel, int *posed, mimic_error *err) {
@@ -219,6 +222,18 @@ static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, 
             if (done[j] || bo->mNumWeights == 0 || !mimic_mat4_invert(inv, off)) continue;
             mimic_mat4_mul(skel->joints[j].bind_global, M, inv);
             done[j] = 1;
+        }
+    }
+    /* Joints that skin nothing follow their parent's bind pose. */
+    for (int j = 0; j < skel->njoints; j++) {
+        mimic_joint *jt = &skel->joints[j];
+        double t[16];
+        if (done[j]) continue;
+        if (jt->parent >= 0) {
+            mimic_mat4_mul(t, skel->joints[jt->parent].bind_global, jt->pre);
+            mimic_mat4_mul(jt->bind_global, t, jt->rest_local);
+        } else {
+            mimic_mat4_mul(jt->bind_global, jt->pre, jt->rest_local);
         }
     }
     free(done);
@@ -678,19 +693,100 @@ static int is_off(const char *path) {
     return k - i >= 3 && k - i <= 6 && !memcmp(head + k - 3, "OFF", 3);
 }
 
+/* A copy of a Collada document without the blanks that open an element's
+ * text: assimp 5.2 refuses "<color>  0.0 …" and runs out of memory on
+ * "<bind_shape_matrix> 1.0 …" (library_animation_clips.dae of
+ * assimp-testmodels, written by Godot's Blender exporter). NULL when out of
+ * memory. */
+static char *collada_trimmed(const unsigned char *x, size_t n, size_t *len) {
+    char *o = malloc(n ? n : 1);
+    size_t k = 0;
+    if (!o) return NULL;
+    for (size_t i = 0; i < n;) {
+        o[k++] = (char)x[i++];
+        if (x[i - 1] != '>') continue;
+        size_t j = i;
+        while (j < n && (x[j] == ' ' || x[j] == '\t' || x[j] == '\r' || x[j] == '\n')) j++;
+        if (j < n && x[j] != '<') i = j;
+    }
+    *len = k;
+    return o;
+}
+
+/* assimp 5.2 names the clips of <library_animation_clips> combinedAnim_K, in
+ * document order: they get the file's names (the name attribute, else the
+ * id). */
+static void collada_clip_names(const unsigned char *x, size_t n, mimic_character *c) {
+    static const char tag[] = "<animation_clip";
+    const size_t tl = sizeof tag - 1;
+    int k = 0;
+    for (size_t i = 0; i + tl < n; i++) {
+        if (memcmp(x + i, tag, tl) || !strchr(" \t\r\n", x[i + tl])) continue;
+        size_t e = i;
+        while (e < n && x[e] != '>') e++;
+        const char *attr[2] = {" name=\"", " id=\""};
+        for (int a = 0; a < 2; a++) {
+            size_t al = strlen(attr[a]), v = 0, q;
+            for (size_t j = i; j + al < e && !v; j++)
+                if (!memcmp(x + j, attr[a], al)) v = j + al;
+            for (q = v; v && q < e && x[q] != '"'; q++) {}
+            if (!v || q >= e || q == v) continue;
+            char want[32];
+            snprintf(want, sizeof want, "combinedAnim_%d", k);
+            for (int ci = 0; ci < c->nclips; ci++)
+                if (!strcmp(c->clips[ci].name, want))
+                    mimic_set_name(c->clips[ci].name, (const char *)x + v, q - v);
+            break;
+        }
+        k++;
+        i = e;
+    }
+}
+
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
     if (is_off(path))
         return mimic_fail(err, MIMIC_ERR_INPUT,
                           "OFF files are read by mimic's own OFF reader, not through assimp");
+    char ext[16];
+    mimic_path_ext(path, ext, sizeof ext);
+    int gltf = !strcmp(ext, "gltf") || !strcmp(ext, "glb");
+    int collada = !strcmp(ext, "dae") || !strcmp(ext, "zae");
     const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    /* Collada text: its clip names, and a second try on a trimmed copy. */
+    unsigned char *xml = NULL;
+    size_t xlen = 0;
+    mimic_error ignored;
+    if (!strcmp(ext, "dae") && mimic_read_file(path, (size_t)1 << 30, 0, &xml, &xlen, &ignored))
+        xml = NULL;
+    char line[256];
+    size_t n = 0;
     if (!sc) {
-        const char *e = aiGetErrorString();
-        char line[256];
-        size_t n = 0;
         /* One line: assimp's message up to its first newline. */
+        const char *e = aiGetErrorString();
         for (; e && e[n] && e[n] != '\n' && e[n] != '\r' && n + 1 < sizeof line; n++) line[n] = e[n];
-        line[n] = 0;
+    }
+    line[n] = 0;
+    if (!sc && xml) {
+        /* Through a file: assimp 5.2's Collada loader crashes on some
+         * documents read from memory that it refuses cleanly from a file. */
+        size_t tn;
+        char *trimmed = collada_trimmed(xml, xlen, &tn);
+        const char *tmpdir = getenv("TMPDIR");
+        char tmp[4096];
+        snprintf(tmp, sizeof tmp, "%s/mimic-dae-XXXXXX.dae", tmpdir && *tmpdir ? tmpdir : "/tmp");
+        int fd = trimmed && (tn != xlen || memcmp(trimmed, xml, xlen)) ? mkstemps(tmp, 4) : -1;
+        if (fd >= 0) {
+            FILE *f = fdopen(fd, "wb");
+            int ok = f && fwrite(trimmed, 1, tn, f) == tn;
+            if (f ? fclose(f) != 0 : close(fd) != 0) ok = 0;
+            if (ok) sc = aiImportFile(tmp, aiProcess_ValidateDataStructure);
+            unlink(tmp);
+        }
+        free(trimmed);
+    }
+    if (!sc) {
+        free(xml);
         return mimic_fail(err, MIMIC_ERR_INPUT, "assimp: %s", n ? line : "cannot read the file");
     }
     flat_node *nodes = NULL;
@@ -700,13 +796,11 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     mimic_result r = MIMIC_OK;
     if (!sc->mRootNode) r = mimic_fail(err, MIMIC_ERR_INPUT, "scene has no root node");
     if (r == MIMIC_OK) r = flatten(sc, &nodes, &nn, err);
-    char ext[16];
-    mimic_path_ext(path, ext, sizeof ext);
-    int gltf = !strcmp(ext, "gltf") || !strcmp(ext, "glb");
-    int collada = !strcmp(ext, "dae") || !strcmp(ext, "zae");
     if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, collada, &names, &nnames, &out->skel, err);
     if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, collada, out, err);
     if (r == MIMIC_OK) r = build_clips(sc, names, nnames, gltf, out, err);
+    if (r == MIMIC_OK && xml) collada_clip_names(xml, xlen, out);
+    free(xml);
     if (r == MIMIC_OK) r = mimic_mesh_finish(&out->mesh, err);
     if (r == MIMIC_OK) scene_up(sc, path, out);
     free(nodes);

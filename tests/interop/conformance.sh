@@ -12,16 +12,22 @@ cd "$(dirname "$0")/../.."
 tmp=$1
 M=${MIMIC_ASSIMP_MODELS:-/usr/share/assimp/models}
 B=(blender -b --factory-startup --python-exit-code 1)
+mimic=${MIMIC:-build/mimic}
 fail=0
 if ! "${B[@]}" -P tests/interop/conformance_build.py -- "$tmp" >"$tmp/build.log" 2>&1; then
   tail -n 20 "$tmp/build.log"; echo "FAIL conformance_build.py"; fail=1
 fi
-# Skinned files of assimp-testmodels that Blender 3.4 imports. Left out:
-# FBX/huesitos.fbx and FBX/spider.fbx (no skin), glTF2/simple_skin (glTF, not
-# GLB: listed with its .gltf), Collada/library_animation_clips.dae (Blender's
-# importer finds no skin controller it can bind).
+# The skinned, animated files of assimp-testmodels (FBX, glTF2, Collada) that
+# Blender 3.4 plays. Left out: Collada/library_animation_clips.dae (Blender's
+# Collada importer merges its two clips into one action, so no clip of it
+# plays alone) and Collada/box_nested_animation.dae (a Blender 2.7x export
+# whose armature-object animation targets the bone node, Armature_Bone/
+# transform: assimp and mimic apply it to the bone as the file says, Blender
+# 3.4 plays it 0.71 H away). The others have no skin or no animation (FBX/
+# spider.fbx: a 'skin' texture; glTF-Sample-Models: morph targets only).
 models=(
   "$M/FBX/animation_with_skeleton.fbx"
+  "$M/FBX/huesitos.fbx"
   "$M/glTF2/simple_skin/simple_skin.gltf"
 )
 list=$tmp/cases.txt
@@ -30,8 +36,8 @@ for f in "$tmp"/*.fbx "$tmp"/*.glb "$tmp"/*.dae "${models[@]}"; do
   [ -f "$f" ] || continue
   b=$(basename "$f"); out=$tmp/out-$b
   mkdir -p "$out"
-  if ! build/mimic bake "$f" --out-up z --quiet -o "$out/anim.pc2" ||
-     ! build/mimic convert "$f" "$out/rest.obj" --out-up z; then
+  if ! "$mimic" bake "$f" --out-up z --quiet -o "$out/anim.pc2" ||
+     ! "$mimic" convert "$f" "$out/rest.obj" --out-up z; then
     echo "FAIL $b: mimic cannot bake it"; fail=$((fail + 1)); continue
   fi
   printf '%s\t%s\t%s\n' "$b" "$f" "$out" >>"$list"

@@ -8,7 +8,10 @@
 #   xform   armature object rotated and scaled 0.01 (the mesh 100 times larger)
 #   split   three meshes on one armature
 #   moving  the armature object itself is animated (a moving root)
-#   posed   exported at frame 13, posed away from the rest pose
+#   posed   exported at frame 13, posed away from the rest pose (only the FBX
+#           exporter writes that pose into the nodes; Blender's glTF and
+#           Collada exporters write the rest pose, so those two files are at
+#           rest)
 # Writes DIR/NAME.fbx, DIR/NAME.glb, DIR/NAME.dae and DIR/NAME.scene.npy
 # (no moving.dae: see below).
 import math

@@ -10,7 +10,7 @@
 # mesh), and on every frame of the imported actions, and checks, in fractions of the height H (Blender's rest mesh along
 # z):
 #   rest   every mimic rest vertex lies on a Blender rest vertex and every
-#          Blender vertex is matched (≤ 1e-4 H)
+#          Blender vertex on a mimic vertex (≤ 1e-4 H)
 #   anim   same frame count and rate, every vertex of every frame ≤ 1e-4 H
 # Vertex order: assimp splits vertices per face corner in FBX and Collada and
 # Blender merges them, so vertices are matched by nearest rest position (the
@@ -158,10 +158,17 @@ def run_case(name, path, outdir):
         match = np.array([tree.find(p)[1] for p in mrest])
         order = "nearest rest position"
     rest_err = float(np.max(np.linalg.norm(mrest - rest[match], axis=1))) / H
-    covered = len(set(match.tolist())) == len(rest)
+    # and the other way: every Blender vertex lies on a mimic vertex (Blender
+    # may keep several vertices at one position, e.g. Collada's per-corner
+    # vertices)
+    back = kdtree.KDTree(len(mrest))
+    for i, p in enumerate(mrest):
+        back.insert(p, i)
+    back.balance()
+    covered = max(back.find(p)[2] for p in rest) <= TOL * H
     check(name + " rest", rest_err <= TOL and covered,
           "%d mimic / %d Blender vertices (%s%s), max %.2e H, H %.4g, unit x%g"
-          % (len(mrest), len(rest), order, "" if covered else ", NOT all Blender vertices matched",
+          % (len(mrest), len(rest), order, "" if covered else ", NOT every Blender vertex on a mimic vertex",
              rest_err, H, unit))
     mfps = 1.0 / mrate if 0 < mrate < 1 else float("nan")
     same = len(manim) == len(ref) and abs(mfps - fps) < 1e-3 * fps
