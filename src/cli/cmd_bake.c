@@ -13,7 +13,8 @@ static const char *help =
     "  --clip NAME   the clip to bake (default: the first; 'mimic info' lists them)\n"
     "  --anim FILE   an animation-only .iqm on the same rig (matched by joint\n"
     "                index and parents), or a vertex cache to re-encode\n"
-    "  --fps R       sampling rate (default: the clip's own)\n"
+    "  --fps R       sampling rate (default: the clip's own; 30 for glTF, which\n"
+    "                stores none)\n"
     "  --up y|z      the input's up axis (default: from the format, else detected)\n"
     "  --out-up y|z  rotate the output to this up axis (default: keep the input's)\n"
     "  -o OUT        .pc2, .mdd, .glb, or a folder (one OBJ per frame)\n";
