@@ -20,6 +20,8 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+#include "io/ogre_skeleton.h"
 #include "util/util.h"
 
 /* assimp's aiMatrix4x4 is row-major with the translation in a4 b4 c4, the
@@ -499,12 +501,32 @@ static int is_off(const char *path) {
     return k - i >= 3 && k - i <= 6 && !memcmp(head + k - 3, "OFF", 3);
 }
 
+/* assimp 5.2's Ogre skeleton reader prints "Skeleton is not a valid root"
+ * to stdout on every file, which would corrupt `mimic info --json`; its
+ * stdout goes to /dev/null for the import. */
+static const struct aiScene *import_ogre_quietly(const char *path) {
+    fflush(stdout);
+    int saved = dup(STDOUT_FILENO);
+    FILE *null = fopen("/dev/null", "w");
+    if (saved >= 0 && null) dup2(fileno(null), STDOUT_FILENO);
+    const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    fflush(stdout);
+    if (saved >= 0) {
+        dup2(saved, STDOUT_FILENO);
+        close(saved);
+    }
+    if (null) fclose(null);
+    return sc;
+}
+
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
     if (is_off(path))
         return mimic_fail(err, MIMIC_ERR_INPUT,
                           "OFF files are read by mimic's own OFF reader, not through assimp");
-    const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    int ogre = mimic_ogre_path(path);
+    const struct aiScene *sc = ogre ? import_ogre_quietly(path)
+                                    : aiImportFile(path, aiProcess_ValidateDataStructure);
     if (!sc) {
         const char *e = aiGetErrorString();
         char line[256];
@@ -524,6 +546,7 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, &names, &nnames, &out->skel, err);
     if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, out, err);
     if (r == MIMIC_OK) r = build_clips(sc, names, nnames, out, err);
+    if (r == MIMIC_OK && ogre) mimic_ogre_fix_tracks(out);
     if (r == MIMIC_OK) r = mimic_mesh_finish(&out->mesh, err);
     if (r == MIMIC_OK) scene_up(sc, path, out);
     free(nodes);
