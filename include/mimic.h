@@ -179,7 +179,24 @@ mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *er
 
 /* ------------------------------------------------------------------ character */
 
-typedef enum mimic_up { MIMIC_UP_UNKNOWN = 0, MIMIC_UP_Y = 1, MIMIC_UP_Z = 2 } mimic_up;
+/* The direction from a character's feet to its head: an axis with its sign.
+ * Y and Z keep their values (+y, +z); the others were added later. */
+typedef enum mimic_up {
+    MIMIC_UP_UNKNOWN = 0,
+    MIMIC_UP_Y = 1, MIMIC_UP_Z = 2, MIMIC_UP_X = 3,
+    MIMIC_UP_NEG_X = 4, MIMIC_UP_NEG_Y = 5, MIMIC_UP_NEG_Z = 6
+} mimic_up;
+
+/* Axis (0 x, 1 y, 2 z) and sign (+1 or −1) of an up direction; UNKNOWN (or
+ * any value outside the enum) reads as +y. */
+int mimic_up_axis(mimic_up up);
+int mimic_up_sign(mimic_up up);
+/* The up direction of an axis (0..2) and a sign (< 0: negative). */
+mimic_up mimic_up_make(int axis, int sign);
+/* "x" "y" "z" "-x" "-y" "-z" (UNKNOWN: "y"); parsing accepts those (and
+ * "+x" …) and returns UNKNOWN for anything else. */
+const char *mimic_up_name(mimic_up up);
+mimic_up mimic_up_parse(const char *s);
 
 /* Everything a file can hold. Any part may be empty (njoints 0, nclips 0…). */
 typedef struct mimic_character {
@@ -232,7 +249,7 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
 mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err);
 mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
 
-/* Joints file: {"up":"y"|"z","joints":[{"name":…,"position":[x,y,z],
+/* Joints file: {"up":"y"|"z"|"-y"|…,"joints":[{"name":…,"position":[x,y,z],
  * "parent":null|"name"}…]}. Joints get identity rotations; pos and the
  * translations of bind_global/rest_local are set, inv_bind is its inverse. */
 mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *up,
@@ -256,8 +273,9 @@ typedef struct mimic_glb_options {
     double max_error;       /* relative to height, used when components == 0
                                (0: 1e-3) */
     int one_per_frame;      /* 1: one morph target per frame instead of PCA */
-    mimic_up up;            /* the data's up axis: Z is turned to glTF's y-up
-                               ((x, y, z) -> (x, z, -y)); UNKNOWN or Y: as is */
+    mimic_up up;            /* the data's up axis, turned to glTF's +y by
+                               mimic_reorient_f (Z: (x, y, z) -> (x, z, -y));
+                               UNKNOWN or Y: as is */
 } mimic_glb_options;
 
 /* Mesh + animation as a GLB (glTF 2.0 binary). With an animation, morph
@@ -270,7 +288,7 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
 
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
  * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
- * fixes y-up, turns a z-up character upright; the caches keep the frame). */
+ * fixes +y up, turns any other up to it; the caches keep the frame). */
 mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
                                    mimic_up up, mimic_error *err);
 
@@ -284,12 +302,25 @@ void mimic_mat4_from_trs(double out[16], const double t[3], const double q[4],
                          const double s[3]);
 void mimic_mat4_apply(const double m[16], const double p[3], double out[3]);
 
-/* Height: extent along the up axis (1 = y, 2 = z) of the positions. */
+/* Height: extent along the up axis (its sign does not matter) of the nv
+ * positions v (nv×3); 0 when nv <= 0. */
 double mimic_height(const double *v, int nv, mimic_up up);
 
-/* Detects the up axis from the skeleton (root-to-head direction) when there
- * is one, else from the extent (the longest of y and z). */
+/* Detects the up direction, with its sign: from the skeleton (root to the
+ * first joint named "head", its largest component) when there is one, else
+ * mimic_detect_up_mesh of the mesh (or of the joint positions for a joints
+ * file alone). Never UNKNOWN. */
 mimic_up mimic_detect_up(const mimic_character *c);
+
+/* The up direction of a mesh without joints, standing along one of the
+ * axes in a T-, A- or arms-down pose. Axis: the largest extent × (1 − IoU
+ * of the vertices' occupancy (24 cells along the longest extent) with its
+ * mirror image across that axis's middle): a body mirrors itself left to
+ * right, not head to feet, so a T-pose's arm span loses to its height.
+ * Sign: the vertices' mean lies on the head's side of the middle (measured
+ * 0.013 to 0.16 of the extent on the test characters' rest poses). v: nv×3
+ * positions. nv <= 0 or a flat set: +y. */
+mimic_up mimic_detect_up_mesh(const double *v, int nv);
 
 /* Global joint transforms for one frame of a clip (time t seconds), njoints×16.
  * clip NULL: the rest pose. */
@@ -300,9 +331,12 @@ void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double 
  * out[i] = Σ w · globals(j) · inv_bind(j) · v[i]. out is nv×3 float. */
 void mimic_skin_positions(const mimic_character *c, const double *globals, float *out);
 
-/* Rotates n points (row-major n×3) from one up axis to the other, as a
- * rotation about x: z-up → y-up maps (x, y, z) to (x, z, −y); the inverse
- * the other way. from == to (or either UNKNOWN) leaves them unchanged. */
+/* Rotates n points (row-major n×3) from one up direction to another, by a
+ * rotation (never a mirror): R_to · R_from⁻¹, where R_u takes +y to u: the
+ * identity for +y, about x by +90° (+z), 180° (−y) and −90° (−z), about z by
+ * −90° (+x) and +90° (−x). So z-up → y-up maps (x, y, z) to (x, z, −y), the
+ * inverse the other way, and a character facing +z when y-up faces R_u(+z)
+ * (−y when z-up). from == to (or either UNKNOWN) leaves them unchanged. */
 void mimic_reorient_d(double *p, size_t n, mimic_up from, mimic_up to);
 void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
 

@@ -24,7 +24,7 @@ const char *cli_opt(int argc, char **argv, int *i, const char *name);
 double cli_num(const char *opt, const char *s);
 int cli_int(const char *opt, const char *s);
 int cli_is_help(const char *a);   /* -h or --help */
-/* "y" or "z" into *up; returns 1 for anything else. */
+/* "x" "y" "z" "-x" "-y" "-z" into *up; returns 1 for anything else. */
 int cli_parse_up(const char *v, mimic_up *up);
 
 /* Global flags: --quiet silences progress; progress shows only on a tty. */

@@ -5,8 +5,8 @@
 #include "cli/cli.h"
 
 static const char *help =
-    "usage: mimic bake RIGGED [--clip NAME | --anim FILE] [--fps R] [--up y|z]\n"
-    "                  [--out-up y|z] [--quiet] -o OUT\n\n"
+    "usage: mimic bake RIGGED [--clip NAME | --anim FILE] [--fps R] [--up UP]\n"
+    "                  [--out-up UP] [--quiet] -o OUT\n\n"
     "Bakes a clip of RIGGED by linear blend skinning (keys interpolated: lerp for\n"
     "positions and scales, slerp for rotations) into a vertex animation of its\n"
     "mesh, in the mesh's raw vertex order.\n\n"
@@ -14,8 +14,9 @@ static const char *help =
     "  --anim FILE   an animation-only .iqm on the same rig (matched by joint\n"
     "                index and parents), or a vertex cache to re-encode\n"
     "  --fps R       sampling rate (default: the clip's own)\n"
-    "  --up y|z      the input's up axis (default: from the format, else detected)\n"
-    "  --out-up y|z  rotate the output to this up axis (default: keep the input's)\n"
+    "  --up UP       the input's up axis: x, y, z, -x, -y or -z (default: from the\n"
+    "                format, else detected)\n"
+    "  --out-up UP   rotate the output to this up axis (default: keep the input's)\n"
     "  -o OUT        .pc2, .mdd, .glb, or a folder (one OBJ per frame)\n";
 
 
@@ -32,7 +33,7 @@ int cmd_bake(int argc, char **argv)
         } else if (cli_motion_opt(argc, argv, &i, &m)) continue;
         else if ((v = cli_opt(argc, argv, &i, "-o"))) out = v;
         else if ((v = cli_opt(argc, argv, &i, "--out-up"))) {
-            if (cli_parse_up(v, &out_up)) return cli_usage("bake", "--out-up takes y or z");
+            if (cli_parse_up(v, &out_up)) return cli_usage("bake", "--out-up takes x, y, z, -x, -y or -z");
         } else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("bake", "unknown option %s", argv[i]);
         else if (in) return cli_usage("bake", "one input only");

@@ -6,8 +6,8 @@
 #include "util/util.h"
 
 static const char *help =
-    "usage: mimic convert IN OUT [--mesh MESH] [--clip NAME] [--fps R] [--up y|z]\n"
-    "                     [--out-up y|z]\n\n"
+    "usage: mimic convert IN OUT [--mesh MESH] [--clip NAME] [--fps R] [--up UP]\n"
+    "                     [--out-up UP]\n\n"
     "Converts by the extensions of IN and OUT:\n"
     "  OUT .obj    the mesh (bind pose), polygons and raw vertex order kept\n"
     "  OUT .json   the skeleton as a joints file (IN must have joints)\n"
@@ -15,13 +15,13 @@ static const char *help =
     "              animation, or IN itself as a .pc2/.mdd cache with --mesh)\n\n"
     "  --mesh MESH   the mesh a cache IN belongs to\n"
     "  --clip NAME   which clip of IN (default: the first)\n"
-    "  --out-up y|z  rotate the output to this up axis (default: keep)\n";
+    "  --out-up UP   rotate the output to this up axis (default: keep)\n";
 
 int cli_parse_up(const char *v, mimic_up *up)
 {
-    if (!strcmp(v, "y")) *up = MIMIC_UP_Y;
-    else if (!strcmp(v, "z")) *up = MIMIC_UP_Z;
-    else return 1;
+    mimic_up u = mimic_up_parse(v);
+    if (!u) return 1;
+    *up = u;
     return 0;
 }
 
@@ -36,7 +36,7 @@ int cmd_convert(int argc, char **argv)
             return 0;
         } else if ((v = cli_opt(argc, argv, &i, "--mesh"))) mesh = v;
         else if ((v = cli_opt(argc, argv, &i, "--out-up"))) {
-            if (cli_parse_up(v, &out_up)) return cli_usage("convert", "--out-up takes y or z");
+            if (cli_parse_up(v, &out_up)) return cli_usage("convert", "--out-up takes x, y, z, -x, -y or -z");
         } else if (cli_motion_opt(argc, argv, &i, &m)) continue;
         else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("convert", "unknown option %s", argv[i]);

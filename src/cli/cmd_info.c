@@ -8,14 +8,15 @@
 #include "util/util.h"
 
 static const char *help =
-    "usage: mimic info FILE [--json] [--up y|z] [--fps R]\n\n"
+    "usage: mimic info FILE [--json] [--up UP] [--fps R]\n\n"
     "Describes FILE: raw vertices (the file's own list) and welded vertices\n"
     "(exactly equal positions merged), per mesh and in total; faces, connected\n"
     "components, boundary and non-manifold edges; height (extent along the up\n"
     "axis, file units) and up axis; joints with parents; clips with frame counts\n"
     "and rates. FILE may also be a .pc2 or .mdd cache (frames and vertices).\n\n"
     "  --json     print one JSON object instead of text\n"
-    "  --up y|z   override the up axis (default: from the format, else detected)\n"
+    "  --up UP    override the up axis: x, y, z, -x, -y or -z (default: from the\n"
+    "             format, else detected)\n"
     "  --fps R    sample skeletal clips at R frames per second\n";
 
 static int info_cache(const char *path, int json)
@@ -43,9 +44,8 @@ int cmd_info(int argc, char **argv)
             return 0;
         } else if (!strcmp(argv[i], "--json")) json = 1;
         else if ((v = cli_opt(argc, argv, &i, "--up"))) {
-            if (!strcmp(v, "y")) opt.up = MIMIC_UP_Y;
-            else if (!strcmp(v, "z")) opt.up = MIMIC_UP_Z;
-            else return cli_usage("info", "--up takes y or z, not '%s'", v);
+            if (cli_parse_up(v, &opt.up))
+                return cli_usage("info", "--up takes x, y, z, -x, -y or -z, not '%s'", v);
         } else if ((v = cli_opt(argc, argv, &i, "--fps"))) opt.fps = cli_num("--fps", v);
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("info", "unknown option %s", argv[i]);
         else if (path) return cli_usage("info", "one FILE only");
@@ -74,7 +74,7 @@ int cmd_info(int argc, char **argv)
             free(p);
         }
     }
-    const char *up = c.up == MIMIC_UP_Z ? "z" : "y";
+    const char *up = mimic_up_name(c.up);
     if (json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddNumberToObject(o, "vertices_raw", c.mesh.nv);

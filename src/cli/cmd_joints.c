@@ -10,7 +10,7 @@
 
 static const char *help =
     "usage: mimic joints SOURCE TARGET -o JOINTS.json [--calibration bind|auto]\n"
-    "                    [--up y|z] [--target-up y|z] [--quiet]\n\n"
+    "                    [--up UP] [--target-up UP] [--quiet]\n\n"
     "Registers SOURCE's surface onto TARGET's (non-rigid ICP: an upright frame,\n"
     "equal heights and the extremities for the initial alignment, then\n"
     "decreasing stiffness) and carries SOURCE's joints along, so TARGET can be\n"
@@ -30,9 +30,9 @@ int cmd_joints(int argc, char **argv)
             return 0;
         } else if ((v = cli_opt(argc, argv, &i, "-o"))) out = v;
         else if ((v = cli_opt(argc, argv, &i, "--up"))) {
-            if (cli_parse_up(v, &lo[0].up)) return cli_usage("joints", "--up takes y or z");
+            if (cli_parse_up(v, &lo[0].up)) return cli_usage("joints", "--up takes x, y, z, -x, -y or -z");
         } else if ((v = cli_opt(argc, argv, &i, "--target-up"))) {
-            if (cli_parse_up(v, &lo[1].up)) return cli_usage("joints", "--target-up takes y or z");
+            if (cli_parse_up(v, &lo[1].up)) return cli_usage("joints", "--target-up takes x, y, z, -x, -y or -z");
         } else if ((v = cli_opt(argc, argv, &i, "--calibration"))) {
             if (!strcmp(v, "bind")) bind = 1;
             else if (strcmp(v, "auto")) return cli_usage("joints", "--calibration takes bind or auto");

@@ -25,7 +25,7 @@ static const char *help =
     "usage: mimic render --mesh MESH [--anim ANIM] [--source-mesh M [--source-anim A]]\n"
     "                    [--frame K | --sheet N] [--color parts|error|penetration|plain]\n"
     "                    [--reference REF] [--max E] [--parts FILE] [--penetration FILE]\n"
-    "                    [--up y|z] [--view front|side|both] [--size WxH] [--smooth]\n"
+    "                    [--up UP] [--view front|side|both] [--size WxH] [--smooth]\n"
     "                    [--mp4 OUT.mp4] [--quiet] -o OUT.png\n       mimic render SOURCE TARGET [retarget options] [render options] -o OUT.png\n         (retargets in memory as mimic retarget would; --color error then\n         compares with TARGET skinned by the same .iqm clip when both share\n         one rig; see mimic retarget --help for the options)\n\n"
     "Renders MESH animated by ANIM (a .pc2/.mdd/.md2 cache, an OBJ folder, .iqm\n"
     "clips on the same rig; omitted: the file's first clip, or the mesh itself)\n"

@@ -8,7 +8,7 @@
 #include "util/util.h"
 
 static const char *help =
-    "usage: mimic segment MESH [--joints J.json] -o PARTS.ply [--up y|z]\n\n"
+    "usage: mimic segment MESH [--joints J.json] -o PARTS.ply [--up UP]\n\n"
     "Splits MESH into 14 body parts around its skeleton (head, torso, upper arms,\n"
     "forearms, hands, thighs, shins, feet; left and right) and writes PARTS.ply:\n"
     "MESH's polygons, per-vertex colours (uchar red green blue) and an int\n"
@@ -17,7 +17,7 @@ static const char *help =
     "(joints without skin weights, such as IK targets, are then left out).\n\n"
     "  --joints J   joints file (see mimic info) in MESH's space\n"
     "  -o PATH      output PLY (written atomically)\n"
-    "  --up y|z     override the up axis\n";
+    "  --up UP      override the up axis: x, y, z, -x, -y or -z\n";
 
 int cmd_segment(int argc, char **argv) {
     const char *path = NULL, *joints = NULL, *outp = NULL, *v;
@@ -29,9 +29,8 @@ int cmd_segment(int argc, char **argv) {
         } else if ((v = cli_opt(argc, argv, &i, "--joints"))) joints = v;
         else if ((v = cli_opt(argc, argv, &i, "-o"))) outp = v;
         else if ((v = cli_opt(argc, argv, &i, "--up"))) {
-            if (!strcmp(v, "y")) opt.up = MIMIC_UP_Y;
-            else if (!strcmp(v, "z")) opt.up = MIMIC_UP_Z;
-            else return cli_usage("segment", "--up takes y or z, not '%s'", v);
+            if (cli_parse_up(v, &opt.up))
+                return cli_usage("segment", "--up takes x, y, z, -x, -y or -z, not '%s'", v);
         } else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("segment", "unknown option %s", argv[i]);
         else if (path) return cli_usage("segment", "one MESH only");
         else path = argv[i];

@@ -30,7 +30,7 @@
 static const char *help =
     "usage: mimic view --mesh MESH [--anim ANIM] [--source-mesh M [--source-anim A]]\n"
     "                  [--color parts|error|penetration|plain] [--reference REF]\n"
-    "                  [--max E] [--parts FILE] [--penetration FILE] [--up y|z]\n"
+    "                  [--max E] [--parts FILE] [--penetration FILE] [--up UP]\n"
     "                  [--size WxH] -o DIR [--serve [--port P]]\n       mimic view SOURCE TARGET [retarget options] [view options] -o DIR\n         (retargets in memory as mimic retarget would; --color error then\n         compares with TARGET skinned by the same .iqm clip when both share\n         one rig; see mimic retarget --help for the options)\n\n"
     "Writes DIR/index.html, viewer.js, three.js and data.js: open index.html in a browser\n"
     "(file:// works, no network needed) to play MESH animated by ANIM beside\n"
@@ -335,7 +335,7 @@ static int write_data(const char *dir, const render_inputs *in, const mimic_scen
             /* Both views always, so the page can switch; framed as render. */
             mimic_camera cam;
             mimic_error err = {{0}};
-            mimic_up up = ac->up == MIMIC_UP_Y || ac->up == MIMIC_UP_Z ? ac->up : sc->opt.up;
+            mimic_up up = ac->up ? ac->up : sc->opt.up;
             if (mimic_camera_fit(&cam, v, up, ac->frames, (size_t)ac->nframes * m->nv, sc->opt.panel_w,
                                  sc->opt.panel_h, sc->opt.margin, &err)) {
                 free(o.p);

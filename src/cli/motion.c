@@ -18,10 +18,8 @@ int cli_motion_opt(int argc, char **argv, int *i, cli_motion *m)
             exit(EXIT_USAGE);
         }
     } else if ((v = cli_opt(argc, argv, i, "--up"))) {
-        if (!strcmp(v, "y")) m->up = MIMIC_UP_Y;
-        else if (!strcmp(v, "z")) m->up = MIMIC_UP_Z;
-        else {
-            fprintf(stderr, "mimic: --up takes y or z, not '%s'\n", v);
+        if (cli_parse_up(v, &m->up)) {
+            fprintf(stderr, "mimic: --up takes %s, not '%s'\n", "x, y, z, -x, -y or -z", v);
             exit(EXIT_USAGE);
         }
     } else return 0;

@@ -19,7 +19,7 @@ const char *cli_pair_help =
     "                         names differ (default: joints matched by equal names)\n"
     "  --fps R                sampling rate of a skeletal clip (default: native)\n"
     "  --frames A:B           source frames A (inclusive) to B (exclusive), 0-based\n"
-    "  --up y|z, --target-up y|z   override detected up axes\n"
+    "  --up UP, --target-up UP    override detected up axes (x, y, z, -x, -y, -z)\n"
     "  --singularities N      singularity points per character (default 384)\n"
     "  --offset D             their offset from the surface, fraction of height (0.04)\n"
     "  --svd-cutoff R         relative singular-value cutoff of the analysis (1e-6)\n"
@@ -51,7 +51,7 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     else if ((v = cli_opt(argc, argv, i, "--target-joints"))) p->target_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--joint-map"))) p->joint_map_file = v;
     else if ((v = cli_opt(argc, argv, i, "--target-up"))) {
-        if (cli_parse_up(v, &p->target_up)) exit(cli_usage(argv[0], "--target-up takes y or z"));
+        if (cli_parse_up(v, &p->target_up)) exit(cli_usage(argv[0], "--target-up takes x, y, z, -x, -y or -z"));
     } else if ((v = cli_opt(argc, argv, i, "--frames"))) {
         char *colon = strchr(v, ':');
         char *end;

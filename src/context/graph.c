@@ -100,7 +100,7 @@ static mimic_result posed_skeleton(const mimic_skeleton *s, const double *pos, m
 
 static double joint_extent(const double *J, int m, mimic_up up)
 {
-    int a = up == MIMIC_UP_Y ? 1 : 2;
+    int a = mimic_up_axis(up);
     double lo = INFINITY, hi = -INFINITY;
     for (int j = 0; j < m; j++) {
         if (J[3 * j + a] < lo) lo = J[3 * j + a];

@@ -21,16 +21,16 @@ void mimic_nicp_free(mimic_nicp *r) {
     memset(r, 0, sizeof *r);
 }
 
-static int up_axis(const mimic_mesh *m, mimic_up up) {
-    if (up == MIMIC_UP_Y) return 1;
-    if (up == MIMIC_UP_Z) return 2;
+/* up, or when UNKNOWN the longer extent of y and z, upward. */
+static mimic_up resolve_up(const mimic_mesh *m, mimic_up up) {
+    if (up) return up;
     double lo[3] = { DBL_MAX, DBL_MAX, DBL_MAX }, hi[3] = { -DBL_MAX, -DBL_MAX, -DBL_MAX };
     for (int i = 0; i < m->nv; i++)
         for (int k = 0; k < 3; k++) {
             lo[k] = fmin(lo[k], m->v[3 * (size_t)i + k]);
             hi[k] = fmax(hi[k], m->v[3 * (size_t)i + k]);
         }
-    return hi[2] - lo[2] > hi[1] - lo[1] ? 2 : 1;
+    return hi[2] - lo[2] > hi[1] - lo[1] ? MIMIC_UP_Z : MIMIC_UP_Y;
 }
 
 static void xform(const double M[16], const double p[3], double o[3]) {
@@ -188,11 +188,12 @@ static int umeyama(const double *P, const double *Q, int n, double M[16]) {
 }
 
 /* Rotation taking up axis a (1 y, 2 z) to b, about x (as mimic_reorient_d). */
-static void up_rotation(int a, int b, double L[9]) {
-    double Id[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-    double YZ[9] = { 1, 0, 0, 0, 0, -1, 0, 1, 0 };   /* y-up → z-up: (x, -z, y) */
-    double ZY[9] = { 1, 0, 0, 0, 0, 1, 0, -1, 0 };   /* z-up → y-up: (x, z, -y) */
-    memcpy(L, a == b ? Id : a == 1 ? YZ : ZY, 9 * sizeof *L);
+/* The rotation L (row-major 3×3) of mimic_reorient_d from up a to up b. */
+static void up_rotation(mimic_up a, mimic_up b, double L[9]) {
+    double img[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };   /* row k: the image of e_k */
+    mimic_reorient_d(img, 3, a, b);
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) L[3 * r + k] = img[3 * k + r];
 }
 
 /* Horizontal area centroid and floor of positions v (triangles tri). */
@@ -229,10 +230,11 @@ static double mean_dist(const double *p, int n, const double M[16], const mimic_
     return cnt ? s / cnt : DBL_MAX;
 }
 
-static mimic_result auto_align(const mimic_mesh *src, int sup, const mimic_mesh *dst, int dup,
-                               const mimic_bvh *tb, double M[16], mimic_error *err) {
+static mimic_result auto_align(const mimic_mesh *src, mimic_up sup, const mimic_mesh *dst,
+                               mimic_up dup_dir, const mimic_bvh *tb, double M[16], mimic_error *err) {
     double L[9], R[16], cs[3], ct[3], ls, hs, lt, ht;
-    up_rotation(sup, dup, L);
+    int dup = mimic_up_axis(dup_dir);
+    up_rotation(sup, dup_dir, L);
     double zero[3] = { 0, 0, 0 };
     affine(R, L, zero);
     double *rv = mimic_calloc(3 * (size_t)src->nv, sizeof *rv);
@@ -246,7 +248,9 @@ static mimic_result auto_align(const mimic_mesh *src, int sup, const mimic_mesh 
     double S[16], t[3];
     double Ls[9] = { s, 0, 0, 0, s, 0, 0, 0, s };
     double fs[3] = { cs[0], cs[1], cs[2] }, ft[3] = { ct[0], ct[1], ct[2] };
-    fs[dup] = ls; ft[dup] = lt;
+    /* The floor: the lowest point along the up direction. */
+    fs[dup] = mimic_up_sign(dup_dir) > 0 ? ls : hs;
+    ft[dup] = mimic_up_sign(dup_dir) > 0 ? lt : ht;
     for (int k = 0; k < 3; k++) t[k] = ft[k] - s * fs[k];
     affine(S, Ls, t);
     double base[16];
@@ -475,8 +479,7 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
     if (o.beta == 0) o.beta = 10;
     if (o.max_dist <= 0) o.max_dist = 0.1;
     if (o.max_angle <= 0) o.max_angle = 60;
-    int sax = up_axis(src, src_up), dax = up_axis(dst, dst_up);
-    mimic_up dup_e = dax == 2 ? MIMIC_UP_Z : MIMIC_UP_Y;
+    mimic_up sup = resolve_up(src, src_up), dup_e = resolve_up(dst, dst_up);
 
     ctx C = { 0 };
     mimic_bvh tb = { 0 }, sb = { 0 }, src_bvh = { 0 };
@@ -530,7 +533,7 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         free(P);
         free(Q);
     }
-    if (!aligned && (r = auto_align(src, sax, dst, dax, &out->target, out->init, err))) { free(match); goto done; }
+    if (!aligned && (r = auto_align(src, sup, dst, dup_e, &out->target, out->init, err))) { free(match); goto done; }
 
     /* Normalisation: target frame, bbox centre at the origin, height 1. */
     double lo[3] = { DBL_MAX, DBL_MAX, DBL_MAX }, hi[3] = { -DBL_MAX, -DBL_MAX, -DBL_MAX }, ctr[3];

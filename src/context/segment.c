@@ -112,9 +112,11 @@ static int classify_name(const char *name, int *side) {
     return K_NONE;
 }
 
-static int resolve_up(const mimic_skeleton *s, mimic_up up) {
-    if (up == MIMIC_UP_Y) return 1;
-    if (up == MIMIC_UP_Z) return 2;
+/* The up axis (0..2), and in *sign its direction (heights below are
+ * sign · coordinate); UNKNOWN: the longer joint extent of y and z, upward. */
+static int resolve_up(const mimic_skeleton *s, mimic_up up, double *sign) {
+    *sign = mimic_up_sign(up);
+    if (up) return mimic_up_axis(up);
     double lo[3] = { DBL_MAX, DBL_MAX, DBL_MAX }, hi[3] = { -DBL_MAX, -DBL_MAX, -DBL_MAX };
     for (int j = 0; j < s->njoints; j++)
         for (int k = 0; k < 3; k++) {
@@ -240,7 +242,7 @@ static void paint_subtree(const mimic_skeleton *s, int j, int part, int *jp) {
  * (by distance from base); splits it at the two "middle" joints found by
  * rule and paints the three segments (proximal, middle, distal subtree). */
 static void paint_limb(const mimic_skeleton *s, int base, int is_leg, int side, int upax,
-                       double floor_h, int *jp) {
+                       double ups, double floor_h, int *jp) {
     int n = s->njoints;
     int far = base;
     double fd = -1;
@@ -260,9 +262,9 @@ static void paint_limb(const mimic_skeleton *s, int base, int is_leg, int side, 
     for (int i = 1; i < len; i++) arc[i] = arc[i - 1] + jdist(s, chain[i - 1], chain[i]);
     int distal = len - 1;   /* wrist / ankle index */
     if (is_leg) {
-        double hb = s->joints[base].pos[upax] - floor_h;
+        double hb = ups * s->joints[base].pos[upax] - floor_h;
         for (int i = 1; i < len; i++)
-            if (s->joints[chain[i]].pos[upax] - floor_h < 0.15 * hb) { distal = i; break; }
+            if (ups * s->joints[chain[i]].pos[upax] - floor_h < 0.15 * hb) { distal = i; break; }
     } else {
         int found = 0;
         for (int i = 1; i < len && !found; i++) {
@@ -288,16 +290,16 @@ static void paint_limb(const mimic_skeleton *s, int base, int is_leg, int side, 
     free(arc);
 }
 
-static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, double left_sign,
-                                int root, int *jp) {
+static void parts_from_topology(const mimic_skeleton *s, int upax, double ups, int lat,
+                                double left_sign, int root, int *jp) {
     int n = s->njoints;
     for (int j = 0; j < n; j++) jp[j] = MIMIC_PART_TORSO;
     double floor_h = DBL_MAX;
-    for (int j = 0; j < n; j++) floor_h = fmin(floor_h, s->joints[j].pos[upax]);
+    for (int j = 0; j < n; j++) floor_h = fmin(floor_h, ups * s->joints[j].pos[upax]);
     /* Spine: path from the root to its highest descendant leaf. */
     int top = root;
     for (int j = root; j < n; j++) {
-        if (descends(s, j, root) && s->joints[j].pos[upax] > s->joints[top].pos[upax]) top = j;
+        if (descends(s, j, root) && ups * s->joints[j].pos[upax] > ups * s->joints[top].pos[upax]) top = j;
     }
     unsigned char *on_spine = mimic_calloc((size_t)n, 1);
     if (!on_spine) return;
@@ -310,7 +312,7 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
      * candidates instead. Score by reach: lowest point (legs) and lateral
      * extent (arms). */
     double hmax = -DBL_MAX;
-    for (int j = 0; j < n; j++) hmax = fmax(hmax, s->joints[j].pos[upax]);
+    for (int j = 0; j < n; j++) hmax = fmax(hmax, ups * s->joints[j].pos[upax]);
     double side_tol = 0.03 * (hmax - floor_h);
     int limb[64], nl = 0, stack[64], ns = 0;
     double low[64], reach[64], offs[64];
@@ -324,7 +326,7 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
         int cnt = 0;
         for (int d = c; d < n; d++) {
             if (!descends(s, d, c)) continue;
-            lo = fmin(lo, s->joints[d].pos[upax]);
+            lo = fmin(lo, ups * s->joints[d].pos[upax]);
             double o = s->joints[d].pos[lat] - s->joints[root].pos[lat];
             rc = fmax(rc, fabs(o));
             neg = fmin(neg, o);
@@ -346,7 +348,7 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
             if (!used[i] && (b < 0 || low[i] < low[b])) b = i;
         if (b < 0) break;
         used[b] = 1;
-        paint_limb(s, limb[b], 1, offs[b] * left_sign >= 0 ? 0 : 1, upax, floor_h, jp);
+        paint_limb(s, limb[b], 1, offs[b] * left_sign >= 0 ? 0 : 1, upax, ups, floor_h, jp);
     }
     for (int arm = 0; arm < 2; arm++) {
         int b = -1;
@@ -354,7 +356,7 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
             if (!used[i] && (b < 0 || reach[i] > reach[b])) b = i;
         if (b < 0) break;
         used[b] = 1;
-        paint_limb(s, limb[b], 0, offs[b] * left_sign >= 0 ? 0 : 1, upax, floor_h, jp);
+        paint_limb(s, limb[b], 0, offs[b] * left_sign >= 0 ? 0 : 1, upax, ups, floor_h, jp);
     }
     /* Head: spine joints above the highest arm attachment, with what hangs
      * off them (jaw, eyes). */
@@ -362,9 +364,9 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
     for (int i = 0; i < nl; i++)
         if (used[i] && is_sided(jp[limb[i]]) &&
             part_base(jp[limb[i]]) == MIMIC_PART_UPPER_ARM_L)
-            shoulder = fmax(shoulder, s->joints[parent_of(s, limb[i])].pos[upax]);
+            shoulder = fmax(shoulder, ups * s->joints[parent_of(s, limb[i])].pos[upax]);
     for (int j = 0; j < n; j++) {
-        if (on_spine[j] && shoulder > -DBL_MAX && s->joints[j].pos[upax] > shoulder)
+        if (on_spine[j] && shoulder > -DBL_MAX && ups * s->joints[j].pos[upax] > shoulder)
             jp[j] = MIMIC_PART_HEAD;
         else if (!on_spine[j] && parent_of(s, j) >= 0 && jp[j] == MIMIC_PART_TORSO &&
                  jp[parent_of(s, j)] == MIMIC_PART_HEAD)
@@ -376,7 +378,8 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, int lat, doub
 int mimic_joint_parts(const mimic_skeleton *s, mimic_up up, int force_geometric, int *jp) {
     int n = s->njoints;
     if (n <= 0) return 0;
-    int upax = resolve_up(s, up), lat = lateral_axis(s, upax);
+    double ups;
+    int upax = resolve_up(s, up, &ups), lat = lateral_axis(s, upax);
     int *size = mimic_calloc((size_t)n, sizeof *size);
     if (!size) { for (int j = 0; j < n; j++) jp[j] = MIMIC_PART_TORSO; return 0; }
     int root = main_root(s, size);
@@ -392,7 +395,7 @@ int mimic_joint_parts(const mimic_skeleton *s, mimic_up up, int force_geometric,
     }
     left_sign = left_sign < 0 ? -1 : 1;
     if (!force_geometric && parts_from_names(s, lat, left_sign, rp, jp) >= 4) return 1;
-    parts_from_topology(s, upax, lat, left_sign, root, jp);
+    parts_from_topology(s, upax, ups, lat, left_sign, root, jp);
     return 0;
 }
 
@@ -528,8 +531,9 @@ mimic_result mimic_segment(const mimic_mesh *m, const mimic_skeleton *s,
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    int upax = resolve_up(s, up);
-    if (up == MIMIC_UP_UNKNOWN) up = upax == 2 ? MIMIC_UP_Z : MIMIC_UP_Y;
+    double ups;
+    int upax = resolve_up(s, up, &ups);
+    if (up == MIMIC_UP_UNKNOWN) up = mimic_up_make(upax, 1);
     out->lateral_axis = lateral_axis(s, upax);
     out->height = mimic_height(m->v, m->nv, up);
     out->from_names = mimic_joint_parts(s, up, 0, out->joint_part);

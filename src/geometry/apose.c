@@ -128,7 +128,7 @@ int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
     double tol2 = 1e-8 * ext * ext;
     mimic_pose_globals(s, NULL, 0, g);
     double up[3] = {0, 0, 0};
-    up[c->up == MIMIC_UP_Z ? 2 : 1] = 1;
+    up[mimic_up_axis(c->up)] = mimic_up_sign(c->up);
     const double *root = m ? s->joints[0].pos : up;
     /* Lateral axis: the horizontal spread of the upper-arm / thigh joints. */
     double lat[3] = {0, 0, 0};

@@ -1,6 +1,5 @@
 /* Skeletal poses from keyframe tracks (lerp / slerp), linear blend skinning,
- * baking clips to vertex animations, height and up-axis detection. */
-#include <ctype.h>
+ * baking clips to vertex animations, height. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -205,7 +204,7 @@ mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, d
 
 double mimic_height(const double *v, int nv, mimic_up up)
 {
-    int a = up == MIMIC_UP_Z ? 2 : 1;
+    int a = mimic_up_axis(up);
     double lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < nv; i++) {
         if (v[3 * i + a] < lo) lo = v[3 * i + a];
@@ -214,48 +213,3 @@ double mimic_height(const double *v, int nv, mimic_up up)
     return nv > 0 ? hi - lo : 0;
 }
 
-static int name_has(const char *name, const char *word)
-{
-    char low[MIMIC_NAME_MAX];
-    size_t k = 0;
-    for (; name[k] && k + 1 < sizeof low; k++) low[k] = (char)tolower((unsigned char)name[k]);
-    low[k] = 0;
-    return strstr(low, word) != NULL;
-}
-
-mimic_up mimic_detect_up(const mimic_character *c)
-{
-    const mimic_skeleton *s = &c->skel;
-    if (s->njoints >= 2) {
-        /* Root-to-head direction; without a "head" joint, the root to the
-         * joint farthest from it along y or z. */
-        int root = 0, head = -1;
-        for (int j = 0; j < s->njoints; j++)
-            if (name_has(s->joints[j].name, "head")) {
-                head = j;
-                break;
-            }
-        const double *r = s->joints[root].pos;
-        if (head >= 0) {
-            const double *h = s->joints[head].pos;
-            if (fabs(h[1] - r[1]) != fabs(h[2] - r[2]))
-                return fabs(h[2] - r[2]) > fabs(h[1] - r[1]) ? MIMIC_UP_Z : MIMIC_UP_Y;
-        }
-    }
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    const double *v = c->mesh.v;
-    int n = c->mesh.nv;
-    if (n == 0 && s->njoints) { /* joints file only */
-        for (int j = 0; j < s->njoints; j++)
-            for (int k = 0; k < 3; k++) {
-                lo[k] = fmin(lo[k], s->joints[j].pos[k]);
-                hi[k] = fmax(hi[k], s->joints[j].pos[k]);
-            }
-    }
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], v[3 * i + k]);
-            hi[k] = fmax(hi[k], v[3 * i + k]);
-        }
-    return hi[2] - lo[2] > hi[1] - lo[1] ? MIMIC_UP_Z : MIMIC_UP_Y;
-}

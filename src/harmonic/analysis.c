@@ -75,6 +75,7 @@ mimic_result mimic_analysis_prepare(mimic_analysis *an, const mimic_harmonic_bas
     an->scale = b->scale;
     memcpy(an->center, b->center, sizeof an->center);
     memcpy(an->up_min, b->bmin, sizeof an->up_min);
+    memcpy(an->up_max, b->bmax, sizeof an->up_max);
     an->coll = mimic_calloc((size_t)nc, sizeof *an->coll);
     an->pinv = mimic_calloc((size_t)nb * nc, sizeof *an->pinv);
     an->D = mimic_calloc((size_t)3 * np * nb, sizeof *an->D);

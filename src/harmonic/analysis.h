@@ -18,6 +18,7 @@ typedef struct mimic_analysis {
     double *rest_p;     /* np×3: the points, normalized */
     double *B;          /* nc×3 scratch: one frame at the collocation points */
     double up_min[3];   /* basis bmin: lowest rest vertex per axis, normalized */
+    double up_max[3];   /* basis bmax: highest rest vertex per axis, normalized */
     int rank;           /* singular values kept for the kernel block */
     double sigma_max, sigma_min_kept;
 } mimic_analysis;

@@ -459,18 +459,26 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
     return MIMIC_OK;
 }
 
-/* Up axis from the scene metadata ("UpAxis": 0 x, 1 y, 2 z; FBX, glTF…),
- * else from formats whose loaders convert to y-up (Collada, glTF). */
+/* An int32 entry of the scene metadata; 0 if absent. */
+static int meta_int(const struct aiMetadata *md, const char *key, int32_t *out) {
+    for (unsigned i = 0; md && i < md->mNumProperties; i++)
+        if (!strcmp(md->mKeys[i].data, key) && md->mValues[i].mType == AI_INT32 &&
+            md->mValues[i].mData) {
+            memcpy(out, md->mValues[i].mData, sizeof *out);
+            return 1;
+        }
+    return 0;
+}
+
+/* Up axis from the scene metadata ("UpAxis": 0 x, 1 y, 2 z, "UpAxisSign"
+ * ±1; FBX, glTF…), else from formats whose loaders convert to y-up
+ * (Collada, glTF). */
 static void scene_up(const struct aiScene *sc, const char *path, mimic_character *c) {
-    const struct aiMetadata *md = sc->mMetaData;
-    for (unsigned i = 0; md && i < md->mNumProperties; i++) {
-        if (strcmp(md->mKeys[i].data, "UpAxis") != 0 || md->mValues[i].mType != AI_INT32 ||
-            !md->mValues[i].mData)
-            continue;
-        int32_t axis;
-        memcpy(&axis, md->mValues[i].mData, sizeof axis);
-        if (axis == 1 || axis == 2) {
-            c->up = axis == 1 ? MIMIC_UP_Y : MIMIC_UP_Z;
+    int32_t axis, sign = 1;
+    if (meta_int(sc->mMetaData, "UpAxis", &axis)) {
+        meta_int(sc->mMetaData, "UpAxisSign", &sign);
+        if (axis >= 0 && axis <= 2 && (sign == 1 || sign == -1)) {
+            c->up = mimic_up_make(axis, sign);
             c->up_from_format = 1;
         }
         return;

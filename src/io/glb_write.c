@@ -480,10 +480,10 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
     if (rc != MIMIC_OK) goto done;
     /* glTF is y-up: a z-up character is turned upright. The encoding is
      * linear, so base, targets and normals rotate alike after it. */
-    if (opt && opt->up == MIMIC_UP_Z) {
-        mimic_reorient_f(e.base, (size_t)m->nv, MIMIC_UP_Z, MIMIC_UP_Y);
-        mimic_reorient_f(e.targets, (size_t)e.k * m->nv, MIMIC_UP_Z, MIMIC_UP_Y);
-        mimic_reorient_f(normals, (size_t)m->nv, MIMIC_UP_Z, MIMIC_UP_Y);
+    if (opt && opt->up && opt->up != MIMIC_UP_Y) {
+        mimic_reorient_f(e.base, (size_t)m->nv, opt->up, MIMIC_UP_Y);
+        mimic_reorient_f(e.targets, (size_t)e.k * m->nv, opt->up, MIMIC_UP_Y);
+        mimic_reorient_f(normals, (size_t)m->nv, opt->up, MIMIC_UP_Y);
     }
     for (size_t i = 0; i < (size_t)m->ntri * 3; i++) idx[i] = (uint32_t)m->tri[i];
     double fps = animated && a->fps > 0 ? a->fps : 30;

@@ -83,11 +83,10 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
         goto done;
     }
     if (jup) {
-        if (cJSON_IsString(jup) && jup->valuestring && !strcmp(jup->valuestring, "y")) u = MIMIC_UP_Y;
-        else if (cJSON_IsString(jup) && jup->valuestring && !strcmp(jup->valuestring, "z"))
-            u = MIMIC_UP_Z;
-        else {
-            r = mimic_fail(err, MIMIC_ERR_INPUT, "\"up\" must be \"y\" or \"z\"");
+        if (cJSON_IsString(jup)) u = mimic_up_parse(jup->valuestring);
+        if (!u) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT,
+                           "\"up\" must be \"x\", \"y\", \"z\", \"-x\", \"-y\" or \"-z\"");
             goto done;
         }
     }
@@ -225,7 +224,7 @@ mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic
         return MIMIC_ERR_INTERNAL;
     }
     fputs("{\n", f);
-    if (up == MIMIC_UP_Y || up == MIMIC_UP_Z) fprintf(f, "  \"up\": \"%c\",\n", up == MIMIC_UP_Y ? 'y' : 'z');
+    if (up) fprintf(f, "  \"up\": \"%s\",\n", mimic_up_name(up));
     fputs("  \"joints\": [\n", f);
     for (int i = 0; i < s->njoints; i++) {
         const mimic_joint *j = &s->joints[i];

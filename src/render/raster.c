@@ -99,18 +99,12 @@ void mimic_draw_text(mimic_image *im, int x, int y, const char *text, int scale,
 static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 void mimic_camera_axes(int side, mimic_up up, double right[3], double upv[3], double back[3]) {
-    memset(right, 0, 3 * sizeof *right);
-    memset(upv, 0, 3 * sizeof *upv);
-    memset(back, 0, 3 * sizeof *back);
-    if (up == MIMIC_UP_Z) {
-        upv[2] = 1;
-        if (side) { back[0] = 1; right[1] = 1; }
-        else { back[1] = -1; right[0] = 1; }
-    } else {
-        upv[1] = 1;
-        if (side) { back[0] = 1; right[2] = -1; }
-        else { back[2] = 1; right[0] = 1; }
-    }
+    /* The y-up camera, turned with the character (mimic_reorient_d). */
+    double axes[9] = {side ? 0 : 1, 0, side ? -1 : 0, 0, 1, 0, side ? 1 : 0, 0, side ? 0 : 1};
+    mimic_reorient_d(axes, 3, MIMIC_UP_Y, up ? up : MIMIC_UP_Y);
+    memcpy(right, axes, 3 * sizeof *right);
+    memcpy(upv, axes + 3, 3 * sizeof *upv);
+    memcpy(back, axes + 6, 3 * sizeof *back);
 }
 
 mimic_result mimic_camera_fit(mimic_camera *cam, int side, mimic_up up, const float *pts,
@@ -271,7 +265,7 @@ mimic_result mimic_scene_init(mimic_scene *sc, const mimic_actor *actors, int na
                           MIMIC_SCENE_MAX_ACTORS);
     sc->opt = *opt;
     if (!sc->opt.views) sc->opt.views = MIMIC_VIEW_FRONT;
-    if (sc->opt.up != MIMIC_UP_Z) sc->opt.up = MIMIC_UP_Y;
+    if (!sc->opt.up) sc->opt.up = MIMIC_UP_Y;
     if (!(sc->opt.margin > 0)) sc->opt.margin = 0.05;
     int pw = sc->opt.panel_w, ph = sc->opt.panel_h;
     if (pw < 8 || ph < 8 || pw > 8192 || ph > 8192)
@@ -300,7 +294,7 @@ mimic_result mimic_scene_init(mimic_scene *sc, const mimic_actor *actors, int na
         int v = 0;
         for (int side = 0; side < 2; side++) {
             if (!(sc->opt.views & (side ? MIMIC_VIEW_SIDE : MIMIC_VIEW_FRONT))) continue;
-            mimic_up up = ac->up == MIMIC_UP_Y || ac->up == MIMIC_UP_Z ? ac->up : sc->opt.up;
+            mimic_up up = ac->up ? ac->up : sc->opt.up;
             mimic_result r = mimic_camera_fit(&sc->cam[a][v++], side, up, ac->frames,
                                               (size_t)ac->nframes * ac->mesh->nv, pw, ph,
                                               sc->opt.margin, err);

@@ -44,10 +44,11 @@ typedef struct mimic_camera {
     int w, h;          /* viewport in pixels */
 } mimic_camera;
 
-/* Camera axes for a view of a character whose up axis is `up` (Y or Z):
- * front (side 0) looks at the character's front (up Y: from +Z, right = +X;
- * up Z: from −Y, right = +X); side (side 1) looks from +X (up Y: right = −Z;
- * up Z: right = +Y). */
+/* Camera axes for a view of a character whose up direction is `up` (UNKNOWN:
+ * +y): for +y, front (side 0) looks from +Z with right = +X, side (side 1)
+ * from +X with right = −Z; for any other up, those axes turned by
+ * mimic_reorient_d from +y to up (+z: front from −Y, right = +X; side from
+ * +X, right = +Y), so a character turned the same way renders the same. */
 void mimic_camera_axes(int side, mimic_up up, double right[3], double upv[3], double back[3]);
 
 /* Frames the axis-aligned bounding box of `npoints` points (npoints×3 floats,
@@ -96,7 +97,7 @@ typedef struct mimic_actor {
 
 typedef struct mimic_render_options {
     int panel_w, panel_h;   /* one character in one view, pixels */
-    mimic_up up;            /* Y or Z (UNKNOWN: Y) */
+    mimic_up up;            /* the scene's up direction (UNKNOWN: +y) */
     int views;              /* MIMIC_VIEW_FRONT | MIMIC_VIEW_SIDE (0: front) */
     int smooth;
     double margin;          /* framing margin fraction (0: 0.05) */

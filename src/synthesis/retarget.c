@@ -439,7 +439,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     mimic_synthesis_weights w = {.smooth = o->w_smooth, .pos = o->w_pos, .bone = o->w_bone};
     mimic_synthesis_setup st = {.basis = &rt->basis[1], .rest = rt->calib[1], .nv = tgt->mesh.nv,
                                 .points = points_t, .np = np, .bones = bones, .nbones = nbones,
-                                .root = 0, .up = tgt->up == MIMIC_UP_Z ? 2 : 1};
+                                .root = 0, .up = mimic_up_axis(tgt->up),
+                                .up_sign = mimic_up_sign(tgt->up)};
     if ((r = mimic_synthesis_prepare(&rt->syn, &st, &rt->an, &w, err))) goto done;
     if (!o->no_context && (r = add_context(rt, o, js, jt, points_t, np_bone, err))) goto done;
     if ((r = mimic_synthesis_factor(&rt->syn, err))) goto done;

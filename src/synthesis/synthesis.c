@@ -118,8 +118,13 @@ mimic_result mimic_synthesis_prepare(mimic_synthesis *s, const mimic_synthesis_s
     }
     memcpy(s->root_t, tp + 3 * st->root, sizeof s->root_t);
     memcpy(s->root_s, an->rest_p + 3 * st->root, sizeof s->root_s);
+    /* Heights above the feet: from the lowest vertex along the up direction. */
     double hs = s->root_s[st->up] - an->up_min[st->up];
     double ht = s->root_t[st->up] - b->bmin[st->up];
+    if (st->up_sign < 0) {
+        hs = an->up_max[st->up] - s->root_s[st->up];
+        ht = b->bmax[st->up] - s->root_t[st->up];
+    }
     s->root_ratio = (hs > 1e-9 && ht > 0.0) ? ht / hs : 1.0;
 
     /* AᵀA of the constant rows (upper triangle). */

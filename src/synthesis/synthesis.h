@@ -44,6 +44,7 @@ typedef struct mimic_synthesis_setup {
     int nbones;
     int root;               /* point index anchored by E_pos */
     int up;                 /* up axis: 0 x, 1 y, 2 z (root height above lowest vertex) */
+    int up_sign;            /* its direction: -1 down the axis, else +1 */
 } mimic_synthesis_setup;
 
 typedef struct mimic_synthesis_block {
