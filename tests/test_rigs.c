@@ -488,7 +488,7 @@ TEST(joints_json_reorders_and_refuses) {
                      "{\"name\":\"a\",\"position\":[0,1,0]}]}", "twice"},
         {"empty.json", "{\"joints\":[{\"name\":\"\",\"position\":[0,0,0]}]}", "no name"},
         {"short.json", "{\"joints\":[{\"name\":\"a\",\"position\":[0,0]}]}", "[x,y,z]"},
-        {"up.json", "{\"up\":\"x\",\"joints\":[{\"name\":\"a\",\"position\":[0,0,0]}]}", "up"},
+        {"up.json", "{\"up\":\"-w\",\"joints\":[{\"name\":\"a\",\"position\":[0,0,0]}]}", "up"},
         {"none.json", "{\"joints\":[]}", "entries"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
