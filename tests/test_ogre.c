@@ -50,6 +50,7 @@ TEST(twobone_matches_ogre) {
                 worst = fmax(worst, fabs(a.pos[(size_t)3 * (f * a.nv + i) + d] - want[f][k][d]));
     }
     CHECK(matched == 24);
+    fprintf(stderr, "  twobone: max error %.2g of the height against Ogre's convention\n", worst / h);
     /* Measured 1e-7 of the height (assimp's floats); assimp's own convention
      * is 0.4 of the height off. */
     CHECK_NEAR(worst / h, 0, 1e-6);
@@ -78,12 +79,14 @@ TEST(loading_keeps_stdout_clean) {
     if (f) fclose(f);
 }
 
-/* assimp-testmodels' only Ogre model has no skeleton: it loads as a mesh. */
+/* assimp-testmodels' only Ogre model has no skeleton: it loads as a mesh, a
+ * two-lobed blob standing along its long axis, x. */
 TEST(thething_loads) {
     mimic_character c;
     CHECK_OK(mimic_load(assimp_model("Ogre/TheThing/Mesh.mesh.xml"), NULL, &c, &e_));
     CHECK(c.mesh.nv == 7968 && c.mesh.nwelded == 1330 && c.skel.njoints == 0);
-    CHECK_NEAR(mimic_height(c.mesh.v, c.mesh.nv, c.up), 0.457899, 1e-6);
+    CHECK(c.up == MIMIC_UP_X);
+    CHECK_NEAR(mimic_height(c.mesh.v, c.mesh.nv, c.up), 0.98773, 1e-5);
     mimic_character_free(&c);
 }
 
