@@ -1,7 +1,9 @@
 // Browser test of `mimic view`: loads the written page in headless Chromium
 // (software WebGL) and checks it against `mimic render`, and that three.js
 // (the folder's three.js, window.THREE) is what draws.
-// usage: node browser_test.mjs VIEW_DIR RENDER_PNG FRAME [SERVE_URL]
+// usage: node browser_test.mjs VIEW_DIR RENDER_PNG FRAME [SERVE_URL [TURNED_DIR UPRIGHT_PNG]]
+// TURNED_DIR: the page of a character turned to another up direction;
+// UPRIGHT_PNG: `mimic render` of it upright; the page must draw it upright.
 // Prints one line per check and, last, "browser: N passed, N failed".
 import { chromium } from 'playwright-core';
 import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
@@ -10,7 +12,7 @@ import { join, resolve } from 'node:path';
 import { inflateSync } from 'node:zlib';
 import http from 'node:http';
 
-const [viewDir, pngPath, frameArg, serveUrl] = process.argv.slice(2);
+const [viewDir, pngPath, frameArg, serveUrl, turnedDir, uprightPng] = process.argv.slice(2);
 const frame = Number(frameArg);
 let passed = 0, failed = 0;
 const check = (name, ok, detail = '') => {
@@ -154,6 +156,19 @@ try {
       await status('/index.html'), await status('/missing.js')];
     check('server refuses path traversal, serves files', codes[0] === 403 && codes[1] === 403 &&
       codes[2] === 200 && codes[3] === 404, codes.join(' '));
+  }
+  if (turnedDir) {
+    await page.goto('file://' + resolve(turnedDir, 'index.html'));
+    await page.waitForFunction(() => typeof window.mimicPixels === 'function', null, { timeout: 20000 });
+    const t = await page.evaluate(() => window.mimicPixels());
+    const up = decodePng(readFileSync(uprightPng));
+    const tm = mask(Buffer.from(t.rgba, 'base64'), t.width * t.height, 4), um = mask(up.rgb, up.width * up.height, 3);
+    let inter = 0, uni = 0;
+    if (t.width === up.width && t.height === up.height)
+      for (let i = 0; i < tm.length; i++) { inter += tm[i] & um[i]; uni += tm[i] | um[i]; }
+    const iou = uni ? inter / uni : 0;
+    check('a character turned to -x is drawn upright', iou >= 0.9,
+      `IoU ${iou.toFixed(4)} against the upright render (${t.width}x${t.height}, ${up.width}x${up.height})`);
   }
   check('no console errors', errors.length === 0, errors.slice(0, 3).join(' | '));
   check('no network requests outside the machine', external.length === 0, external.slice(0, 3).join(' '));

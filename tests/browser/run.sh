@@ -34,4 +34,10 @@ for _ in $(seq 50); do
   sleep 0.1
 done
 [ -n "$url" ] || { cat "$tmp/serve.log"; fail "mimic view --serve printed no URL"; }
-node tests/browser/browser_test.mjs "$tmp/view" "$tmp/frame.png" $frame "$url"
+# Sydney turned to stand along -x (up detected from the mesh) against Sydney
+# upright: the page's cameras turn with the up direction.
+"$mimic" convert "$md2/sydney.md2" "$tmp/upright.obj" || fail "mimic convert failed"
+"$mimic" convert "$md2/sydney.md2" "$tmp/turned.obj" --out-up -x || fail "mimic convert --out-up -x failed"
+"$mimic" render --mesh "$tmp/upright.obj" --size 200x240 --view front --quiet -o "$tmp/upright.png" || fail "mimic render failed"
+"$mimic" view --mesh "$tmp/turned.obj" --size 200x240 --quiet -o "$tmp/turned" || fail "mimic view failed"
+node tests/browser/browser_test.mjs "$tmp/view" "$tmp/frame.png" $frame "$url" "$tmp/turned" "$tmp/upright.png"
