@@ -79,7 +79,7 @@ static rt_result retarget_case(const rt_case *rc)
     const int *TRI = rc->v ? rc->tri : c->mesh.tri;
     const float *FR = rc->v ? rc->frames : fix_anim.pos;
     int nframes = rc->v ? rc->nframes : fix_anim.frames, ntri = rc->v ? rc->ntri : c->mesh.ntri;
-    int nv = rc->v ? rc->nv : c->mesh.nv, m = c->skel.njoints, up = c->up == MIMIC_UP_Y ? 1 : 2, root = -1;
+    int nv = rc->v ? rc->nv : c->mesh.nv, m = c->skel.njoints, up = mimic_up_axis(c->up), root = -1;
     double *jp = calloc((size_t)m * 3, sizeof *jp), *tj = calloc((size_t)m * 3, sizeof *tj);
     double *tv = calloc((size_t)nv * 3, sizeof *tv);
     int *parent = calloc((size_t)m, sizeof *parent);
@@ -106,7 +106,7 @@ static rt_result retarget_case(const rt_case *rc)
     CHECK_OK(mimic_analysis_prepare(&an, &sb, pts, np, 0, &e_));
     mimic_mfs_eval ev = {0};
     CHECK_OK(mimic_mfs_eval_prepare(&ev, &sb, V, nv, &e_));
-    mimic_synthesis_setup st = {&tb, tv, nv, tpts, np, tbones, nbones, root, up};
+    mimic_synthesis_setup st = {&tb, tv, nv, tpts, np, tbones, nbones, root, up, mimic_up_sign(c->up)};
     mimic_synthesis sy = {0};
     CHECK_OK(mimic_synthesis_prepare(&sy, &st, &an, NULL, &e_));
     double *R = NULL, *brhs = NULL;
