@@ -1,6 +1,7 @@
 /* Up directions with their sign: names, rotations, detection, and characters
  * turned to all six directions rendering and exporting upright. */
 #include "check.h"
+#include "context/segment.h"
 #include "render/raster.h"
 
 static const mimic_up all_ups[6] = {MIMIC_UP_X, MIMIC_UP_Y, MIMIC_UP_Z,
@@ -174,6 +175,72 @@ TEST(mesh_detection_six_ways) {
     }
 }
 
+/* The whole rig turned from c->up to `to`: roots' pre, bind transforms,
+ * positions and the mesh, so every pose turns with it. */
+static void turn_rig(mimic_character *c, mimic_up to) {
+    double R[16] = {0}, Ri[16], img[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[16];
+    mimic_reorient_d(img, 3, c->up, to);
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) R[4 * r + k] = img[3 * k + r];
+    R[15] = 1;
+    mimic_mat4_invert(Ri, R);
+    for (int j = 0; j < c->skel.njoints; j++) {
+        mimic_joint *jt = &c->skel.joints[j];
+        if (jt->parent < 0) memcpy(t, jt->pre, sizeof t), mimic_mat4_mul(jt->pre, R, t);
+        memcpy(t, jt->bind_global, sizeof t), mimic_mat4_mul(jt->bind_global, R, t);
+        memcpy(t, jt->inv_bind, sizeof t), mimic_mat4_mul(jt->inv_bind, t, Ri);
+        mimic_reorient_d(jt->pos, 1, c->up, to);
+    }
+    mimic_reorient_d(c->mesh.v, (size_t)c->mesh.nv, c->up, to);
+    c->up = to;
+}
+
+/* The A-pose and the body parts (from names and from the skeleton's shape)
+ * of a rig turned to each direction are the upright ones, turned: the
+ * A-pose's arms hang below horizontal and the legs find the floor whichever
+ * way the head points. */
+static void rig_turns(const char *path) {
+    mimic_character up0;
+    CHECK_OK(mimic_load(path, NULL, &up0, &e_));
+    int nv = up0.mesh.nv, nj = up0.skel.njoints;
+    double h = mimic_height(up0.mesh.v, nv, up0.up);
+    double *a0 = malloc((size_t)nv * 3 * sizeof *a0), *a = malloc((size_t)nv * 3 * sizeof *a);
+    int *jp0 = malloc((size_t)nj * sizeof *jp0), *jp = malloc((size_t)nj * sizeof *jp);
+    int *gp0 = malloc((size_t)nj * sizeof *gp0), *gp = malloc((size_t)nj * sizeof *gp);
+    CHECK(mimic_apose(&up0, NULL, a0) > 0);
+    mimic_joint_parts(&up0.skel, up0.up, 0, jp0);
+    mimic_joint_parts(&up0.skel, up0.up, 1, gp0);
+    mimic_parts p0;
+    CHECK_OK(mimic_segment(&up0.mesh, &up0.skel, NULL, up0.up, &p0, &e_));
+    double worst = 0;
+    for (int i = 0; i < 6; i++) {
+        mimic_character c;
+        CHECK_OK(mimic_load(path, NULL, &c, &e_));
+        turn_rig(&c, all_ups[i]);
+        CHECK(mimic_detect_up(&c) == all_ups[i]);
+        CHECK(mimic_apose(&c, NULL, a) > 0);
+        mimic_reorient_d(a, (size_t)nv, all_ups[i], up0.up);
+        for (int k = 0; k < 3 * nv; k++) worst = fmax(worst, fabs(a[k] - a0[k]));
+        mimic_joint_parts(&c.skel, c.up, 0, jp);
+        mimic_joint_parts(&c.skel, c.up, 1, gp);
+        CHECK(!memcmp(jp, jp0, (size_t)nj * sizeof *jp));
+        CHECK(!memcmp(gp, gp0, (size_t)nj * sizeof *gp));
+        mimic_parts pp;
+        CHECK_OK(mimic_segment(&c.mesh, &c.skel, NULL, c.up, &pp, &e_));
+        CHECK(pp.nv == nv && !memcmp(pp.vertex_part, p0.vertex_part, (size_t)nv * sizeof(int)));
+        mimic_parts_free(&pp);
+        mimic_character_free(&c);
+    }
+    fprintf(stderr, "  %s: turned A-poses within %.2g h of the upright one\n", path, worst / h);
+    CHECK_NEAR(worst / h, 0, 1e-9);
+    mimic_parts_free(&p0);
+    free(a0), free(a), free(jp0), free(jp), free(gp0), free(gp);
+    mimic_character_free(&up0);
+}
+
+TEST(bcn_rig_turns) { rig_turns(assimp_model("X/BCN_Epileptic.X")); }
+TEST(mrfixit_rig_turns) { rig_turns(assimp_model("IQM/mrfixit.iqm")); }
+
 /* `mimic info --up -z` reports it; the JSON key stays "up". */
 TEST(cli_info_signed_up) {
     char cmd[1024], out[8192] = {0};
@@ -193,6 +260,8 @@ int main(void) {
     RUN(bcn_six_ways);
     RUN(mrfixit_six_ways);
     RUN(mesh_detection_six_ways);
+    RUN(bcn_rig_turns);
+    RUN(mrfixit_rig_turns);
     RUN(cli_info_signed_up);
     DONE("test_up");
 }
