@@ -318,7 +318,7 @@ mimic_up mimic_detect_up(const mimic_character *c);
  * mirror image across that axis's middle): a body mirrors itself left to
  * right, not head to feet, so a T-pose's arm span loses to its height.
  * Sign: the vertices' mean lies on the head's side of the middle (measured
- * 0.013 to 0.16 of the extent on the test characters' rest poses). v: nv×3
+ * 0.018 to 0.16 of the extent on the test characters' rest and A-poses). v: nv×3
  * positions. nv <= 0 or a flat set: +y. */
 mimic_up mimic_detect_up_mesh(const double *v, int nv);
 

@@ -150,10 +150,10 @@ TEST(mrfixit_six_ways) { turned_six_ways(assimp_model("IQM/mrfixit.iqm")); }
  * (arms out) in all six directions. */
 TEST(mesh_detection_six_ways) {
     const char *paths[] = {"MD2/sydney.md2", "MD2/faerie.md2", "Collada/human.zae",
-                           "X/BCN_Epileptic.X", "IQM/mrfixit.iqm"};
-    for (int p = 0; p < 5; p++) {
+                           "X/BCN_Epileptic.X", "IQM/mrfixit.iqm", "snoutx10k/snoutx10k.iqm"};
+    for (int p = 0; p < 6; p++) {
         mimic_character c;
-        CHECK_OK(mimic_load(assimp_model(paths[p]), NULL, &c, &e_));
+        CHECK_OK(mimic_load(p < 5 ? assimp_model(paths[p]) : cube2_model(paths[p]), NULL, &c, &e_));
         double *v = malloc((size_t)c.mesh.nv * 3 * sizeof *v), *w = malloc((size_t)c.mesh.nv * 3 * sizeof *w);
         int poses = c.skel.njoints ? 2 : 1;
         for (int pose = 0; pose < poses; pose++) {
