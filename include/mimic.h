@@ -317,9 +317,9 @@ mimic_up mimic_detect_up(const mimic_character *c);
  * of the vertices' occupancy (24 cells along the longest extent) with its
  * mirror image across that axis's middle): a body mirrors itself left to
  * right, not head to feet, so a T-pose's arm span loses to its height.
- * Sign: the vertices' mean lies on the head's side of the middle (measured
- * 0.018 to 0.16 of the extent on the test characters' rest and A-poses). v: nv×3
- * positions. nv <= 0 or a flat set: +y. */
+ * Sign: the vertices' mean lies on the head's side of the middle (by 0.018
+ * to 0.16 of the extent on the test characters' rest and A-poses).
+ * v: nv×3 positions. nv <= 0 or a flat set: +y. */
 mimic_up mimic_detect_up_mesh(const double *v, int nv);
 
 /* Global joint transforms for one frame of a clip (time t seconds), njoints×16.
