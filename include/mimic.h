@@ -118,6 +118,9 @@ typedef struct mimic_joint {
     double bind_global[16];
     double inv_bind[16];
     double pos[3];              /* bind position = translation of bind_global */
+    int no_deform;              /* 1: known to move no vertex (a helper: IK goal,
+                                   socket; a rig's joint without weights, or a
+                                   joints file's "deform": false); 0: may deform */
 } mimic_joint;
 
 typedef struct mimic_skeleton {
@@ -213,6 +216,20 @@ typedef struct mimic_character {
 
 void mimic_character_free(mimic_character *c);
 
+/* Sets no_deform on the joints of a rigged character that move no vertex
+ * (nothing without a skin). */
+void mimic_mark_helper_joints(mimic_character *c);
+
+/* Leaves what a user without a rig has: the bind mesh and the joints' bind
+ * positions as a joints file from `mimic convert` gives them (identity
+ * rotations, helper joints marked), no skin and no skeletal clips (vertex
+ * animations stay). */
+void mimic_character_strip_rig(mimic_character *c);
+
+/* A copy of c's mesh and joints, stripped as above (no animations). */
+mimic_result mimic_character_unrigged_copy(const mimic_character *c, mimic_character *out,
+                                           mimic_error *err);
+
 /* ------------------------------------------------------------------ reading */
 
 typedef struct mimic_load_options {
@@ -250,7 +267,9 @@ mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err)
 mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
 
 /* Joints file: {"up":"y"|"z"|"-y"|…,"joints":[{"name":…,"position":[x,y,z],
- * "parent":null|"name"}…]}. Joints get identity rotations; pos and the
+ * "parent":null|"name"[,"deform":false]}…]} ("deform": false marks a helper
+ * joint, mimic_joint.no_deform; written for the joints of a rig that move no
+ * vertex). Joints get identity rotations; pos and the
  * translations of bind_global/rest_local are set, inv_bind is its inverse. */
 mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *up,
                                mimic_error *err);
@@ -285,6 +304,17 @@ typedef struct mimic_glb_options {
 mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_anim *a,
                              const mimic_glb_options *opt, double *rms_error,
                              mimic_error *err);
+
+/* A rigged GLB: m in its bind pose (positions verts, nv×3, or m->v when
+ * NULL), a skin with JOINTS_0/WEIGHTS_0 (the 4 largest influences of each
+ * vertex of `skin`, renormalised) and inverse bind matrices (s's inv_bind),
+ * and s's joints as a node hierarchy in their bind pose. Blender imports it
+ * as an armature with one vertex group per joint. up: the data's up axis
+ * (turned to glTF's +y as mimic_reorient_d does). Refuses a vertex without
+ * weight. */
+mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, const double *verts,
+                                     const mimic_skeleton *s, const mimic_skin *skin, mimic_up up,
+                                     mimic_error *err);
 
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
  * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
@@ -358,7 +388,43 @@ int mimic_apose(const mimic_character *c, double *globals, double *verts);
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
 
+/* ------------------------------------------------------------------ rigging */
+
+typedef struct mimic_auto_skin_options {
+    double heat;          /* c in H = c / d^2 (bone heat); 0: default (measure: 1..3) */
+    int max_influences;   /* kept per vertex, renormalised; 0: 4 */
+    int threads;          /* 0: 2 */
+} mimic_auto_skin_options;
+
+/* Automatic skin weights for a mesh from its joints (bone heat,
+ * Baran & Popović 2007, or better).
+ *   m          the mesh (raw vertices; weights are computed on welded
+ *              vertices and copied to raw ones)
+ *   verts      nv×3 positions to use instead of m->v (NULL: m->v)
+ *   s          skeleton; joint positions from `joints` (m×3) or, when
+ *              joints is NULL, from s->joints[j].pos
+ *   deforming  njoints flags: 1 = the joint may receive weight
+ *              (NULL: all). A bone runs from a joint to each child; it
+ *              is driven by (its weight goes to) the parent joint.
+ *   out        CSR skin over m->nv raw vertices (see mimic_skin),
+ *              weights summing to 1, at most max_influences each. */
+mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts,
+                             const mimic_skeleton *s, const double *joints,
+                             const unsigned char *deforming,
+                             const mimic_auto_skin_options *opt,
+                             mimic_skin *out, mimic_error *err);
+
 /* ------------------------------------------------------------------ retargeting */
+
+/* Retargeting methods. */
+typedef enum mimic_method {
+    MIMIC_METHOD_SKINNED = 0,   /* default: the target skinned (its own weights, or
+                                   automatic ones from its joints) and driven by
+                                   per-joint transforms read from the source's
+                                   frames (through its weights, or automatic ones) */
+    MIMIC_METHOD_HARMONIC = 1   /* the paper's: harmonic maps by MFS, Jacobians at
+                                   the joints, the Context Graph */
+} mimic_method;
 
 typedef enum mimic_calibration {
     MIMIC_CALIB_AUTO = 0,   /* rigged: A-pose through the rig; else the mesh as is */
@@ -392,6 +458,15 @@ typedef struct mimic_retarget_options {
                                touch, closer than near_edge in a frame, keep their
                                offset; < 0 off; no_context too */
     double near_edge;       /* their longest length, fraction of the source height */
+    mimic_method method;    /* MIMIC_METHOD_SKINNED (0) or MIMIC_METHOD_HARMONIC; the
+                               options above from `singularities` to `near_edge`
+                               and `calibration` are the harmonic method's */
+    const mimic_anim *source_motion;   /* the frames to come, when known in advance
+                               (may be NULL): the skinned method refits an
+                               unrigged source's automatic weights to them
+                               (rig/skin_refine.h); frames of other counts are
+                               ignored */
+    int refine_iterations;  /* that refit's iterations; 0: 2; < 0: none */
 } mimic_retarget_options;
 
 typedef struct mimic_retarget mimic_retarget;
@@ -412,6 +487,12 @@ typedef struct mimic_retarget_info {
                                        Jacobians; Jacobians → target vertices */
     long near_rows, contact_rows;   /* Context Graph near edges and contact rows,
                                        summed over the frames */
+    mimic_method method;
+    int source_auto_skin, target_auto_skin;  /* 1: weights computed from the joints */
+    int source_refined;             /* 1: the source's weights refitted to its motion */
+    double pose_disagreement_deg;   /* skinned: largest angle between matched rest
+                                       bones of the two sides, before alignment */
+    double pose_aligned_deg;        /* ... and in the calibration poses used */
 } mimic_retarget_info;
 
 /* Prepares retargeting from src's motion onto tgt: calibration meshes (the

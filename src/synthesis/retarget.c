@@ -13,6 +13,7 @@
 #include "context/contact.h"
 #include "context/graph.h"
 #include "context/segment.h"
+#include "rig/skinned.h"
 #include "synthesis/synthesis.h"
 #include "util/util.h"
 
@@ -37,6 +38,7 @@ struct mimic_retarget {
     int batch_cap;
     mimic_retarget_info info;
     int analysis_only;
+    mimic_skinned *sk;          /* the skinned method (NULL: harmonic) */
 };
 
 /* Depths of the surface Jacobian points: 0.9, 0.8, 0.7 of the way from the
@@ -97,29 +99,73 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* Calibration mesh and joint positions (m×3) of one character. */
-static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, double *verts,
-                              double *joints, int *reposed, mimic_error *err)
+/* Calibration mesh and joint positions (m×3) of one character. A side with
+ * joints but no rig is re-posed through automatic weights (rig/skinned.h),
+ * so both sides reach the same A-pose whichever is rigged. */
+static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, int threads,
+                              double *verts, double *joints, int *reposed, mimic_error *err)
 {
     int m = c->skel.njoints;
     int rigged = m > 0 && c->skin.nv == c->mesh.nv;
     *reposed = 0;
-    if (mode == MIMIC_CALIB_APOSE && !rigged)
-        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs a rigged character");
+    mimic_character view;
+    mimic_skin own = {0};
+    if (mode != MIMIC_CALIB_BIND && !rigged && m > 0) {
+        mimic_skeleton bones = {0};
+        unsigned char *def = mimic_calloc((size_t)m, 1);
+        if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        mimic_auto_skin_options ao = {.threads = threads};
+        mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
+        if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, &own, err);
+        mimic_skeleton_free(&bones);
+        free(def);
+        if (r) return r;
+        view = *c;
+        view.skin = own;
+        c = &view;
+        rigged = 1;
+    }
     if (mode != MIMIC_CALIB_BIND && rigged) {
         double *g = mimic_calloc((size_t)m * 16, sizeof(double));
-        if (!g) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        if (!g) {
+            mimic_skin_free(&own);
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        }
         *reposed = mimic_apose(c, g, verts);
         for (int j = 0; j < m; j++)
             for (int k = 0; k < 3; k++) joints[3 * j + k] = g[16 * j + 4 * k + 3];
         free(g);
+        mimic_skin_free(&own);
         if (mode == MIMIC_CALIB_APOSE && !*reposed)
             return mimic_fail(err, MIMIC_ERR_INPUT, "no arm or leg joints recognised for the A-pose");
         return MIMIC_OK;
     }
+    if (mode == MIMIC_CALIB_APOSE)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs joints");
     memcpy(verts, c->mesh.v, 3 * (size_t)c->mesh.nv * sizeof(double));
     for (int j = 0; j < m; j++) memcpy(joints + 3 * j, c->skel.joints[j].pos, 3 * sizeof(double));
     return MIMIC_OK;
+}
+
+/* The largest angle (degrees) between matched bones of the two calibration
+ * poses (m used joints, ps/pt m×3, parent m), the source turned to the
+ * target's up axis. */
+static double pose_disagreement(const double *ps, const double *pt, const int *parent, int m,
+                                mimic_up sup, mimic_up tup)
+{
+    double worst = 0;
+    for (int k = 0; k < m; k++) {
+        int p = parent[k];
+        if (p < 0) continue;
+        double a[3], b[3], na = 0, nb = 0, d = 0;
+        for (int q = 0; q < 3; q++) a[q] = ps[3 * k + q] - ps[3 * p + q], b[q] = pt[3 * k + q] - pt[3 * p + q];
+        mimic_reorient_d(a, 1, sup, tup);
+        for (int q = 0; q < 3; q++) na += a[q] * a[q], nb += b[q] * b[q], d += a[q] * b[q];
+        if (!(na > 1e-12 && nb > 1e-12)) continue;
+        double c = d / sqrt(na * nb);
+        worst = fmax(worst, acos(c > 1 ? 1 : c < -1 ? -1 : c) * 180 / M_PI);
+    }
+    return worst;
 }
 
 static const char *mapped_name(const mimic_retarget_options *o, const char *src_name)
@@ -159,16 +205,16 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
     double *js = mimic_calloc(3 * (size_t)(m ? m : 1), sizeof(double));
     rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
     mimic_result r = !js || !rt->calib[0] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
-                                          : calibrate(src, o->calibration, rt->calib[0], js,
-                                                      &rt->info.source_limbs_reposed, err);
+                                          : calibrate(src, o->calibration, o->threads > 0 ? o->threads : 2,
+                                                      rt->calib[0], js, &rt->info.source_limbs_reposed, err);
     free(js);
     mimic_basis_options bo;
     if (!r) {
         basis_options(src, rt->calib[0], o, &bo);
         r = mimic_harmonic_basis_build(&rt->basis[0], rt->calib[0], src->mesh.nv, src->mesh.tri,
                                        src->mesh.ntri, &bo, err);
+        mimic_harmonic_set_threads(bo.threads);
     }
-    mimic_harmonic_set_threads(bo.threads);
     if (!r) r = mimic_analysis_prepare(&rt->an, &rt->basis[0], NULL, 0, o->svd_cutoff, err);
     if (!r && !(rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double))))
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -273,6 +319,61 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
     return r;
 }
 
+/* The skinned method (rig/skinned.h): joints matched by name (or map), no
+ * harmonic basis. */
+static mimic_result skinned_create(mimic_retarget **out, const mimic_character *src,
+                                   const mimic_character *tgt, const mimic_retarget_options *o,
+                                   mimic_error *err)
+{
+    double t0 = now_s();
+    int ms = src->skel.njoints, mt = tgt->skel.njoints;
+    mimic_retarget *rt = calloc(1, sizeof *rt);
+    int *match = mimic_calloc((size_t)ms, sizeof(int));
+    if (rt) rt->sk = calloc(1, sizeof *rt->sk);
+    if (!rt || !match || !rt->sk) {
+        free(match);
+        mimic_retarget_destroy(rt);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    rt->src = src;
+    rt->tgt = tgt;
+    rt->info.method = MIMIC_METHOD_SKINNED;
+    int m = 0;
+    for (int j = 0; j < ms; j++) {
+        match[j] = mimic_skeleton_find(&tgt->skel, mapped_name(o, src->skel.joints[j].name));
+        if (match[j] < 0) {
+            rt->info.source_unmatched++;
+            append(rt->info.unmatched, sizeof rt->info.unmatched, "source", src->skel.joints[j].name);
+        } else m++;
+    }
+    for (int j = 0; j < mt; j++) {
+        int found = 0;
+        for (int i = 0; i < ms && !found; i++) found = match[i] == j;
+        if (!found) {
+            rt->info.target_unmatched++;
+            append(rt->info.unmatched, sizeof rt->info.unmatched, "target", tgt->skel.joints[j].name);
+        }
+    }
+    rt->info.matched = m;
+    mimic_result r = MIMIC_OK;
+    if (m < 1)
+        r = mimic_fail(err, MIMIC_ERR_INPUT, "no joint matched by name; unmatched: %s (give a "
+                       "--joint-map)", rt->info.unmatched[0] ? rt->info.unmatched : "none");
+    if (!r) r = mimic_skinned_create(rt->sk, src, tgt, match, o, &rt->info, err);
+    free(match);
+    if (r) {
+        free(rt->sk);
+        rt->sk = NULL;
+        mimic_retarget_destroy(rt);
+        return r;
+    }
+    rt->info.source_height = mimic_height(src->mesh.v, src->mesh.nv, src->up);
+    rt->info.target_height = mimic_height(tgt->mesh.v, tgt->mesh.nv, tgt->up);
+    rt->info.calib_s = now_s() - t0;
+    *out = rt;
+    return MIMIC_OK;
+}
+
 mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *o,
                                    mimic_error *err)
@@ -290,11 +391,13 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
             return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give a rigged "
                               "character or a joints file)", s ? "target" : "source");
     }
+    if (o->method == MIMIC_METHOD_SKINNED) return skinned_create(out, src, tgt, o, err);
     mimic_retarget *rt = calloc(1, sizeof *rt);
     if (!rt) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     rt->src = src;
     rt->tgt = tgt;
     rt->blk[0] = rt->blk[1] = -1;
+    rt->info.method = MIMIC_METHOD_HARMONIC;
     mimic_result r = MIMIC_OK;
     int ms = src->skel.njoints, mt = tgt->skel.njoints;
     double *js = mimic_calloc(3 * (size_t)ms, sizeof(double));
@@ -309,8 +412,9 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    if ((r = calibrate(src, o->calibration, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
-        (r = calibrate(tgt, o->calibration, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
+    int nthreads = o->threads > 0 ? o->threads : 2;
+    if ((r = calibrate(src, o->calibration, nthreads, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
+        (r = calibrate(tgt, o->calibration, nthreads, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
         goto done;
 
     /* Joints by name; a joint is used only when it lies inside both bodies
@@ -378,6 +482,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         while (a >= 0 && used[a] < 0) a = src->skel.joints[a].parent;
         parent[k] = a >= 0 ? used[a] : -1;
     }
+    rt->info.pose_disagreement_deg = rt->info.pose_aligned_deg =
+        pose_disagreement(ps, pt, parent, m, src->up, tgt->up);
 
     /* Bases: each character normalised by its own height. */
     for (int s = 0; s < 2; s++) {
@@ -484,6 +590,7 @@ void mimic_retarget_get_info(const mimic_retarget *rt, mimic_retarget_info *info
 
 const double *mimic_retarget_calibration(const mimic_retarget *rt, int side)
 {
+    if (rt->sk) return side ? rt->sk->calib_t : rt->src->mesh.v;
     return rt->calib[side ? 1 : 0];
 }
 
@@ -496,6 +603,12 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
     if (!mimic_all_finite_f(src_frame, 3 * (size_t)rt->src->mesh.nv))
         return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
     double t0 = now_s();
+    if (rt->sk) {
+        mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out);
+        rt->info.frames++;
+        rt->info.synthesis_s += now_s() - t0;
+        return MIMIC_OK;
+    }
     mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
     double t1 = now_s();
     rt->info.analysis_s += t1 - t0;
@@ -567,6 +680,15 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
 {
     if (rt->analysis_only) return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: analysis only");
     if (n <= 0) return MIMIC_OK;
+    if (rt->sk) {
+        size_t ns = 3 * (size_t)rt->src->mesh.nv, nt = 3 * (size_t)rt->tgt->mesh.nv;
+        for (int f = 0; f < n; f++) {
+            mimic_result r = mimic_retarget_frame(rt, src_frames + (size_t)f * ns, tgt_out + (size_t)f * nt,
+                                                  NULL, err);
+            if (r) return r;
+        }
+        return MIMIC_OK;
+    }
     size_t nw = (size_t)rt->syn.nb * 3;
     if (n > rt->batch_cap) {
         double *w = mimic_realloc(rt->batch_w, (size_t)n * nw, sizeof(double));
@@ -592,6 +714,8 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
 void mimic_retarget_destroy(mimic_retarget *rt)
 {
     if (!rt) return;
+    if (rt->sk) mimic_skinned_free(rt->sk);
+    free(rt->sk);
     free(rt->calib[0]);
     free(rt->calib[1]);
     mimic_harmonic_basis_free(&rt->basis[0]);
