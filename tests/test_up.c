@@ -195,8 +195,8 @@ static void turn_rig(mimic_character *c, mimic_up to) {
     c->up = to;
 }
 
-/* The A-pose and the body parts (from names and from the skeleton's shape)
- * of a rig turned to each direction are the upright ones, turned: the
+/* The A-pose, the body parts (from names and from the skeleton's shape) and
+ * the rigged GLB of a rig turned to each direction are the upright ones: the
  * A-pose's arms hang below horizontal and the legs find the floor whichever
  * way the head points. */
 static void rig_turns(const char *path) {
@@ -212,7 +212,12 @@ static void rig_turns(const char *path) {
     mimic_joint_parts(&up0.skel, up0.up, 1, gp0);
     mimic_parts p0;
     CHECK_OK(mimic_segment(&up0.mesh, &up0.skel, NULL, up0.up, &p0, &e_));
-    double worst = 0;
+    char glb0[512], glb[512];
+    snprintf(glb0, sizeof glb0, "%s/rig_upright.glb", test_tmpdir());
+    CHECK_OK(mimic_write_glb_skinned(glb0, &up0.mesh, NULL, &up0.skel, &up0.skin, up0.up, &e_));
+    mimic_character d0;
+    CHECK_OK(mimic_load(glb0, NULL, &d0, &e_));
+    double worst = 0, worst_glb = 0;
     for (int i = 0; i < 6; i++) {
         mimic_character c;
         CHECK_OK(mimic_load(path, NULL, &c, &e_));
@@ -229,8 +234,20 @@ static void rig_turns(const char *path) {
         CHECK_OK(mimic_segment(&c.mesh, &c.skel, NULL, c.up, &pp, &e_));
         CHECK(pp.nv == nv && !memcmp(pp.vertex_part, p0.vertex_part, (size_t)nv * sizeof(int)));
         mimic_parts_free(&pp);
+        /* The rigged GLB of the turned rig decodes to the upright one's. */
+        snprintf(glb, sizeof glb, "%s/rig_turned_%d.glb", test_tmpdir(), i);
+        CHECK_OK(mimic_write_glb_skinned(glb, &c.mesh, NULL, &c.skel, &c.skin, c.up, &e_));
+        mimic_character d;
+        CHECK_OK(mimic_load(glb, NULL, &d, &e_));
+        CHECK(d.mesh.nv == d0.mesh.nv);
+        for (int k = 0; d.mesh.nv == d0.mesh.nv && k < 3 * d.mesh.nv; k++)
+            worst_glb = fmax(worst_glb, fabs(d.mesh.v[k] - d0.mesh.v[k]));
+        mimic_character_free(&d);
         mimic_character_free(&c);
     }
+    fprintf(stderr, "  %s: turned rigged GLBs within %.2g h of the upright one\n", path, worst_glb / h);
+    CHECK_NEAR(worst_glb / h, 0, 1e-6);
+    mimic_character_free(&d0);
     fprintf(stderr, "  %s: turned A-poses within %.2g h of the upright one\n", path, worst / h);
     CHECK_NEAR(worst / h, 0, 1e-9);
     mimic_parts_free(&p0);
