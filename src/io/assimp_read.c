@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "io/ogre_skeleton.h"
 #include "util/util.h"
 
 /* assimp's aiMatrix4x4 is row-major with the translation in a4 b4 c4, the
@@ -651,18 +652,26 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
     return MIMIC_OK;
 }
 
-/* Up axis from the scene metadata ("UpAxis": 0 x, 1 y, 2 z; FBX, glTF…),
- * else from formats whose loaders convert to y-up (Collada, glTF). */
+/* An int32 entry of the scene metadata; 0 if absent. */
+static int meta_int(const struct aiMetadata *md, const char *key, int32_t *out) {
+    for (unsigned i = 0; md && i < md->mNumProperties; i++)
+        if (!strcmp(md->mKeys[i].data, key) && md->mValues[i].mType == AI_INT32 &&
+            md->mValues[i].mData) {
+            memcpy(out, md->mValues[i].mData, sizeof *out);
+            return 1;
+        }
+    return 0;
+}
+
+/* Up axis from the scene metadata ("UpAxis": 0 x, 1 y, 2 z, "UpAxisSign"
+ * ±1; FBX, glTF…), else from formats whose loaders convert to y-up
+ * (Collada, glTF). */
 static void scene_up(const struct aiScene *sc, const char *path, mimic_character *c) {
-    const struct aiMetadata *md = sc->mMetaData;
-    for (unsigned i = 0; md && i < md->mNumProperties; i++) {
-        if (strcmp(md->mKeys[i].data, "UpAxis") != 0 || md->mValues[i].mType != AI_INT32 ||
-            !md->mValues[i].mData)
-            continue;
-        int32_t axis;
-        memcpy(&axis, md->mValues[i].mData, sizeof axis);
-        if (axis == 1 || axis == 2) {
-            c->up = axis == 1 ? MIMIC_UP_Y : MIMIC_UP_Z;
+    int32_t axis, sign = 1;
+    if (meta_int(sc->mMetaData, "UpAxis", &axis)) {
+        meta_int(sc->mMetaData, "UpAxisSign", &sign);
+        if (axis >= 0 && axis <= 2 && (sign == 1 || sign == -1)) {
+            c->up = mimic_up_make(axis, sign);
             c->up_from_format = 1;
         }
         return;
@@ -743,6 +752,24 @@ static void collada_clip_names(const unsigned char *x, size_t n, mimic_character
     }
 }
 
+/* assimp 5.2's Ogre skeleton reader prints "Skeleton is not a valid root"
+ * to stdout on every file, which would corrupt `mimic info --json`; its
+ * stdout goes to /dev/null for the import. */
+static const struct aiScene *import_ogre_quietly(const char *path) {
+    fflush(stdout);
+    int saved = dup(STDOUT_FILENO);
+    FILE *null = fopen("/dev/null", "w");
+    if (saved >= 0 && null) dup2(fileno(null), STDOUT_FILENO);
+    const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    fflush(stdout);
+    if (saved >= 0) {
+        dup2(saved, STDOUT_FILENO);
+        close(saved);
+    }
+    if (null) fclose(null);
+    return sc;
+}
+
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
     if (is_off(path))
@@ -752,7 +779,9 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     mimic_path_ext(path, ext, sizeof ext);
     int gltf = !strcmp(ext, "gltf") || !strcmp(ext, "glb");
     int collada = !strcmp(ext, "dae") || !strcmp(ext, "zae");
-    const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    int ogre = mimic_ogre_path(path);
+    const struct aiScene *sc = ogre ? import_ogre_quietly(path)
+                                    : aiImportFile(path, aiProcess_ValidateDataStructure);
     /* Collada text: its clip names, and a second try on a trimmed copy. */
     unsigned char *xml = NULL;
     size_t xlen = 0;
@@ -800,6 +829,7 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, collada, out, err);
     if (r == MIMIC_OK) r = build_clips(sc, names, nnames, gltf, out, err);
     if (r == MIMIC_OK && xml) collada_clip_names(xml, xlen, out);
+    if (r == MIMIC_OK && ogre) mimic_ogre_fix_tracks(out);
     free(xml);
     if (r == MIMIC_OK) r = mimic_mesh_finish(&out->mesh, err);
     if (r == MIMIC_OK) scene_up(sc, path, out);

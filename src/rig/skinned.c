@@ -135,8 +135,8 @@ static mimic_result side_skin(mimic_skinned *sk, int s, const mimic_character *c
     return MIMIC_OK;
 }
 
-/* Coordinate of p along the character's up axis. */
-static double up_coord(const double *p, mimic_up up) { return up == MIMIC_UP_Z ? p[2] : p[1]; }
+/* Height of p along the character's up direction (its sign included). */
+static double up_coord(const double *p, mimic_up up) { return mimic_up_sign(up) * p[mimic_up_axis(up)]; }
 
 mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
                                   const mimic_character *tgt, const int *match,
