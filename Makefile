@@ -18,7 +18,8 @@ LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
-.PHONY: all deps test test-unit test-asan test-interop test-browser demo bench install clean data
+.PHONY: all deps test test-unit test-asan test-interop test-browser demo bench install clean data \
+  fuzz fuzz-build
 all: $(BUILD)/libmimic.a $(BUILD)/libmimic.so $(BUILD)/mimic
 
 $(BUILD)/obj/%.o: %.c include/mimic.h
@@ -41,6 +42,30 @@ $(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
 	@mkdir -p $(dir $@)
 	@echo "  LD  $@"
 	@$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
+
+# The replay of the fuzz corpus and regressions links the harnesses too.
+FUZZ_SRC := $(sort $(wildcard fuzz/fuzz_*.c))
+$(BUILD)/tests/test_fuzz_replay: tests/test_fuzz_replay.c tests/check.h fuzz/fuzz.h $(FUZZ_SRC) \
+  $(BUILD)/libmimic.a
+	@mkdir -p $(dir $@)
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -DMIMIC_FUZZ_REPLAY -Ifuzz -o $@ $< $(FUZZ_SRC) $(BUILD)/libmimic.a $(LDLIBS)
+
+# libFuzzer (clang) on every hand-written parser: build-fuzz/fuzz_NAME from
+# fuzz/fuzz_NAME.c, run by scripts/fuzz.sh for FUZZ_SECONDS each from
+# fuzz/corpus/NAME/ (FUZZ_TARGETS="obj ply" picks some).
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= $(FUZZ_SRC:fuzz/fuzz_%.c=%)
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+fuzz-build:
+	@scripts/deps.sh fuzz
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=clang \
+	  OPT="-O1 -g -fsanitize=fuzzer-no-link $(FUZZ_SAN)" $(FUZZ_TARGETS:%=build-fuzz/fuzz_%)
+build-fuzz/fuzz_%: fuzz/fuzz_%.c fuzz/fuzz.h build-fuzz/libmimic.a
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -fsanitize=fuzzer -o $@ $< build-fuzz/libmimic.a $(LDLIBS)
+fuzz: fuzz-build
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz.sh $(FUZZ_TARGETS)
 
 deps:
 	@scripts/deps.sh test && scripts/npm-deps.sh
@@ -88,4 +113,4 @@ install: all
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|0.1.0|' mimic.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mimic.pc
 
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-fuzz

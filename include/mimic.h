@@ -240,6 +240,18 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
 mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic_up up,
                                 mimic_error *err);
 
+/* Joint map: a JSON object {"source joint name": "target joint name", …} (at
+ * most 1 MiB). On MIMIC_OK *pairs holds 2·*npairs strings, source and target
+ * names alternating (then a NULL), the layout of
+ * mimic_retarget_options.joint_map; free it with mimic_joint_map_free. On an
+ * error *pairs is NULL and *npairs 0. The parse variant reads `len` bytes of
+ * `text` (no terminator needed). */
+mimic_result mimic_read_joint_map(const char *path, char ***pairs, int *npairs,
+                                  mimic_error *err);
+mimic_result mimic_parse_joint_map(const char *text, size_t len, char ***pairs, int *npairs,
+                                   mimic_error *err);
+void mimic_joint_map_free(char **pairs, int npairs);
+
 /* ------------------------------------------------------------------ writing */
 
 /* All writers write to a temporary file beside `path` and rename it, so a

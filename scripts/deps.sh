@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages mimic needs that are missing, and says which.
-# Usage: scripts/deps.sh build|test|interop|demo. The Makefile and .ci/run
+# Usage: scripts/deps.sh build|test|interop|demo|fuzz. The Makefile and .ci/run
 # both call it. Needs root (or sudo) only when something is missing.
 set -eu
 profile=${1:-build}
@@ -8,11 +8,14 @@ build="gcc make pkg-config libassimp-dev liblapacke-dev libopenblas-dev libcjson
 data="assimp-testmodels dpkg-dev"
 interop="blender python3-numpy"
 browser="chromium nodejs npm"
+# clang-14 brings the libFuzzer runtime (libclang-rt-14-dev) with it.
+fuzz="clang clang-14 libclang-rt-14-dev"
 case "$profile" in
   build) want="$build" ;;
   demo) want="$build $data" ;;
   interop) want="$build $data $interop" ;;
   test) want="$build $data $interop $browser" ;;
+  fuzz) want="$build $fuzz" ;;
   *) echo "deps.sh: unknown profile '$profile'" >&2; exit 1 ;;
 esac
 missing=""

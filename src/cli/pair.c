@@ -1,6 +1,5 @@
 /* The source/target pair of retarget and eval: loading, joints files, joint
  * map, frame range, and the method's options. */
-#include <cjson/cJSON.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -108,31 +107,9 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
 
 static int load_joint_map(cli_pair *p)
 {
-    unsigned char *buf;
-    size_t len;
     mimic_error err = {{0}};
-    mimic_result r = mimic_read_file(p->joint_map_file, 1 << 20, 0, &buf, &len, &err);
+    mimic_result r = mimic_read_joint_map(p->joint_map_file, &p->map, &p->map_pairs, &err);
     if (r) return cli_report(p->joint_map_file, r, &err);
-    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    if (!cJSON_IsObject(o)) {
-        cJSON_Delete(o);
-        return cli_report(p->joint_map_file, MIMIC_ERR_INPUT,
-                          &(mimic_error){"not a JSON object of source name -> target name"});
-    }
-    int n = cJSON_GetArraySize(o);
-    p->map = calloc(2 * (size_t)n + 1, sizeof(char *));
-    for (cJSON *e = o->child; e && p->map; e = e->next) {
-        if (!cJSON_IsString(e) || !e->string) {
-            cJSON_Delete(o);
-            return cli_report(p->joint_map_file, MIMIC_ERR_INPUT,
-                              &(mimic_error){"every value must be a target joint name"});
-        }
-        p->map[2 * p->map_pairs] = strdup(e->string);
-        p->map[2 * p->map_pairs + 1] = strdup(e->valuestring);
-        p->map_pairs++;
-    }
-    cJSON_Delete(o);
     p->ro.joint_map = (const char *const *)p->map;
     p->ro.joint_map_pairs = p->map_pairs;
     return 0;
@@ -140,8 +117,7 @@ static int load_joint_map(cli_pair *p)
 
 void cli_pair_free(cli_pair *p)
 {
-    for (int k = 0; k < 2 * p->map_pairs; k++) free(p->map[k]);
-    free(p->map);
+    mimic_joint_map_free(p->map, p->map_pairs);
     p->map = NULL;
     p->map_pairs = 0;
 }

@@ -1,0 +1,162 @@
+/* Shared by the libFuzzer harnesses (fuzz/fuzz_*.c, one per parser) and by
+ * tests/test_fuzz_replay.c, which feeds the corpus and regression files to the
+ * same entry points. Every entry point returns the reader's mimic_result when
+ * it behaved (MIMIC_OK with a consistent result, or an error with a message)
+ * and -1 when it broke its contract; crashes, leaks and undefined behaviour
+ * are left to the sanitizers. The readers take a path, so the input is
+ * written to /dev/shm/mimic-fuzz-PID.EXT first (tmpfs: no disk I/O per
+ * execution); the joint map is parsed from memory. */
+#ifndef MIMIC_FUZZ_H
+#define MIMIC_FUZZ_H
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <unistd.h>
+#include "mimic.h"
+
+int fuzz_assimp(const uint8_t *data, size_t size);
+int fuzz_iqm(const uint8_t *data, size_t size);
+int fuzz_iqm_anim(const uint8_t *data, size_t size);
+int fuzz_joint_map(const uint8_t *data, size_t size);
+int fuzz_joints(const uint8_t *data, size_t size);
+int fuzz_md2(const uint8_t *data, size_t size);
+int fuzz_mdd(const uint8_t *data, size_t size);
+int fuzz_obj(const uint8_t *data, size_t size);
+int fuzz_off(const uint8_t *data, size_t size);
+int fuzz_pc2(const uint8_t *data, size_t size);
+int fuzz_ply(const uint8_t *data, size_t size);
+
+/* Writes the input to this process's file with extension ext and returns its
+ * path (a static buffer). Exits when /dev/shm cannot be written: a harness
+ * that reads nothing would test nothing. */
+static inline const char *fuzz_write(const uint8_t *data, size_t size, const char *ext)
+{
+    static char path[96];
+    snprintf(path, sizeof path, "/dev/shm/mimic-fuzz-%ld.%s", (long)getpid(), ext);
+    FILE *f = fopen(path, "wb");
+    size_t put = f && size ? fwrite(data, 1, size, f) : 0;
+    if (!f || fclose(f) != 0 || put != size) {
+        perror(path);
+        exit(3);
+    }
+    return path;
+}
+
+/* An error is clean when it is one of the documented codes with a message. */
+static inline int fuzz_result_ok(mimic_result r, const mimic_error *e)
+{
+    if (r == MIMIC_OK) return 1;
+    return (r == MIMIC_ERR_INPUT || r == MIMIC_ERR_INTERNAL) && e->msg[0];
+}
+
+/* Every index of the mesh in range (reading all of it, so ASan sees any
+ * array shorter than its count). */
+static inline int fuzz_mesh_ok(const mimic_mesh *m)
+{
+    if (m->nv < 0 || m->npoly < 0 || m->ntri < 0 || m->nsub < 0) return 0;
+    if (m->nv && (!m->v || !m->weld)) return 0;
+    if (m->nwelded < 0 || m->nwelded > m->nv) return 0;
+    for (int i = 0; i < m->nv; i++)
+        if (m->weld[i] < 0 || m->weld[i] >= m->nwelded) return 0;
+    if (m->npoly) {
+        if (!m->poly_start || m->poly_start[0] != 0) return 0;
+        for (int p = 0; p < m->npoly; p++) {
+            if (m->poly_start[p + 1] < m->poly_start[p]) return 0;
+            for (int k = m->poly_start[p]; k < m->poly_start[p + 1]; k++)
+                if (m->poly_idx[k] < 0 || m->poly_idx[k] >= m->nv) return 0;
+        }
+    }
+    for (int t = 0; t < 3 * m->ntri; t++)
+        if (m->tri[t] < 0 || m->tri[t] >= m->nv) return 0;
+    for (int s = 0; s < m->nsub; s++) {
+        const mimic_submesh *sm = &m->sub[s];
+        if (sm->first_vertex < 0 || sm->vertex_count < 0 ||
+            sm->first_vertex > m->nv - sm->vertex_count)
+            return 0;
+        if (sm->first_poly < 0 || sm->poly_count < 0 || sm->first_poly > m->npoly - sm->poly_count)
+            return 0;
+    }
+    return 1;
+}
+
+/* A mesh reader's success: a non-empty consistent triangle mesh. */
+static inline int fuzz_surface_ok(const mimic_mesh *m)
+{
+    return m->nv > 0 && m->ntri > 0 && fuzz_mesh_ok(m);
+}
+
+static inline int fuzz_anim_ok(const mimic_anim *a)
+{
+    if (a->frames < 0 || a->nv < 0) return 0;
+    size_t n = (size_t)a->frames * (size_t)a->nv * 3;
+    if (n && !a->pos) return 0;
+    volatile float sink = 0;
+    for (size_t i = 0; i < n; i++) sink += a->pos[i];
+    (void)sink;
+    return 1;
+}
+
+/* Parents precede children and name real joints. */
+static inline int fuzz_skeleton_ok(const mimic_skeleton *s)
+{
+    if (s->njoints < 0 || (s->njoints && !s->joints)) return 0;
+    for (int j = 0; j < s->njoints; j++)
+        if (s->joints[j].parent < -1 || s->joints[j].parent >= j) return 0;
+    return 1;
+}
+
+static inline int fuzz_clip_ok(const mimic_clip *c, int njoints)
+{
+    if (c->ntracks < 0 || (c->ntracks && !c->tracks)) return 0;
+    volatile double sink = 0;
+    for (int t = 0; t < c->ntracks; t++) {
+        const mimic_track *tr = &c->tracks[t];
+        if (tr->joint < 0 || tr->joint >= njoints) return 0;
+        if (tr->npos < 0 || tr->nrot < 0 || tr->nscale < 0) return 0;
+        for (int k = 0; k < tr->npos; k++) sink += tr->pos_t[k] + tr->pos[3 * k + 2];
+        for (int k = 0; k < tr->nrot; k++) sink += tr->rot_t[k] + tr->rot[4 * k + 3];
+        for (int k = 0; k < tr->nscale; k++) sink += tr->scale_t[k] + tr->scale[3 * k + 2];
+    }
+    (void)sink;
+    return 1;
+}
+
+static inline int fuzz_character_ok(const mimic_character *c)
+{
+    if (!fuzz_mesh_ok(&c->mesh) || !fuzz_skeleton_ok(&c->skel)) return 0;
+    const mimic_skin *sk = &c->skin;
+    if (sk->nv) {
+        if (sk->nv != c->mesh.nv || !sk->start || sk->start[0] != 0) return 0;
+        for (int i = 0; i < sk->nv; i++) {
+            if (sk->start[i + 1] < sk->start[i]) return 0;
+            for (int k = sk->start[i]; k < sk->start[i + 1]; k++)
+                if (sk->joint[k] < 0 || sk->joint[k] >= c->skel.njoints || !(sk->weight[k] >= 0))
+                    return 0;
+        }
+    }
+    if (c->nclips < 0 || c->nanims < 0) return 0;
+    for (int i = 0; i < c->nclips; i++)
+        if (!fuzz_clip_ok(&c->clips[i], c->skel.njoints)) return 0;
+    for (int i = 0; i < c->nanims; i++)
+        if (!fuzz_anim_ok(&c->anims[i])) return 0;
+    return c->up == MIMIC_UP_Y || c->up == MIMIC_UP_Z;
+}
+
+/* libFuzzer's entry point calls the harness's fuzz_NAME and stops at a broken
+ * contract; the replay program (MIMIC_FUZZ_REPLAY) links all harnesses and
+ * calls them itself. */
+#ifdef MIMIC_FUZZ_REPLAY
+#define FUZZ_MAIN(fn)
+#else
+#define FUZZ_MAIN(fn)                                                       \
+    int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);           \
+    int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)            \
+    {                                                                       \
+        if (fn(data, size) < 0) {                                              \
+            fprintf(stderr, "fuzz: " #fn " broke its contract\n");          \
+            abort();                                                        \
+        }                                                                   \
+        return 0;                                                           \
+    }
+#endif
+#endif

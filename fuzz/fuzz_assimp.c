@@ -1,0 +1,26 @@
+/* The assimp entry point (src/io/assimp_read.c through mimic_load). The
+ * first byte of the input picks the extension of the file the rest is
+ * written to (assimp chooses its importer by extension, then by content),
+ * so one corpus covers the text and binary formats mimic reads through
+ * assimp. Extensions mimic reads itself (obj, ply, off, iqm, md2) are not
+ * in the list. */
+#include "fuzz.h"
+
+static const char *const exts[] = {"x", "dae", "gltf", "glb", "fbx", "smd", "b3d",
+                                   "ms3d", "3ds", "md5mesh", "stl", "ase", "mesh.xml", "bvh",
+                                   "lwo", "ac", "nff", "raw"};
+#define NEXTS (sizeof exts / sizeof exts[0])
+
+int fuzz_assimp(const uint8_t *data, size_t size)
+{
+    if (size < 1) return MIMIC_ERR_INPUT; /* no format byte */
+    const char *path = fuzz_write(data + 1, size - 1, exts[data[0] % NEXTS]);
+    mimic_character c = {0};
+    mimic_error e = {{0}};
+    mimic_result r = mimic_load(path, NULL, &c, &e);
+    int ok = fuzz_result_ok(r, &e) && (r || fuzz_character_ok(&c));
+    mimic_character_free(&c);
+    unlink(path);
+    return ok ? (int)r : -1;
+}
+FUZZ_MAIN(fuzz_assimp)
