@@ -108,6 +108,7 @@ static inline int fuzz_skeleton_ok(const mimic_skeleton *s)
 static inline int fuzz_clip_ok(const mimic_clip *c, int njoints)
 {
     if (c->ntracks < 0 || (c->ntracks && !c->tracks)) return 0;
+    if (c->frames < 1 || !(c->fps > 0) || !(c->duration >= 0)) return 0;
     volatile double sink = 0;
     for (int t = 0; t < c->ntracks; t++) {
         const mimic_track *tr = &c->tracks[t];

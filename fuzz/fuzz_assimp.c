@@ -3,7 +3,8 @@
  * written to (assimp chooses its importer by extension, then by content),
  * so one corpus covers the text and binary formats mimic reads through
  * assimp. Extensions mimic reads itself (obj, ply, off, iqm, md2) are not
- * in the list. */
+ * in the list. Odd-sized inputs are loaded at 30 fps (`--fps 30`), even-sized
+ * ones at their own rate. */
 #include "fuzz.h"
 
 static const char *const exts[] = {"x", "dae", "gltf", "glb", "fbx", "smd", "b3d",
@@ -17,7 +18,8 @@ int fuzz_assimp(const uint8_t *data, size_t size)
     const char *path = fuzz_write(data + 1, size - 1, exts[data[0] % NEXTS]);
     mimic_character c = {0};
     mimic_error e = {{0}};
-    mimic_result r = mimic_load(path, NULL, &c, &e);
+    mimic_load_options o = {.fps = size & 1 ? 30 : 0};
+    mimic_result r = mimic_load(path, &o, &c, &e);
     int ok = fuzz_result_ok(r, &e) && (r || fuzz_character_ok(&c));
     mimic_character_free(&c);
     unlink(path);

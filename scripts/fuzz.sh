@@ -14,20 +14,28 @@ for t in $targets; do
   bin=build-fuzz/fuzz_$t
   [ -x "$bin" ] || { echo "fuzz.sh: $bin is missing (make fuzz-build)" >&2; exit 1; }
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/crashes/$t"
-  # assimp's own importers leak on some malformed files; mimic's readers are
-  # leak-checked by the replay under ASan in `make test`.
-  leaks=1; [ "$t" = assimp ] && leaks=0
+  # assimp (not ours, not instrumented) hangs, leaks and crashes on some
+  # malformed files: its harness runs in a forked worker that goes on past a
+  # finding (each one is kept in crashes/ to be sorted out), without leak
+  # checks (mimic's readers are leak-checked by the replay under ASan).
+  extra="-detect_leaks=1"
+  [ "$t" = assimp ] && extra="-detect_leaks=0 -fork=1 -ignore_timeouts=1 -ignore_crashes=1 -ignore_ooms=1"
   # Inputs grow up to 4 KiB (the seeds are smaller); 10 s per input is a hang.
   nice -n 19 "$bin" -max_total_time="$secs" ${FUZZ_RUNS:+-runs=$FUZZ_RUNS} -max_len=4096 \
-    -timeout=10 -detect_leaks=$leaks -print_final_stats=1 \
+    -timeout=10 $extra -print_final_stats=1 \
     -artifact_prefix="build-fuzz/crashes/$t/" ${FUZZ_ARGS:-} \
     "build-fuzz/corpus/$t" "fuzz/corpus/$t" >"build-fuzz/$t.log" 2>&1
   rc=$?
+  # Fork mode prints no final stats: its last status line has the count.
+  last=$(grep -E '^#[0-9]+' "build-fuzz/$t.log" | tail -n 1)
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$')
+  [ -n "$execs" ] || execs=$(grep -oE '^#[0-9]+' <<<"$last" | tr -d '#')
   eps=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$')
-  cov=$(grep -E '^#[0-9]+' "build-fuzz/$t.log" | tail -n 1 | grep -o 'cov: [0-9]* ft: [0-9]*')
-  echo "fuzz $t: ${execs:-?} executions, ${eps:-?} exec/s, ${cov:-?}, exit $rc"
-  if [ "$rc" -ne 0 ]; then
+  [ -n "$eps" ] || eps=$(grep -oE 'exec/s:? [0-9]+' <<<"$last" | grep -oE '[0-9]+$')
+  cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' <<<"$last")
+  found=$(find "build-fuzz/crashes/$t" -type f | wc -l)
+  echo "fuzz $t: ${execs:-?} executions, ${eps:-?} exec/s, ${cov:-?}, $found findings in build-fuzz/crashes/$t, exit $rc"
+  if [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
     grep -E 'ERROR|SUMMARY|broke its contract|Test unit written' "build-fuzz/$t.log" | head -n 5
     status=1
   fi

@@ -40,7 +40,16 @@ mimic_result mimic_load(const char *path, const mimic_load_options *opt, mimic_c
         mimic_clip *c = &out->clips[i];
         if (fps > 0) c->fps = fps;
         if (!(c->fps > 0)) c->fps = 30;
-        c->frames = (int)floor(c->duration * c->fps + 0.5) + 1;
+        /* A duration read at another rate can be any size (an IQM clip at
+         * 1e-30 fps lasts 1e30 s): count the frames before making an int. */
+        double frames = floor(c->duration * c->fps + 0.5) + 1;
+        if (!(frames >= 1 && frames <= MIMIC_MAX_COUNT)) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "clip '%s' has %.3g frames at %g fps", c->name,
+                           frames, c->fps);
+            mimic_character_free(out);
+            return r;
+        }
+        c->frames = (int)frames;
     }
     if (fps > 0)
         for (int i = 0; i < out->nanims; i++) out->anims[i].fps = fps;
