@@ -4,13 +4,15 @@
  * it behaved (MIMIC_OK with a consistent result, or an error with a message)
  * and -1 when it broke its contract; crashes, leaks and undefined behaviour
  * are left to the sanitizers. The readers take a path, so the input is
- * written to /dev/shm/mimic-fuzz-PID.EXT first (tmpfs: no disk I/O per
- * execution); the joint map is parsed from memory. */
+ * written to /dev/shm/mimic-fuzz-PID-NAME.EXT first (tmpfs: no disk I/O per
+ * execution; removed at exit); the joint map is parsed from memory. */
 #ifndef MIMIC_FUZZ_H
 #define MIMIC_FUZZ_H
+#include <fcntl.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 #include "mimic.h"
 
@@ -26,20 +28,42 @@ int fuzz_off(const uint8_t *data, size_t size);
 int fuzz_pc2(const uint8_t *data, size_t size);
 int fuzz_ply(const uint8_t *data, size_t size);
 
-/* Writes the input to this process's file with extension ext and returns its
- * path (a static buffer). Exits when /dev/shm cannot be written: a harness
- * that reads nothing would test nothing. */
-static inline const char *fuzz_write(const uint8_t *data, size_t size, const char *ext)
+/* This process's input file (one extension at a time), kept open: rewriting
+ * it in place costs a third of creating, writing and unlinking a file each
+ * time, which was most of an execution. */
+static char fuzz_path_[96];
+static int fuzz_fd_ = -1;
+
+/* Removes the input file (at exit, and when the extension changes). */
+static inline void fuzz_cleanup(void)
 {
-    static char path[96];
-    snprintf(path, sizeof path, "/dev/shm/mimic-fuzz-%ld.%s", (long)getpid(), ext);
-    FILE *f = fopen(path, "wb");
-    size_t put = f && size ? fwrite(data, 1, size, f) : 0;
-    if (!f || fclose(f) != 0 || put != size) {
-        perror(path);
+    if (fuzz_fd_ < 0) return;
+    close(fuzz_fd_);
+    unlink(fuzz_path_);
+    fuzz_fd_ = -1;
+}
+
+/* Writes the input to this process's file for harness `name`, with
+ * extension ext, and returns its path (a static buffer). Exits when /dev/shm
+ * cannot be written: a harness that reads nothing would test nothing. */
+static inline const char *fuzz_write(const uint8_t *data, size_t size, const char *name,
+                                     const char *ext)
+{
+    char path[sizeof fuzz_path_];
+    snprintf(path, sizeof path, "/dev/shm/mimic-fuzz-%ld-%s.%s", (long)getpid(), name, ext);
+    if (fuzz_fd_ >= 0 && strcmp(path, fuzz_path_) != 0) fuzz_cleanup();
+    if (fuzz_fd_ < 0) {
+        static int registered;
+        if (!registered) registered = !atexit(fuzz_cleanup);
+        memcpy(fuzz_path_, path, sizeof path);
+        fuzz_fd_ = open(fuzz_path_, O_RDWR | O_CREAT | O_TRUNC, 0600);
+    }
+    if (fuzz_fd_ < 0 || (size && pwrite(fuzz_fd_, data, size, 0) != (ssize_t)size) ||
+        ftruncate(fuzz_fd_, (off_t)size) != 0) {
+        perror(fuzz_path_);
         exit(3);
     }
-    return path;
+    return fuzz_path_;
 }
 
 /* An error is clean when it is one of the documented codes with a message. */

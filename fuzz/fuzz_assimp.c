@@ -15,14 +15,13 @@ static const char *const exts[] = {"x", "dae", "gltf", "glb", "fbx", "smd", "b3d
 int fuzz_assimp(const uint8_t *data, size_t size)
 {
     if (size < 1) return MIMIC_ERR_INPUT; /* no format byte */
-    const char *path = fuzz_write(data + 1, size - 1, exts[data[0] % NEXTS]);
+    const char *path = fuzz_write(data + 1, size - 1, "assimp", exts[data[0] % NEXTS]);
     mimic_character c = {0};
     mimic_error e = {{0}};
     mimic_load_options o = {.fps = size & 1 ? 30 : 0};
     mimic_result r = mimic_load(path, &o, &c, &e);
     int ok = fuzz_result_ok(r, &e) && (r || fuzz_character_ok(&c));
     mimic_character_free(&c);
-    unlink(path);
     return ok ? (int)r : -1;
 }
 FUZZ_MAIN(fuzz_assimp)

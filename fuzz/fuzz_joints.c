@@ -4,7 +4,7 @@
 
 int fuzz_joints(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "json");
+    const char *path = fuzz_write(data, size, "joints", "json");
     mimic_skeleton s = {0};
     mimic_up up = MIMIC_UP_UNKNOWN;
     mimic_error e = {{0}};
@@ -13,7 +13,6 @@ int fuzz_joints(const uint8_t *data, size_t size)
              (r || (fuzz_skeleton_ok(&s) && (up == MIMIC_UP_UNKNOWN || up == MIMIC_UP_Y ||
                                              up == MIMIC_UP_Z)));
     mimic_skeleton_free(&s);
-    unlink(path);
     return ok ? (int)r : -1;
 }
 FUZZ_MAIN(fuzz_joints)

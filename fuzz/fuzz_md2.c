@@ -6,14 +6,13 @@
 
 int fuzz_md2(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "md2");
+    const char *path = fuzz_write(data, size, "md2", "md2");
     mimic_character c = {0};
     mimic_error e = {{0}};
     mimic_load_options o = {.fps = size & 1 ? 30 : 0};
     mimic_result r = mimic_load(path, &o, &c, &e);
     int ok = fuzz_result_ok(r, &e) && (r || fuzz_character_ok(&c));
     mimic_character_free(&c);
-    unlink(path);
     return ok ? (int)r : -1;
 }
 FUZZ_MAIN(fuzz_md2)

@@ -3,13 +3,12 @@
 
 int fuzz_mdd(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "mdd");
+    const char *path = fuzz_write(data, size, "mdd", "mdd");
     mimic_anim a = {0};
     mimic_error e = {{0}};
     mimic_result r = mimic_read_mdd(path, &a, &e);
     int ok = fuzz_result_ok(r, &e) && (r || fuzz_anim_ok(&a));
     mimic_anim_free(&a);
-    unlink(path);
     return ok ? (int)r : -1;
 }
 FUZZ_MAIN(fuzz_mdd)
