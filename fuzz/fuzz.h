@@ -9,6 +9,7 @@
 #ifndef MIMIC_FUZZ_H
 #define MIMIC_FUZZ_H
 #include <fcntl.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -120,12 +121,26 @@ static inline int fuzz_anim_ok(const mimic_anim *a)
     return 1;
 }
 
-/* Parents precede children and name real joints. */
+static inline int fuzz_finite(const double *x, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+/* Parents precede children and name real joints; every transform is finite
+ * (skinning and the A-pose compose them). */
 static inline int fuzz_skeleton_ok(const mimic_skeleton *s)
 {
     if (s->njoints < 0 || (s->njoints && !s->joints)) return 0;
-    for (int j = 0; j < s->njoints; j++)
-        if (s->joints[j].parent < -1 || s->joints[j].parent >= j) return 0;
+    for (int j = 0; j < s->njoints; j++) {
+        const mimic_joint *jt = &s->joints[j];
+        if (jt->parent < -1 || jt->parent >= j) return 0;
+        if (!fuzz_finite(jt->pre, 16) || !fuzz_finite(jt->rest_local, 16) ||
+            !fuzz_finite(jt->bind_global, 16) || !fuzz_finite(jt->inv_bind, 16) ||
+            !fuzz_finite(jt->pos, 3))
+            return 0;
+    }
     return 1;
 }
 

@@ -174,6 +174,13 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
         double rel[3] = {j->pos[0], j->pos[1], j->pos[2]}, neg[3] = {-j->pos[0], -j->pos[1], -j->pos[2]};
         if (j->parent >= 0)
             for (int d = 0; d < 3; d++) rel[d] -= out->joints[j->parent].pos[d];
+        /* Finite positions can still be an infinite distance apart (1e308
+         * and -1e308). */
+        if (!mimic_all_finite_d(rel, 3)) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "joint '%s' is too far from its parent to measure",
+                           names[i]);
+            goto done;
+        }
         mimic_mat4_identity(j->pre);
         translation(j->rest_local, rel);
         translation(j->bind_global, j->pos);
