@@ -74,13 +74,28 @@ static inline int fuzz_result_ok(mimic_result r, const mimic_error *e)
     return (r == MIMIC_ERR_INPUT || r == MIMIC_ERR_INTERNAL) && e->msg[0];
 }
 
+/* Readers refuse non-finite numbers: none may reach a result. */
+static inline int fuzz_finite(const double *x, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+static inline int fuzz_finite_f(const float *x, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
 /* Every index of the mesh in range (reading all of it, so ASan sees any
  * array shorter than its count). */
 static inline int fuzz_mesh_ok(const mimic_mesh *m)
 {
     if (m->nv < 0 || m->npoly < 0 || m->ntri < 0 || m->nsub < 0) return 0;
     if (m->nv && (!m->v || !m->weld)) return 0;
-    if (m->nwelded < 0 || m->nwelded > m->nv) return 0;
+    if (m->nwelded < 0 || m->nwelded > m->nv || !fuzz_finite(m->v, 3 * (size_t)m->nv)) return 0;
     for (int i = 0; i < m->nv; i++)
         if (m->weld[i] < 0 || m->weld[i] >= m->nwelded) return 0;
     if (m->npoly) {
@@ -115,17 +130,7 @@ static inline int fuzz_anim_ok(const mimic_anim *a)
     if (a->frames < 0 || a->nv < 0) return 0;
     size_t n = (size_t)a->frames * (size_t)a->nv * 3;
     if (n && !a->pos) return 0;
-    volatile float sink = 0;
-    for (size_t i = 0; i < n; i++) sink += a->pos[i];
-    (void)sink;
-    return 1;
-}
-
-static inline int fuzz_finite(const double *x, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (!isfinite(x[i])) return 0;
-    return 1;
+    return fuzz_finite_f(a->pos, n);
 }
 
 /* Parents precede children and name real joints; every transform is finite
@@ -148,16 +153,16 @@ static inline int fuzz_clip_ok(const mimic_clip *c, int njoints)
 {
     if (c->ntracks < 0 || (c->ntracks && !c->tracks)) return 0;
     if (c->frames < 1 || !(c->fps > 0) || !(c->duration >= 0)) return 0;
-    volatile double sink = 0;
     for (int t = 0; t < c->ntracks; t++) {
         const mimic_track *tr = &c->tracks[t];
         if (tr->joint < 0 || tr->joint >= njoints) return 0;
         if (tr->npos < 0 || tr->nrot < 0 || tr->nscale < 0) return 0;
-        for (int k = 0; k < tr->npos; k++) sink += tr->pos_t[k] + tr->pos[3 * k + 2];
-        for (int k = 0; k < tr->nrot; k++) sink += tr->rot_t[k] + tr->rot[4 * k + 3];
-        for (int k = 0; k < tr->nscale; k++) sink += tr->scale_t[k] + tr->scale[3 * k + 2];
+        size_t np = (size_t)tr->npos, nr = (size_t)tr->nrot, ns = (size_t)tr->nscale;
+        if (!fuzz_finite(tr->pos_t, np) || !fuzz_finite_f(tr->pos, 3 * np) ||
+            !fuzz_finite(tr->rot_t, nr) || !fuzz_finite_f(tr->rot, 4 * nr) ||
+            !fuzz_finite(tr->scale_t, ns) || !fuzz_finite_f(tr->scale, 3 * ns))
+            return 0;
     }
-    (void)sink;
     return 1;
 }
 
