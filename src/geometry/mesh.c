@@ -1,9 +1,10 @@
-/* Mesh lifecycle, fan triangulation, welding by exact position, topology
- * statistics. */
+/* Mesh lifecycle, fan triangulation (wound outward, geometry/orient.c),
+ * welding by exact position, topology statistics. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "geometry/orient.h"
 #include "util/util.h"
 
 void mimic_mesh_free(mimic_mesh *m)
@@ -136,7 +137,9 @@ mimic_result mimic_mesh_finish(mimic_mesh *m, mimic_error *err)
     }
     free(table);
     free(scratch);
-    return MIMIC_OK;
+    /* Inside/outside, normals and offsets all read tri: wind it outward per
+       shell, whatever the file's winding (the polygons keep the file's). */
+    return mimic_orient_triangles(m->v, m->weld, m->tri, m->ntri, NULL, err);
 }
 
 mimic_result mimic_mesh_copy(mimic_mesh *d, const mimic_mesh *s, mimic_error *err)
