@@ -4,8 +4,10 @@ PREFIX ?= /usr/local
 CC ?= cc
 BUILD ?= build
 PKGS := assimp libcjson libpng lapacke openblas
+# -Wno-missing-field-initializers: `mimic_error e = {{0}}` zeroes the fields
+# after msg too (C11 6.7.9), which is what every caller means.
 CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextra -Werror \
-  -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
+  -Wno-missing-field-initializers -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
   -I/usr/include/suitesparse
 OPT ?= -O2 -g
 CFLAGS += $(CFLAGS_BASE) $(OPT)
@@ -57,16 +59,20 @@ test: data
 test-unit: all $(TEST_BIN)
 	@ASAN=0 scripts/run-tests.sh
 
-test-interop: all
+test-interop:
 	@scripts/deps.sh interop
+	@$(MAKE) --no-print-directory all
 	@tests/interop/run.sh
 
-demo: all
+# Targets that install first build through a sub-make: a prerequisite
+# (`demo: all`) would compile before, or with -j beside, the install.
+demo:
 	@scripts/deps.sh demo && scripts/fetch-data.sh
+	@$(MAKE) --no-print-directory all
 	@scripts/demo.sh
 
-bench: all
-	@scripts/fetch-data.sh
+bench:
+	@scripts/deps.sh demo && scripts/fetch-data.sh
 	@$(MAKE) --no-print-directory $(BUILD)/bench_mimic
 	@$(BUILD)/bench_mimic
 $(BUILD)/bench_mimic: bench/bench.c bench/refine.c bench/refine.h $(BUILD)/libmimic.a

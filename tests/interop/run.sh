@@ -20,7 +20,7 @@ if [ ! -f build/libmimic.a ]; then
   echo "FAIL build/libmimic.a is missing: run make first"; fail=1; finish
 fi
 # The link line of the Makefile (LDLIBS), for a program outside src/.
-if ! cc -std=c11 -O2 -Wall -Wextra -Werror -Iinclude tests/interop/gen_fixtures.c build/libmimic.a \
+if ! cc -std=c11 -O2 -Wall -Wextra -Werror -Wno-missing-field-initializers -Iinclude tests/interop/gen_fixtures.c build/libmimic.a \
         $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lm -pthread \
         -o "$tmp/gen_fixtures"; then
   echo "FAIL cannot build tests/interop/gen_fixtures"; fail=1; finish
