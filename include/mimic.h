@@ -36,9 +36,13 @@ typedef enum mimic_result {
 
 typedef struct mimic_error {
     char msg[512];
+    int side;   /* which input the error is about, set by every failure:
+                   -1 none (or not known), 0 the source, 1 the target
+                   (mimic_retarget_create), so a caller names the right file */
 } mimic_error;
 
-/* Writes a formatted message into err (if not NULL) and returns code. */
+/* Writes a formatted message into err (if not NULL), sets err->side to -1
+ * and returns code. */
 mimic_result mimic_fail(mimic_error *err, mimic_result code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
@@ -384,8 +388,11 @@ typedef struct mimic_retarget_info {
  * A-pose for rigged characters, see mimic_calibration), joint matching (each
  * needs a skeleton: from its rig or a joints file put in c->skel), both
  * harmonic bases, the analysis pseudo-inverse and the factored synthesis.
- * Fails with MIMIC_ERR_INPUT naming the missing joints when fewer than 4 are
- * matched or the root is unmatched. Both characters must outlive *rt. */
+ * Fails with MIMIC_ERR_INPUT, err->side naming the side at fault, when a
+ * side has no mesh or no joints, when fewer than 4 joint names match (the
+ * target's side: map them), or when fewer than 4 matched joints lie inside
+ * both meshes or most of them lie outside one mesh (that side: joints in
+ * another unit or frame than the mesh). Both characters must outlive *rt. */
 mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);

@@ -71,6 +71,11 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p);
 int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
                   mimic_anim *anim, mimic_character *tgt);
 void cli_pair_free(cli_pair *p);
+/* The file an error of mimic_retarget_create is about (err->side): that
+ * side's joints file when one was given, else its character file; the source
+ * when the error names no side. */
+const char *cli_pair_culprit(const cli_pair *p, const char *source, const char *target,
+                             const mimic_error *err);
 
 int cmd_info(int argc, char **argv);
 int cmd_bake(int argc, char **argv);

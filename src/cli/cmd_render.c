@@ -107,7 +107,7 @@ static int load_pair(render_inputs *in, const char *cmd)
         cli_progress("retarget", k + n, in->src_a.frames);
     }
     mimic_retarget_destroy(rt);
-    if (r) return cli_report(in->pair_src, r, &err);
+    if (r) return cli_report(cli_pair_culprit(&in->pair, in->pair_src, in->pair_tgt, &err), r, &err);
     in->tgt_a.fps = in->src_a.fps;
     return 0;
 }

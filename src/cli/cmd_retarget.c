@@ -54,7 +54,8 @@ int cmd_retarget(int argc, char **argv)
     mimic_error err = {{0}};
     mimic_result r = mimic_retarget_create(&rt, &src, &tgt, &p.ro, &err);
     if (r) {
-        rc = cli_report(r == MIMIC_ERR_INPUT ? in[0] : "retarget", r, &err);
+        rc = cli_report(r == MIMIC_ERR_INPUT ? cli_pair_culprit(&p, in[0], in[1], &err) : "retarget",
+                        r, &err);
         goto done;
     }
     mimic_retarget_info info;

@@ -302,7 +302,10 @@ int eval_retarget(int argc, char **argv)
         mimic_retarget_options ro = p.ro;
         if (m == M_NO_CONTEXT) ro.no_context = 1;
         mimic_retarget *rt = NULL;
-        if ((r = mimic_retarget_create(&rt, &src, &tgt, &ro, &err))) goto done;
+        if ((r = mimic_retarget_create(&rt, &src, &tgt, &ro, &err))) {
+            what = cli_pair_culprit(&p, paths[0], paths[1], &err);
+            goto done;
+        }
         for (int f = 0; f < nf && !r; f++) {
             r = mimic_retarget_frame(rt, anim.pos + f * 3 * (size_t)nvs, out[m] + f * fst, NULL, &err);
             cli_progress(method_name[m], f + 1, nf);

@@ -138,6 +138,14 @@ static int load_joint_map(cli_pair *p)
     return 0;
 }
 
+const char *cli_pair_culprit(const cli_pair *p, const char *source, const char *target,
+                             const mimic_error *err)
+{
+    if (err->side == 1) return p->target_joints ? p->target_joints : target;
+    if (err->side == 0 && p->source_joints) return p->source_joints;
+    return source;
+}
+
 void cli_pair_free(cli_pair *p)
 {
     for (int k = 0; k < 2 * p->map_pairs; k++) free(p->map[k]);
@@ -198,6 +206,14 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
     memset(tgt, 0, sizeof *tgt);
     if (p->joint_map_file && (rc = load_joint_map(p))) return rc;
     if ((rc = cli_load_motion(source, &p->motion, src, anim))) return rc;
+    if (anim->frames < 2) {
+        /* One frame (a static mesh, a one-key clip) is no motion to carry. */
+        mimic_error e1;
+        snprintf(e1.msg, sizeof e1.msg, "its motion '%s' has %d frame; retargeting needs at least "
+                 "2 — give a clip (--clip) or an animation (--anim)", anim->name, anim->frames);
+        rc = cli_report(p->motion.anim ? p->motion.anim : source, MIMIC_ERR_INPUT, &e1);
+        goto fail;
+    }
     if (p->source_joints && (rc = apply_joints(p->source_joints, src))) goto fail;
     mimic_load_options to = {.up = p->target_up};
     mimic_error err = {{0}};

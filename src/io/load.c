@@ -86,7 +86,8 @@ mimic_result mimic_load_anim(const char *path, int nv, double fps, mimic_anim *o
         int got = out->nv;
         mimic_anim_free(out);
         return mimic_fail(err, MIMIC_ERR_INPUT,
-                          "animation has %d vertices but the mesh has %d", got, nv);
+                          "has %d vertices per frame but the mesh has %d — is it a cache of "
+                          "another mesh?", got, nv);
     }
     if (fps > 0) out->fps = fps;
     if (!(out->fps > 0)) out->fps = 30;

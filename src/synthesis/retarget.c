@@ -273,6 +273,14 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
     return r;
 }
 
+/* Records which side (0 source, 1 target) an error of mimic_retarget_create
+ * is about, for the caller to name the right file. */
+static mimic_result at_fault(mimic_error *err, int side, mimic_result r)
+{
+    if (err) err->side = side;
+    return r;
+}
+
 mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *o,
                                    mimic_error *err)
@@ -285,10 +293,12 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     const mimic_character *side[2] = {src, tgt};
     for (int s = 0; s < 2; s++) {
         if (!side[s]->mesh.nv || !side[s]->mesh.ntri)
-            return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no mesh", s ? "target" : "source");
+            return at_fault(err, s, mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no mesh",
+                                               s ? "target" : "source"));
         if (side[s]->skel.njoints == 0)
-            return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give a rigged "
-                              "character or a joints file)", s ? "target" : "source");
+            return at_fault(err, s, mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give "
+                                               "a rigged character or a joints file)",
+                                               s ? "target" : "source"));
     }
     mimic_retarget *rt = calloc(1, sizeof *rt);
     if (!rt) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -334,7 +344,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         free(wt);
         goto done;
     }
-    int m = 0, outside = 0;
+    int m = 0, outside = 0, out_side[2] = {0, 0};
     for (int j = 0; j < ms; j++) {
         used[j] = -1;
         if (match[j] < 0) {
@@ -342,6 +352,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
             append(rt->info.unmatched, sizeof rt->info.unmatched, "source", src->skel.joints[j].name);
         } else if (wn[j] < 0.5 || wt[match[j]] < 0.5) {
             outside++;
+            out_side[0] += wn[j] < 0.5;
+            out_side[1] += wt[match[j]] < 0.5;
         } else {
             used[j] = m++;
         }
@@ -356,10 +368,26 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     }
     free(wt);
     rt->info.matched = m;
-    if (m < 4) {
-        r = mimic_fail(err, MIMIC_ERR_INPUT, "only %d joints matched inside both meshes (%d outside "
-                       "a mesh); unmatched: %s", m, outside,
-                       rt->info.unmatched[0] ? rt->info.unmatched : "none");
+    /* Which side is at fault: names that do not match are the target's to
+       map; joints outside their mesh (most of them: another unit or frame
+       than the mesh's) are that side's. */
+    int named = m + outside, bad = out_side[1] >= out_side[0];
+    if (named < 4) {
+        char what[64];
+        if (named) snprintf(what, sizeof what, "only %d of its %d joint names are", named, mt);
+        else snprintf(what, sizeof what, "none of its %d joint names is", mt);
+        r = at_fault(err, 1, mimic_fail(err, MIMIC_ERR_INPUT, "%s among the source's %d — map "
+                                        "them with --joint-map {\"source name\": \"target "
+                                        "name\"}", what, ms));
+        goto done;
+    }
+    if (m < 4 || 2 * out_side[bad] > named) {
+        char what[64];
+        if (out_side[bad] == named) snprintf(what, sizeof what, "all %d", named);
+        else snprintf(what, sizeof what, "%d of the %d", out_side[bad], named);
+        r = at_fault(err, bad, mimic_fail(err, MIMIC_ERR_INPUT, "%s joints matched by name lie "
+                                          "outside its mesh (%d inside both meshes) — are they in "
+                                          "the mesh's units and frame?", what, m));
         goto done;
     }
     ps = mimic_calloc(3 * (size_t)m, sizeof(double));

@@ -14,6 +14,7 @@
 mimic_result mimic_fail(mimic_error *err, mimic_result code, const char *fmt, ...)
 {
     if (err) {
+        err->side = -1;
         va_list ap;
         va_start(ap, fmt);
         vsnprintf(err->msg, sizeof err->msg, fmt, ap);
