@@ -32,6 +32,26 @@ static double tet6(const double *a, const double *b, const double *c, const doub
            p[2] * (q[0] * r[1] - q[1] * r[0]);
 }
 
+/* Whether triangle a's sorted welded ids come before triangle b's. */
+static int tri_less(const int *weld, const int *tri, int a, int b)
+{
+    int s[2][3];
+    for (int i = 0; i < 2; i++) {
+        int *x = s[i], t = i ? b : a;
+        for (int k = 0; k < 3; k++) x[k] = weld[tri[3 * t + k]];
+        for (int j = 0; j < 2; j++)
+            for (int k = 0; k < 2 - j; k++)
+                if (x[k] > x[k + 1]) {
+                    int w = x[k];
+                    x[k] = x[k + 1];
+                    x[k + 1] = w;
+                }
+    }
+    for (int k = 0; k < 3; k++)
+        if (s[0][k] != s[1][k]) return s[0][k] < s[1][k];
+    return a < b;
+}
+
 mimic_result mimic_orient_triangles(const double *v, const int *weld, int *tri, int ntri,
                                     int *flipped, mimic_error *err)
 {
@@ -45,9 +65,10 @@ mimic_result mimic_orient_triangles(const double *v, const int *weld, int *tri, 
     int *shell = mimic_calloc(n, sizeof *shell);
     int *queue = mimic_calloc(n, sizeof *queue);
     double *box = mimic_calloc(6 * n, sizeof *box); /* per shell: lo[3], hi[3] */
-    double *vol = mimic_calloc(n, sizeof *vol);
+    double *vol = mimic_calloc(2 * n, sizeof *vol);  /* per shell: signed, absolute sum */
+    int *canon = mimic_calloc(n, sizeof *canon);     /* per shell: its canonical triangle */
     mimic_result rc = MIMIC_OK;
-    if (!he || !nb || !same || !flip || !shell || !queue || !box || !vol) {
+    if (!he || !nb || !same || !flip || !shell || !queue || !box || !vol || !canon) {
         rc = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (%d triangles)", ntri);
         goto done;
     }
@@ -82,9 +103,11 @@ mimic_result mimic_orient_triangles(const double *v, const int *weld, int *tri, 
         int head = 0, tail = 0;
         flip[seed] = 0;
         queue[tail++] = seed;
+        canon[nshell] = seed;
         while (head < tail) {
             int t = queue[head++];
             shell[t] = nshell;
+            if (tri_less(weld, tri, t, canon[nshell])) canon[nshell] = t;
             for (int e = 0; e < 3; e++) {
                 int u = nb[3 * t + e];
                 if (u < 0 || flip[u] >= 0) continue;
@@ -115,11 +138,26 @@ mimic_result mimic_orient_triangles(const double *v, const int *weld, int *tri, 
         double o[3] = {0.5 * (b[0] + b[3]), 0.5 * (b[1] + b[4]), 0.5 * (b[2] + b[5])};
         const double *p0 = v + 3 * (size_t)tri[3 * t], *p1 = v + 3 * (size_t)tri[3 * t + 1],
                      *p2 = v + 3 * (size_t)tri[3 * t + 2];
-        vol[shell[t]] += flip[t] ? tet6(p0, p2, p1, o) : tet6(p0, p1, p2, o);
+        double d = flip[t] ? tet6(p0, p2, p1, o) : tet6(p0, p1, p2, o);
+        vol[2 * shell[t]] += d;
+        vol[2 * shell[t] + 1] += fabs(d);
+    }
+    /* A flat shell (its volume rounding noise, whose sign the order of the
+       sum decides) is wound so that its canonical triangle, the one with the
+       least sorted welded ids, runs through them in ascending cyclic order:
+       arbitrary, but the same for any winding of the input. */
+    for (int s = 0; s < nshell; s++) {
+        int t = canon[s];
+        if (fabs(vol[2 * s]) > 1e-9 * vol[2 * s + 1]) {
+            vol[2 * s] = vol[2 * s] < 0 ? -1 : 1;
+            continue;
+        }
+        int x = weld[tri[3 * t]], y = weld[tri[3 * t + 1 + flip[t]]], z = weld[tri[3 * t + 2 - flip[t]]];
+        vol[2 * s] = (x < y && y < z) || (y < z && z < x) || (z < x && x < y) ? 1 : -1;
     }
     int nflip = 0;
     for (int t = 0; t < ntri; t++) {
-        if (flip[t] ^ (vol[shell[t]] < 0)) {
+        if (flip[t] ^ (vol[2 * shell[t]] < 0)) {
             int s = tri[3 * t + 1];
             tri[3 * t + 1] = tri[3 * t + 2];
             tri[3 * t + 2] = s;
@@ -136,5 +174,6 @@ done:
     free(queue);
     free(box);
     free(vol);
+    free(canon);
     return rc;
 }

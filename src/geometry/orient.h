@@ -14,8 +14,10 @@
  * repeated welded vertex, join none and are left as they are). Within a shell
  * each triangle is wound like the first one (lowest index) reached through
  * the manifold edges, breadth first; then a shell whose signed volume about
- * the centre of its bounding box is negative is flipped whole (a zero volume,
- * a flat shell, keeps its winding). Flipping (a, b, c) gives (a, c, b). The
+ * the centre of its bounding box is negative is flipped whole; a flat shell
+ * (|volume| <= 1e-9 of the sum of its triangles' |volumes|) is wound so that
+ * its triangle of least sorted welded ids runs through them in ascending
+ * cyclic order. Flipping (a, b, c) gives (a, c, b). The
  * result depends only on the triangles as unordered sets: a copy with any
  * triangles flipped gets the same winding back. *flipped (may be NULL)
  * receives the number of triangles flipped. */
