@@ -159,6 +159,139 @@ TEST(touching_parts_are_named)
     CHECK(strstr(err, "hand_l-thigh_l") != NULL);
 }
 
+/* A joints file moved by (x, y, z) -> s·(x, -z, y) when turn, else s·p, or
+ * with every name prefixed "rig:"; written to dir/name. */
+static void write_joints(const char *from, const char *path, double scale, int turn, int rename)
+{
+    mimic_skeleton s = {0};
+    mimic_up up;
+    CHECK_OK(mimic_read_joints(from, &s, &up, &e_));
+    for (int j = 0; j < s.njoints; j++) {
+        double *p = s.joints[j].pos, y = p[1];
+        if (turn) p[1] = -p[2], p[2] = y;
+        for (int k = 0; k < 3; k++) p[k] *= scale;
+        if (rename) {
+            char n[MIMIC_NAME_MAX];
+            snprintf(n, sizeof n, "rig:%.50s", s.joints[j].name);
+            memcpy(s.joints[j].name, n, sizeof n);
+        }
+    }
+    CHECK_OK(mimic_write_joints(path, &s, up, &e_));
+    mimic_skeleton_free(&s);
+}
+
+/* Runs a retarget that must fail: exit 2, one line naming `culprit` first,
+ * containing `what`, and no output written. */
+static void check_refused(const char *args, const char *culprit, const char *what)
+{
+    char a[4096], dst[512], head[600];
+    snprintf(dst, sizeof dst, "%s/refused.pc2", test_tmpdir());
+    snprintf(a, sizeof a, "retarget %s -o %s --quiet", args, dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    snprintf(head, sizeof head, "mimic: %s: ", culprit);
+    CHECK(lines(err) == 1 && !strncmp(err, head, strlen(head)) && strstr(err, what));
+    if (lines(err) != 1 || strncmp(err, head, strlen(head)) || !strstr(err, what))
+        fprintf(stderr, "  %s\n  -> %s", args, err);
+    CHECK(!exists(dst));
+}
+
+/* Errors name the file at fault and what to try: joints in other units or
+ * another frame than their mesh (either side), caches of another mesh, a
+ * source of one frame, names that do not match (then --joint-map works);
+ * and a mesh wound inward is no longer refused. */
+TEST(errors_name_the_file_at_fault)
+{
+    const char *d = test_tmpdir(), *bcn = assimp_model("X/BCN_Epileptic.X");
+    char a[4096], obj[512], js[512], cm[512], turned[512], renamed[512], map[512], pc2[512],
+        other[512], folder[512], one[512], rev[512], dst[512];
+    snprintf(obj, sizeof obj, "%s/fault.obj", d);
+    snprintf(js, sizeof js, "%s/fault.json", d);
+    snprintf(cm, sizeof cm, "%s/fault_cm.json", d);
+    snprintf(turned, sizeof turned, "%s/fault_turned.json", d);
+    snprintf(renamed, sizeof renamed, "%s/fault_renamed.json", d);
+    snprintf(map, sizeof map, "%s/fault_map.json", d);
+    snprintf(pc2, sizeof pc2, "%s/fault.pc2", d);
+    snprintf(other, sizeof other, "%s/fault_mrfixit.pc2", d);
+    snprintf(folder, sizeof folder, "%s/fault_frames/", d);
+    snprintf(one, sizeof one, "%s/fault_one.pc2", d);
+    snprintf(rev, sizeof rev, "%s/fault_inward.obj", d);
+    snprintf(dst, sizeof dst, "%s/fault_out.pc2", d);
+    snprintf(a, sizeof a, "convert %s %s", bcn, obj);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "convert %s %s", bcn, js);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "bake %s -o %s --quiet", bcn, pc2);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "bake %s -o %s --quiet", assimp_model("IQM/mrfixit.iqm"), other);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "convert %s %s --mesh %s", other, folder, assimp_model("IQM/mrfixit.iqm"));
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    write_joints(js, cm, 100, 0, 0);      /* centimetres on a mesh in metres */
+    write_joints(js, turned, 1, 1, 0);    /* z-up joints on a y-up mesh */
+    write_joints(js, renamed, 1, 0, 1);
+    FILE *f = fopen(map, "w");
+    mimic_skeleton sk = {0};
+    mimic_up up;
+    CHECK_OK(mimic_read_joints(js, &sk, &up, &e_));
+    for (int j = 0; f && j < sk.njoints; j++)
+        fprintf(f, "%s\"%s\": \"rig:%s\"", j ? ", " : "{", sk.joints[j].name, sk.joints[j].name);
+    if (f) fputs("}\n", f), fclose(f);
+    mimic_skeleton_free(&sk);
+    mimic_character c = {0};
+    CHECK_OK(mimic_load(obj, NULL, &c, &e_));
+    mimic_anim a1 = {0};
+    CHECK_OK(mimic_anim_alloc(&a1, 1, c.mesh.nv, &e_));
+    for (size_t i = 0; a1.pos && i < 3 * (size_t)c.mesh.nv; i++) a1.pos[i] = (float)c.mesh.v[i];
+    a1.fps = 30;
+    CHECK_OK(mimic_write_pc2(one, &a1, &e_));
+    mimic_anim_free(&a1);
+    for (int p = 0; p < c.mesh.npoly; p++) { /* every face wound inward */
+        int *q = c.mesh.poly_idx + c.mesh.poly_start[p] + 1;
+        for (int i = 0, j = c.mesh.poly_start[p + 1] - c.mesh.poly_start[p] - 2; i < j; i++, j--) {
+            int t = q[i];
+            q[i] = q[j];
+            q[j] = t;
+        }
+    }
+    CHECK_OK(mimic_write_obj(rev, &c.mesh, NULL, &e_));
+    mimic_character_free(&c);
+
+    char args[4096];
+    snprintf(args, sizeof args, "%s %s --target-joints %s --frames 0:2", bcn, obj, cm);
+    check_refused(args, cm, "all 54 joints matched by name lie outside its mesh");
+    CHECK(strstr(err, "units and frame") != NULL);
+    snprintf(args, sizeof args, "%s %s --target-joints %s --frames 0:2", bcn, obj, turned);
+    check_refused(args, turned, "lie outside its mesh");
+    snprintf(args, sizeof args, "%s %s --source-joints %s --anim %s --target-joints %s", obj, obj, cm,
+             pc2, js);
+    check_refused(args, cm, "outside its mesh");
+    /* A rigged target named by its own file. */
+    snprintf(args, sizeof args, "%s %s --source-joints %s --anim %s", obj, bcn, turned, pc2);
+    check_refused(args, turned, "outside its mesh");
+    snprintf(args, sizeof args, "%s %s --source-joints %s --anim %s", obj, bcn, js, other);
+    check_refused(args, other, "has 1861 vertices per frame but the mesh has 15378");
+    snprintf(args, sizeof args, "%s %s --source-joints %s --anim %s", obj, bcn, js, folder);
+    check_refused(args, folder, "vertices");
+    snprintf(args, sizeof args, "%s %s --source-joints %s", obj, bcn, js);
+    check_refused(args, obj, "1 frame; retargeting needs at least 2");
+    snprintf(args, sizeof args, "%s %s --source-joints %s --anim %s", obj, bcn, js, one);
+    check_refused(args, one, "1 frame");
+    snprintf(args, sizeof args, "%s %s --target-joints %s --frames 0:2", bcn, obj, renamed);
+    check_refused(args, renamed, "none of its 54 joint names is among the source's 54");
+    CHECK(strstr(err, "--joint-map") != NULL);
+    snprintf(a, sizeof a, "retarget %s %s --target-joints %s --joint-map %s --frames 0:2 -o %s --quiet",
+             bcn, obj, renamed, map, dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(exists(dst));
+    /* Faces wound inward: once "only 0 joints matched inside both meshes". */
+    snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 -o %s --json --quiet",
+             bcn, rev, js, dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    cJSON *o = cJSON_Parse(out);
+    CHECK(o && cJSON_GetObjectItem(o, "joints_matched")->valueint == 54);
+    cJSON_Delete(o);
+}
+
 /* render SOURCE TARGET: retargets in memory; on a shared rig the error
  * colours come from the target skinned by the same clip. */
 TEST(render_a_retarget)
@@ -238,6 +371,7 @@ int main(void)
     RUN(info_json_contract);
     RUN(retarget_frames_and_json);
     RUN(touching_parts_are_named);
+    RUN(errors_name_the_file_at_fault);
     RUN(render_a_retarget);
     RUN(joints_placed_by_registration);
     RUN(eval_self_json);
