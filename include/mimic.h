@@ -64,7 +64,8 @@ typedef struct mimic_submesh {
  *  v          nv×3 raw positions (row-major)
  *  poly_start npoly+1 offsets into poly_idx; polygon p uses
  *             poly_idx[poly_start[p] .. poly_start[p+1]-1] (raw indices)
- *  tri        ntri×3 raw vertex indices: polygons fan-triangulated, in order
+ *  tri        ntri×3 raw vertex indices: polygons fan-triangulated, in order,
+ *             each shell wound outward whatever the polygons' winding
  *  weld       nv entries: raw vertex -> welded vertex (exactly equal positions
  *             share one welded vertex; welded ids in order of first use)
  *  nwelded    number of welded vertices */
@@ -85,7 +86,12 @@ typedef struct mimic_mesh {
 void mimic_mesh_free(mimic_mesh *m);
 
 /* Builds tri from the polygons and weld/nwelded (and sub[].welded_count) from
- * the positions. Readers call it once the polygons and submeshes are set. */
+ * the positions. Readers call it once the polygons and submeshes are set.
+ * tri is then wound outward per shell (sets of triangles connected through
+ * manifold welded edges): consistently within the shell, then so that its
+ * signed volume is positive (a flat shell: a canonical winding), so a mesh
+ * and any copy with faces reversed get the same tri up to the order of a
+ * polygon's triangles. The polygons are left as they are. */
 mimic_result mimic_mesh_finish(mimic_mesh *m, mimic_error *err);
 
 /* Deep copy. */
