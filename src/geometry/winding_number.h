@@ -3,7 +3,9 @@
  * It is 1 inside and 0 outside a closed, consistently oriented surface, 1/2
  * on it, and degrades gracefully on holes, overlaps and non-manifold soups
  * (two overlapping closed meshes give 2 where both contain the point), so
- * "inside" is w >= 1/2. */
+ * "inside" is w >= 1/2. A mesh wound inward gives -1 inside, so
+ * mimic_mesh_finish winds every mesh's triangles outward first
+ * (geometry/orient.h). */
 #ifndef MIMIC_WINDING_NUMBER_H
 #define MIMIC_WINDING_NUMBER_H
 #include "mimic.h"
