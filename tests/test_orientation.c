@@ -241,6 +241,72 @@ TEST(snoutx10k)
 /* Unrigged: inside/outside and the joints of its joints file. */
 TEST(human) { check_subject(&(subject){assimp_model("Collada/human.zae"), "data/human.joints.json", NULL, 46}, 0); }
 
+/* A unit cube with three faces reversed, a tetrahedron wound inward and a
+ * flat quad: each shell comes out outward (volumes +1 and +1/6), and the
+ * flat quad's triangles are the same whichever way the file winds it. */
+static void small_mesh(mimic_mesh *m, int flat_reversed)
+{
+    static const double v[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1,
+                               3, 0, 0, 4, 0, 0, 3, 1, 0, 3, 0, 1,          /* tetrahedron */
+                               6, 0, 0, 7, 0, 0, 7, 1, 0, 6, 1, 0};         /* flat quad */
+    static const int quad[] = {0, 3, 2, 1, /* bottom, outward */ 4, 7, 6, 5, /* top, reversed */
+                               0, 1, 5, 4, 1, 2, 6, 5, /* front, right: outward */
+                               2, 6, 7, 3, /* back, reversed */ 0, 3, 7, 4 /* left, reversed */};
+    static const int tet[] = {8, 9, 10, 8, 11, 9, 8, 10, 11, 9, 11, 10}; /* all inward */
+    memset(m, 0, sizeof *m);
+    m->nv = 16;
+    m->v = mimic_calloc(48, sizeof *m->v);
+    memcpy(m->v, v, sizeof v);
+    m->npoly = 11;
+    m->poly_start = mimic_calloc(12, sizeof *m->poly_start);
+    m->poly_idx = mimic_calloc(40, sizeof *m->poly_idx);
+    int k = 0;
+    for (int p = 0; p < 11; p++) {
+        m->poly_start[p] = k;
+        int n = p < 6 || p == 10 ? 4 : 3;
+        for (int j = 0; j < n; j++)
+            m->poly_idx[k + j] = p < 6 ? quad[4 * p + j] : p < 10 ? tet[3 * (p - 6) + j]
+                                 : 12 + (flat_reversed ? (4 - j) % 4 : j);
+        k += n;
+    }
+    m->poly_start[11] = k;
+    CHECK_OK(mimic_mesh_finish(m, &e_));
+}
+
+TEST(cube_tetrahedron_flat_quad)
+{
+    mimic_mesh a, b;
+    small_mesh(&a, 0);
+    small_mesh(&b, 1);
+    double vol[2] = {0, 0};
+    for (int t = 0; t < a.ntri; t++) {
+        const double *p = a.v + 3 * a.tri[3 * t], *q = a.v + 3 * a.tri[3 * t + 1], *r = a.v + 3 * a.tri[3 * t + 2];
+        double d = (p[0] * (q[1] * r[2] - q[2] * r[1]) - p[1] * (q[0] * r[2] - q[2] * r[0]) +
+                    p[2] * (q[0] * r[1] - q[1] * r[0])) / 6;
+        if (a.tri[3 * t] < 8) vol[0] += d;
+        else if (a.tri[3 * t] < 12) vol[1] += d;
+    }
+    CHECK_NEAR(vol[0], 1, 1e-12);
+    CHECK_NEAR(vol[1], 1.0 / 6, 1e-12);
+    CHECK(a.ntri == 18 && b.ntri == 18);
+    int same = 1;
+    for (int t = 16; t < 18; t++) {   /* the flat quad's two triangles, either order */
+        int found = 0;
+        for (int u = 16; u < 18; u++) {
+            int x = b.tri[3 * u], y = b.tri[3 * u + 1], z = b.tri[3 * u + 2];
+            for (int rot = 0; rot < 3 && !found; rot++) {
+                found = a.tri[3 * t] == x && a.tri[3 * t + 1] == y && a.tri[3 * t + 2] == z;
+                int w = x;
+                x = y, y = z, z = w;
+            }
+        }
+        same &= found;
+    }
+    CHECK(same);
+    mimic_mesh_free(&a);
+    mimic_mesh_free(&b);
+}
+
 /* A file wound inward (assimp's OFF/Wuson.off): the mesh as read winds
  * outward, so its centre is inside. */
 TEST(inward_file)
@@ -266,5 +332,6 @@ int main(void)
     RUN(snoutx10k);
     RUN(human);
     RUN(inward_file);
+    RUN(cube_tetrahedron_flat_quad);
     DONE("orientation");
 }

@@ -153,6 +153,10 @@ mimic_result mimic_orient_triangles(const double *v, const int *weld, int *tri, 
             continue;
         }
         int x = weld[tri[3 * t]], y = weld[tri[3 * t + 1 + flip[t]]], z = weld[tri[3 * t + 2 - flip[t]]];
+        if (x == y || y == z || z == x) { /* a lone degenerate triangle: no area, left alone */
+            vol[2 * s] = 1;
+            continue;
+        }
         vol[2 * s] = (x < y && y < z) || (y < z && z < x) || (z < x && x < y) ? 1 : -1;
     }
     int nflip = 0;
