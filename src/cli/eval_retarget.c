@@ -347,7 +347,10 @@ int eval_retarget(int argc, char **argv)
         if (m != M_MIMIC) ro.method = MIMIC_METHOD_HARMONIC;
         if (m == M_NO_CONTEXT) ro.no_context = 1;
         mimic_retarget *rt = NULL;
-        if ((r = mimic_retarget_create(&rt, src_in, tgt_in, &ro, &err))) goto done;
+        if ((r = mimic_retarget_create(&rt, src_in, tgt_in, &ro, &err))) {
+            what = cli_pair_culprit(&p, paths[0], paths[1], &err);
+            goto done;
+        }
         for (int f = 0; f < nf && !r; f++) {
             r = mimic_retarget_frame(rt, anim.pos + f * 3 * (size_t)nvs, out[m] + f * fst, NULL, &err);
             cli_progress(method_name[m], f + 1, nf);
