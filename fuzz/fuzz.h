@@ -184,7 +184,7 @@ static inline int fuzz_character_ok(const mimic_character *c)
         if (!fuzz_clip_ok(&c->clips[i], c->skel.njoints)) return 0;
     for (int i = 0; i < c->nanims; i++)
         if (!fuzz_anim_ok(&c->anims[i])) return 0;
-    return c->up == MIMIC_UP_Y || c->up == MIMIC_UP_Z;
+    return c->up >= MIMIC_UP_Y && c->up <= MIMIC_UP_NEG_Z;   /* a direction, never unknown */
 }
 
 /* libFuzzer's entry point calls the harness's fuzz_NAME and stops at a broken

@@ -327,6 +327,35 @@ static mimic_result at_fault(mimic_error *err, int side, mimic_result r)
     return r;
 }
 
+/* Which side is at fault when the joints cannot be used: names that do not
+ * match are the target's to map; joints outside their mesh (most of them:
+ * another unit or frame than the mesh's) are that side's. named: joints
+ * matched by name; out_side: how many of those lie outside each side's mesh;
+ * inside: matched and inside both; need: the fewest `inside` the method
+ * works with. */
+static mimic_result joint_fault(int named, const int out_side[2], int inside, int ms, int mt,
+                                int need, mimic_error *err)
+{
+    int bad = out_side[1] >= out_side[0];
+    if (named < 4) {
+        char what[64];
+        if (named) snprintf(what, sizeof what, "only %d of its %d joint names are", named, mt);
+        else snprintf(what, sizeof what, "none of its %d joint names is", mt);
+        return at_fault(err, 1, mimic_fail(err, MIMIC_ERR_INPUT, "%s among the source's %d — map "
+                                           "them with --joint-map {\"source name\": \"target "
+                                           "name\"}", what, ms));
+    }
+    if (inside < need || 2 * out_side[bad] > named) {
+        char what[64];
+        if (out_side[bad] == named) snprintf(what, sizeof what, "all %d", named);
+        else snprintf(what, sizeof what, "%d of the %d", out_side[bad], named);
+        return at_fault(err, bad, mimic_fail(err, MIMIC_ERR_INPUT, "%s joints matched by name lie "
+                                             "outside its mesh (%d inside both meshes) — are they "
+                                             "in the mesh's units and frame?", what, inside));
+    }
+    return MIMIC_OK;
+}
+
 /* The skinned method (rig/skinned.h): joints matched by name (or map), no
  * harmonic basis. */
 static mimic_result skinned_create(mimic_retarget **out, const mimic_character *src,
@@ -363,10 +392,27 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
         }
     }
     rt->info.matched = m;
-    mimic_result r = MIMIC_OK;
-    if (m < 1)
-        r = mimic_fail(err, MIMIC_ERR_INPUT, "no joint matched by name; unmatched: %s (give a "
-                       "--joint-map)", rt->info.unmatched[0] ? rt->info.unmatched : "none");
+    /* Joints outside their mesh are fine here (IK goals skin nothing), but
+     * most of them outside means another unit or frame. */
+    int threads = o->threads > 0 ? o->threads : 2, out_side[2] = {0, 0};
+    double *wn[2] = {mimic_calloc((size_t)ms, sizeof(double)), mimic_calloc((size_t)mt, sizeof(double))};
+    double *pos[2] = {mimic_calloc(3 * (size_t)ms, sizeof(double)), mimic_calloc(3 * (size_t)mt, sizeof(double))};
+    mimic_result r = !wn[0] || !wn[1] || !pos[0] || !pos[1] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
+                                                          : MIMIC_OK;
+    for (int s = 0; s < 2 && !r; s++) {
+        const mimic_character *c = s ? tgt : src;
+        for (int j = 0; j < c->skel.njoints; j++) memcpy(pos[s] + 3 * j, c->skel.joints[j].pos, 3 * sizeof(double));
+        r = mimic_winding_numbers(c->mesh.v, c->mesh.tri, c->mesh.ntri, pos[s], c->skel.njoints, threads,
+                                  wn[s], err);
+    }
+    int inside = 0;
+    for (int j = 0; j < ms && !r; j++) {
+        if (match[j] < 0) continue;
+        int os = fabs(wn[0][j]) < 0.5, ot = fabs(wn[1][match[j]]) < 0.5;
+        out_side[0] += os, out_side[1] += ot, inside += !os && !ot;
+    }
+    for (int s = 0; s < 2; s++) free(wn[s]), free(pos[s]);
+    if (!r) r = joint_fault(m, out_side, inside, ms, mt, 1, err);
     if (!r) r = mimic_skinned_create(rt->sk, src, tgt, match, o, &rt->info, err);
     free(match);
     if (r) {
@@ -472,28 +518,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     }
     free(wt);
     rt->info.matched = m;
-    /* Which side is at fault: names that do not match are the target's to
-       map; joints outside their mesh (most of them: another unit or frame
-       than the mesh's) are that side's. */
-    int named = m + outside, bad = out_side[1] >= out_side[0];
-    if (named < 4) {
-        char what[64];
-        if (named) snprintf(what, sizeof what, "only %d of its %d joint names are", named, mt);
-        else snprintf(what, sizeof what, "none of its %d joint names is", mt);
-        r = at_fault(err, 1, mimic_fail(err, MIMIC_ERR_INPUT, "%s among the source's %d — map "
-                                        "them with --joint-map {\"source name\": \"target "
-                                        "name\"}", what, ms));
-        goto done;
-    }
-    if (m < 4 || 2 * out_side[bad] > named) {
-        char what[64];
-        if (out_side[bad] == named) snprintf(what, sizeof what, "all %d", named);
-        else snprintf(what, sizeof what, "%d of the %d", out_side[bad], named);
-        r = at_fault(err, bad, mimic_fail(err, MIMIC_ERR_INPUT, "%s joints matched by name lie "
-                                          "outside its mesh (%d inside both meshes) — are they in "
-                                          "the mesh's units and frame?", what, m));
-        goto done;
-    }
+    if ((r = joint_fault(m + outside, out_side, m, ms, mt, 4, err))) goto done;
     ps = mimic_calloc(3 * (size_t)m, sizeof(double));
     pt = mimic_calloc(3 * (size_t)m, sizeof(double));
     parent = mimic_calloc((size_t)m, sizeof(int));
