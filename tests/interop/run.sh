@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Blender interop: builds tests/interop/gen_fixtures.c against build/libmimic.a,
 # writes a real baked clip (mrfixit.iqm) as OBJ + PC2 + MDD + GLB, and has
-# Debian's Blender import and play them (blender_check.py). The last line is
+# Debian's Blender import and play them (blender_check.py); then rigged GLBs
+# of automatic skin weights, posed in Blender (skin_check.py). The last line is
 # "interop: N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
@@ -39,4 +40,31 @@ fi
 pass=$(sed -E 's/^blender: ([0-9]+) passed.*/\1/' <<<"$line")
 fail=$(sed -E 's/.*passed, ([0-9]+) failed$/\1/' <<<"$line")
 if [ "$rc" -ne 0 ] && [ "$fail" -eq 0 ]; then fail=1; fi
+# Rigged GLBs of mimic_auto_skin (skin_check.py): mrfixit re-skinned, and the
+# MakeHuman body on its joints file (y-up, 57,592 vertices).
+if ! cc -std=c11 -O2 -Wall -Wextra -Werror -Iinclude tests/interop/gen_skin_fixture.c build/libmimic.a \
+        $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lm -pthread \
+        -o "$tmp/gen_skin_fixture"; then
+  echo "FAIL cannot build tests/interop/gen_skin_fixture"; fail=$((fail + 1)); finish
+fi
+models=${MIMIC_ASSIMP_MODELS:-/usr/share/assimp/models}
+for fx in "mrfixit $models/IQM/mrfixit.iqm" "human $models/Collada/human.zae data/human.joints.json"; do
+  set -- $fx
+  mkdir -p "$tmp/$1"
+  if ! "$tmp/gen_skin_fixture" "$tmp/$1" "${@:2}"; then
+    echo "FAIL gen_skin_fixture $1"; fail=$((fail + 1)); continue
+  fi
+  out=$(timeout 600 blender -b --factory-startup --python-exit-code 1 \
+          -P tests/interop/skin_check.py -- "$tmp/$1" 2>&1); rc=$?
+  printf '%s\n' "$out" | grep -E '^(ok  |FAIL) ' | sed "s/^\(ok  \|FAIL\) /&skin $1: /"
+  line=$(printf '%s\n' "$out" | grep -E '^blender: [0-9]+ passed, [0-9]+ failed$' | tail -n 1)
+  if [ -z "$line" ]; then
+    printf '%s\n' "$out" | tail -n 30
+    echo "FAIL blender crashed on the $1 skin check (exit $rc)"; fail=$((fail + 1)); continue
+  fi
+  p=$(sed -E 's/^blender: ([0-9]+) passed.*/\1/' <<<"$line")
+  f=$(sed -E 's/.*passed, ([0-9]+) failed$/\1/' <<<"$line")
+  [ "$rc" -ne 0 ] && [ "$f" -eq 0 ] && f=1
+  pass=$((pass + p)); fail=$((fail + f))
+done
 finish
