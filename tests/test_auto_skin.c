@@ -1,6 +1,10 @@
 /* mimic_auto_skin (bone heat): weights' invariants, a two-bone cylinder,
  * winding invariance, soups, joints outside the mesh, the quality against
  * the cube2 rigs' own weights (mimic_eval_skin) and the rigged GLB. */
+#include <cjson/cJSON.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
 #include "check.h"
 #include "eval/skin_eval.h"
 #include "util/util.h"
@@ -347,6 +351,99 @@ TEST(glb_skinned) {
     mimic_character_free(&c);
 }
 
+/* ---------------------------------------------------------------- CLI */
+
+static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
+static char out[1 << 16], errs[1 << 12];
+
+/* Runs "mimic ARGS" into out / errs; returns the exit code. */
+static int run(const char *args) {
+    char cmd[4096], ef[512];
+    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
+    FILE *p = popen(cmd, "r");
+    if (!p) return -1;
+    size_t n = fread(out, 1, sizeof out - 1, p);
+    out[n] = 0;
+    while (fgetc(p) != EOF) {}
+    int st = pclose(p);
+    FILE *e = fopen(ef, "r");
+    size_t m = e ? fread(errs, 1, sizeof errs - 1, e) : 0;
+    errs[m] = 0;
+    if (e) fclose(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int one_line_naming(const char *what) {
+    const char *nl = strchr(errs, '\n');
+    return !strncmp(errs, "mimic: ", 7) && nl && !nl[1] && strstr(errs, what) != NULL;
+}
+
+static double jnum(const cJSON *o, const char *k) {
+    const cJSON *v = cJSON_GetObjectItem(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : -1;
+}
+
+TEST(cli_skin) {
+    char a[2048], glb[512];
+    struct stat st;
+    snprintf(glb, sizeof glb, "%s/cli.glb", test_tmpdir());
+    snprintf(a, sizeof a, "skin %s -o %s --json", assimp_model("IQM/mrfixit.iqm"), glb);
+    CHECK(run(a) == 0);
+    cJSON *j = cJSON_Parse(out);
+    CHECK(j && jnum(j, "vertices_raw") == 1861 && jnum(j, "vertices_welded") == 1504 &&
+          jnum(j, "joints") == 75 && jnum(j, "deforming") == 48 && jnum(j, "max_influences") <= 4 &&
+          jnum(j, "seconds") > 0);
+    CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "rig"));
+    cJSON_Delete(j);
+    CHECK(stat(glb, &st) == 0 && st.st_size > 1000);
+    /* A joints file: the joints inside the mesh deform (46 of MakeHuman's 54;
+       the others sit on the skin or outside it). */
+    snprintf(a, sizeof a, "skin %s --joints data/human.joints.json -o %s --json",
+             assimp_model("Collada/human.zae"), glb);
+    CHECK(run(a) == 0);
+    j = cJSON_Parse(out);
+    CHECK(j && jnum(j, "vertices_raw") == 57592 && jnum(j, "vertices_welded") == 14444 &&
+          jnum(j, "joints") == 54 && jnum(j, "deforming") == 46);
+    CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "joints file"));
+    cJSON_Delete(j);
+    /* Bad input: exit 2, one line naming the file at fault, nothing written. */
+    char none[512];
+    snprintf(none, sizeof none, "%s/none.glb", test_tmpdir());
+    snprintf(a, sizeof a, "skin %s -o %s", assimp_model("OBJ/box.obj"), none);
+    CHECK(run(a) == 2 && one_line_naming("box.obj") && strstr(errs, "--joints"));
+    snprintf(a, sizeof a, "skin %s --joints %s/missing.json -o %s", assimp_model("IQM/mrfixit.iqm"),
+             test_tmpdir(), none);
+    CHECK(run(a) == 2 && one_line_naming("missing.json"));
+    CHECK(stat(none, &st) != 0);
+    CHECK(run("skin") == 1);
+    snprintf(a, sizeof a, "skin %s", assimp_model("IQM/mrfixit.iqm"));
+    CHECK(run(a) == 1);   /* no -o */
+}
+
+TEST(cli_eval_skin) {
+    char a[2048];
+    snprintf(a, sizeof a, "eval skin %s --anim %s --json", assimp_model("IQM/mrfixit.iqm"),
+             cube2_model("snoutx10k/taunt.md5anim.iqm"));
+    CHECK(run(a) == 0);
+    cJSON *j = cJSON_Parse(out), *clips = j ? cJSON_GetObjectItem(j, "clips") : NULL;
+    CHECK(j && jnum(j, "vertices") == 1504 && jnum(j, "deforming") == 48 && jnum(j, "height") > 7);
+    CHECK(j && jnum(j, "mean") > 0 && jnum(j, "mean") <= 0.0024 && jnum(j, "max") >= jnum(j, "mean"));
+    CHECK(cJSON_GetArraySize(clips) == 2);
+    cJSON *c0 = cJSON_GetArrayItem(clips, 0);
+    CHECK(c0 && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(c0, "name")), "idle") &&
+          jnum(c0, "frames") == 101);
+    cJSON_Delete(j);
+    snprintf(a, sizeof a, "eval skin %s --clip taunt --anim %s", assimp_model("IQM/mrfixit.iqm"),
+             cube2_model("snoutx10k/taunt.md5anim.iqm"));
+    CHECK(run(a) == 0 && strstr(out, "taunt") && !strstr(out, "idle"));
+    snprintf(a, sizeof a, "eval skin %s --clip nope", assimp_model("IQM/mrfixit.iqm"));
+    CHECK(run(a) == 2 && one_line_naming("mrfixit.iqm"));
+    snprintf(a, sizeof a, "eval skin %s", assimp_model("OBJ/box.obj"));
+    CHECK(run(a) == 2 && one_line_naming("box.obj"));
+    CHECK(run("eval skin --help") == 0 && strstr(out, "usage: mimic eval skin"));
+}
+
 int main(void) {
     RUN(two_bone_cylinder);
     RUN(winding_invariance);
@@ -355,5 +452,7 @@ int main(void) {
     RUN(quality_mrfixit);
     RUN(quality_snoutx10k);
     RUN(glb_skinned);
+    RUN(cli_skin);
+    RUN(cli_eval_skin);
     DONE("test_auto_skin");
 }

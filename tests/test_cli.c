@@ -46,7 +46,7 @@ static char out[1 << 20], err[1 << 16];
 TEST(help_for_every_command)
 {
     static const char *cmds[] = {"info", "bake", "convert", "retarget", "eval self", "render",
-                                 "view", "joints", "segment"};
+                                 "view", "joints", "segment", "skin", "eval skin"};
     CHECK(run("--help", out, sizeof out, err, sizeof err) == 0);
     CHECK(strstr(out, "usage: mimic") != NULL);
     for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
