@@ -131,12 +131,13 @@ TEST(two_bone_cylinder) {
     CHECK(d[(size_t)(41 * 24) * 3] > 0.999 && d[(size_t)(41 * 24 + 1) * 3 + 1] > 0.999);   /* cap centres */
     CHECK(lo_end > 0.99);
     CHECK(hi_end > 0.99);
-    /* A blend around the joint, not a cut nor a spread: measured 4 rings
-       (z 0.95–1.10, w 0.03, 0.20, 0.80, 0.97: half a radius each side),
-       symmetric about the joint (the ring at z = 1 ties and stays with the
-       lower bone, which ends there). */
+    /* A blend around the joint, not a cut nor a spread, symmetric about it
+       (the ring at z = 1 ties between the two collinear bones and shares):
+       measured on the rings at z 0.90–1.10: 0.012, 0.080, 0.5, 0.920,
+       0.988, 5 rings strictly between 0.01 and 0.99. */
     CHECK(blend >= 3 && blend <= 6);
-    CHECK_NEAR(d[(size_t)(20 * 24) * 3 + 1] + d[(size_t)(21 * 24) * 3 + 1], 1, 0.01);
+    CHECK_NEAR(d[(size_t)(20 * 24) * 3 + 1], 0.5, 1e-6);
+    CHECK_NEAR(d[(size_t)(19 * 24) * 3 + 1] + d[(size_t)(21 * 24) * 3 + 1], 1, 0.01);
     CHECK(monotone);
     /* One influence more than needed is never kept. */
     CHECK(d[2] == 0);

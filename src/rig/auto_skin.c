@@ -28,9 +28,11 @@
  *    influences (mean error on punch+forward: mrfixit 0.34% → 0.24%,
  *    snoutx10k 1.1% → 0.6%);
  *  - a vertex whose nearest points on two bones coincide at the joint where
- *    one ends and the next starts goes to the one ending there;
+ *    one ends and the next turns away goes to the one ending there;
  *  - bones bridge weightless helper joints when they stay inside the body,
- *    and leaf bones continue their parent's direction (mimic_auto_skin_bones). */
+ *    leaf bones continue their parent's direction, pivots hand their bones
+ *    to their parent and twins are points (mimic_auto_skin_bones; all 34
+ *    clips: mrfixit 0.333% → 0.295%). */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -45,6 +47,7 @@
 #define COT_MIN 1e-3    /* keeps obtuse and sliver triangles' edges coupled */
 #define COT_MAX 1e3
 #define MAX_TESTS 16    /* nearest bones tried for visibility per vertex */
+#define COLLINEAR_COS 0.9   /* ties between bones within 26° share the heat */
 
 typedef struct bone { double a[3], b[3]; int owner; } bone;
 
@@ -96,14 +99,25 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
         /* A pivot, a joint on its deforming parent's position (mrfixit's
            hip joints on the hips), hands its bones to the parent: they lie
            in the parent's body, and the pivot's swing would carry the
-           pelvis with the leg (all 34 clips: mrfixit 0.333% → 0.307%). */
+           pelvis with the leg. */
         int o = p, q = s->joints[p].parent;
         if (q >= 0 && DEF(q)) {
             double d2 = 0;
             for (int k = 0; k < 3; k++) d2 += (jp[3 * p + k] - jp[3 * q + k]) * (jp[3 * p + k] - jp[3 * q + k]);
             if (d2 <= pivot * pivot) o = q;
         }
-        for (int c = p + 1; c < n; c++) {
+        /* A twin, a joint on a deforming sibling that carries a deforming
+           chain (mrfixit's Finger.R.003 control joint on the thumb's
+           Finger1.R.003), is a point: its bone to a weightless leaf would
+           run along the sibling's chain and take it over. */
+        int twin = 0;
+        for (int b = 0; b < n && !any_def && !twin; b++) {
+            if (b == p || s->joints[b].parent != s->joints[p].parent || !DEF(b)) continue;
+            double d2 = 0;
+            for (int k = 0; k < 3; k++) d2 += (jp[3 * p + k] - jp[3 * b + k]) * (jp[3 * p + k] - jp[3 * b + k]);
+            for (int c = b + 1; c < n && d2 <= pivot * pivot && !twin; c++) twin = s->joints[c].parent == b && DEF(c);
+        }
+        for (int c = p + 1; c < n && !twin; c++) {
             if (s->joints[c].parent != p) continue;
             if (!DEF(c) && (any_def || !is_leaf(s, c))) continue;
             put_bone(seg, owner, &nb, jp + 3 * p, jp + 3 * c, o);
@@ -126,7 +140,7 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
            surface (a fingertip, a toe); a point without a parent bone. */
         double end[3];
         memcpy(end, jp + 3 * p, sizeof end);
-        if (q >= 0) {
+        if (q >= 0 && !twin) {
             double d[3], len = 0;
             for (int k = 0; k < 3; k++) { d[k] = jp[3 * p + k] - jp[3 * q + k]; len += d[k] * d[k]; }
             len = sqrt(len);
@@ -143,12 +157,20 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
     return nb;
 }
 
-/* For bones x and y meeting end to start at a joint: +1 when x is the one
- * ending there, −1 when y is; 0 when they do not meet so. */
+/* For bones x and y meeting end to start at a joint at an angle: +1 when x
+ * is the one ending there, −1 when y is; 0 when they do not meet so or run
+ * on nearly straight (within COLLINEAR_COS: a knee, not a hip). */
 static int ends_at_joint(const bone *x, const bone *y) {
-    if (!memcmp(x->b, y->a, sizeof x->b)) return 1;
-    if (!memcmp(y->b, x->a, sizeof y->b)) return -1;
-    return 0;
+    int r = 0;
+    if (!memcmp(x->b, y->a, sizeof x->b)) r = 1;
+    else if (!memcmp(y->b, x->a, sizeof y->b)) r = -1;
+    double uu = 0, vv = 0, uv = 0;
+    for (int k = 0; k < 3; k++) {
+        double u = x->b[k] - x->a[k], v = y->b[k] - y->a[k];
+        uu += u * u; vv += v * v; uv += u * v;
+    }
+    if (r && uu > 0 && vv > 0 && fabs(uv) > COLLINEAR_COS * sqrt(uu * vv)) return 0;
+    return r;
 }
 
 /* Per welded vertex: the nearest bone, and the nearest one it sees. */
@@ -185,11 +207,12 @@ static void *vis_run(void *arg) {
                 J->vis_d2[i] = d2[best];
                 /* A tie with another joint's bone: a vertex beyond a joint
                    that ends one bone and starts the next is nearest to both
-                   at the joint itself. It stays with the bone ending there
-                   (a waist vertex above the hip joint with the pelvis, not
-                   the thigh; measured better on the cube2 rigs than sharing
-                   or a bisecting plane); other ties share the heat, as in
-                   Baran's paper. */
+                   at the joint itself. Where the bones turn (a waist vertex
+                   above the hip joint) it stays with the bone ending there,
+                   the pelvis, not the thigh; along a straight chain (a knee
+                   ring) and in other ties the two share the heat, as in
+                   Baran's paper (measured on the cube2 rigs against sharing
+                   or a bisecting plane everywhere). */
                 for (int b = 0; b < J->nb; b++)
                     if (b != best && d2[b] >= 0 && d2[b] <= d2[best] * (1 + 1e-6) &&
                         J->bones[b].owner != J->bones[best].owner) {

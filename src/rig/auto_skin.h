@@ -14,7 +14,9 @@
  *  - a → p from p's nearest deforming ancestor a when p's parent does not
  *    deform, if the segment crosses no surface of bvh (NULL: never);
  *  - for p with no child bone: from p along its parent bone's direction for
- *    that bone's length, stopped at the surface (a point without a parent).
+ *    that bone's length, stopped at the surface (a point without a parent);
+ *  - a twin, p on (within 100·eps of) a deforming sibling that has deforming
+ *    children, has no bone to weightless leaves and no extension: a point.
  * eps: the surface tolerance (model units). seg (≥ 3·njoints×6: a then b)
  * and owner (≥ 3·njoints) receive the bones. Returns their count. */
 int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
