@@ -93,9 +93,6 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
         int any_def = 0, made = 0;
         for (int c = p + 1; c < n; c++)
             if (s->joints[c].parent == p && DEF(c)) any_def = 1;
-        /* Bones to the deforming children; to the non-deforming leaves (a
-           hand joint whose skin sits on an IK goal) only when there are no
-           deforming children, so a weapon socket does not claim the hand. */
         /* A pivot, a joint on its deforming parent's position (mrfixit's
            hip joints on the hips), hands its bones to the parent: they lie
            in the parent's body, and the pivot's swing would carry the
@@ -117,6 +114,9 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
             for (int k = 0; k < 3; k++) d2 += (jp[3 * p + k] - jp[3 * b + k]) * (jp[3 * p + k] - jp[3 * b + k]);
             for (int c = b + 1; c < n && d2 <= pivot * pivot && !twin; c++) twin = s->joints[c].parent == b && DEF(c);
         }
+        /* Bones to the deforming children; to the non-deforming leaves (a
+           hand joint whose skin sits on an IK goal) only when there are no
+           deforming children, so a weapon socket does not claim the hand. */
         for (int c = p + 1; c < n && !twin; c++) {
             if (s->joints[c].parent != p) continue;
             if (!DEF(c) && (any_def || !is_leaf(s, c))) continue;
@@ -169,7 +169,7 @@ static int ends_at_joint(const bone *x, const bone *y) {
         double u = x->b[k] - x->a[k], v = y->b[k] - y->a[k];
         uu += u * u; vv += v * v; uv += u * v;
     }
-    if (r && uu > 0 && vv > 0 && fabs(uv) > COLLINEAR_COS * sqrt(uu * vv)) return 0;
+    if (r && uu > 0 && vv > 0 && uv > COLLINEAR_COS * sqrt(uu * vv)) return 0;
     return r;
 }
 
