@@ -398,15 +398,27 @@ TEST(cli_skin) {
     CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "rig"));
     cJSON_Delete(j);
     CHECK(stat(glb, &st) == 0 && st.st_size > 1000);
-    /* A joints file: the joints inside the mesh deform (46 of MakeHuman's 54;
-       the others sit on the skin or outside it). */
+    /* A joints file: the joints that lie inside the mesh with their bone
+       from the parent deform (35 of MakeHuman's 54: not the face's, on the
+       skin, nor the thumb tips), and mrfixit's own joints as a joints file
+       leave out its IK goals hung under the spine (ArmIK, SpineIK2),
+       ElbowRot poles and other helpers (68 of 75). */
     snprintf(a, sizeof a, "skin %s --joints data/human.joints.json -o %s --json",
              assimp_model("Collada/human.zae"), glb);
     CHECK(run(a) == 0);
     j = cJSON_Parse(out);
     CHECK(j && jnum(j, "vertices_raw") == 57592 && jnum(j, "vertices_welded") == 14444 &&
-          jnum(j, "joints") == 54 && jnum(j, "deforming") == 46);
+          jnum(j, "joints") == 54 && jnum(j, "deforming") == 35);
     CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "joints file"));
+    cJSON_Delete(j);
+    char jf[512];
+    snprintf(jf, sizeof jf, "%s/mrfixit.json", test_tmpdir());
+    snprintf(a, sizeof a, "convert %s %s", assimp_model("IQM/mrfixit.iqm"), jf);
+    CHECK(run(a) == 0);
+    snprintf(a, sizeof a, "skin %s --joints %s -o %s --json", assimp_model("IQM/mrfixit.iqm"), jf, glb);
+    CHECK(run(a) == 0);
+    j = cJSON_Parse(out);
+    CHECK(j && jnum(j, "joints") == 75 && jnum(j, "deforming") == 68);
     cJSON_Delete(j);
     /* Bad input: exit 2, one line naming the file at fault, nothing written. */
     char none[512];

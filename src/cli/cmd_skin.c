@@ -8,7 +8,7 @@
 
 #include "cli/cli.h"
 #include "context/segment.h"
-#include "geometry/winding_number.h"
+#include "rig/auto_skin.h"
 #include "util/util.h"
 
 static const char *help =
@@ -19,8 +19,9 @@ static const char *help =
     "(JOINTS_0/WEIGHTS_0, inverse bind matrices) and the joint hierarchy, which\n"
     "Blender imports as an armature with vertex groups. Joints come from J.json, or\n"
     "from MESH's own rig (a rigged file is re-skinned: the joints that carry its\n"
-    "weights deform). With a joints file, the joints inside the mesh deform (IK\n"
-    "goals and sockets outside it take no weight); all of them if none is inside.\n\n"
+    "weights deform). With a joints file, a joint deforms when it and its bone from\n"
+    "its parent lie inside the mesh (IK goals hung under the spine and sockets\n"
+    "outside take no weight); all of them if none does.\n\n"
     "  --joints J          joints file (see mimic info) in MESH's space\n"
     "  -o PATH             output .glb (written atomically)\n"
     "  --heat C            bone heat c in H = c/d^2 (default 2)\n"
@@ -63,7 +64,6 @@ int cmd_skin(int argc, char **argv) {
     if (r) return cli_report(path, r, &err);
     const char *what = path;   /* the file blamed for a failure */
     unsigned char *def = NULL;
-    double *wn = NULL;
     mimic_skin w = {0};
     int rc = 0;
     if (joints) {
@@ -89,22 +89,12 @@ int cmd_skin(int argc, char **argv) {
     }
     int n = c.skel.njoints, ndef = 0;
     def = mimic_calloc((size_t)n, 1);
-    wn = mimic_calloc((size_t)n, sizeof *wn);
-    double *jp = mimic_calloc(3 * (size_t)n, sizeof *jp);
-    if (!def || !wn || !jp) {
-        free(jp);
+    if (!def) {
         rc = cli_report(path, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
         goto done;
     }
-    if (joints) {
-        for (int j = 0; j < n; j++) memcpy(jp + 3 * j, c.skel.joints[j].pos, 3 * sizeof(double));
-        r = mimic_winding_numbers(c.mesh.v, c.mesh.tri, c.mesh.ntri, jp, n, o.threads > 0 ? o.threads : 2, wn, &err);
-        for (int j = 0; j < n && !r; j++) ndef += def[j] = wn[j] >= 0.5;
-        if (!r && ndef == 0) memset(def, 1, (size_t)n);
-    } else {
-        mimic_deforming_joints(&c, def);
-    }
-    free(jp);
+    if (joints) r = mimic_inside_joints(&c.mesh, &c.skel, o.threads, def, &err);
+    else mimic_deforming_joints(&c, def);
     if (r) {
         rc = cli_report(path, r, &err);
         goto done;
@@ -148,7 +138,6 @@ int cmd_skin(int argc, char **argv) {
 done:
     mimic_skin_free(&w);
     free(def);
-    free(wn);
     mimic_character_free(&c);
     return rc;
 }

@@ -27,4 +27,15 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
  * largest positive weights, renormalised to sum 1, copied to each raw copy. */
 mimic_result mimic_auto_skin_finish(const mimic_mesh *m, const double *X, int ncol, const int *col,
                                     int njoints, int kmax, mimic_skin *out, mimic_error *err);
+/* Default deforming flags for a joints file (no artist weights to say
+ * which joints deform): def[j] = 1 when joint j and the points at 1/4, 1/2
+ * and 3/4 of the segment from its parent are inside m (generalized winding
+ * number ≥ 1/2, so polygon soups work). IK goals and poles hung under the
+ * spine, whose segments leave the body, and sockets outside it take no
+ * weight. All 1 when no joint qualifies. Measured with the cube2 rigs' own
+ * joints as a joints file (every joint, helpers included): mrfixit 0.71%,
+ * snoutx10k 1.11% over the cube2 clips, against 1.34% and 2.63% for the joints
+ * inside alone (the rigs' own deforming sets: 0.30% and 0.58%). */
+mimic_result mimic_inside_joints(const mimic_mesh *m, const mimic_skeleton *s, int threads,
+                                 unsigned char *def, mimic_error *err);
 #endif
