@@ -279,6 +279,52 @@ TEST(joint_outside) {
     mimic_mesh_free(&m);
 }
 
+/* One joint (a point bone) takes everything; degenerate triangles (three
+ * collinear corners, a repeated corner) and an isolated vertex do not break
+ * the system; bad meshes are refused. */
+TEST(point_bone_and_degenerate) {
+    mimic_mesh m = {0};
+    cylinder(&m, 0, 0, 0, 2, 0.2, 11, 8, 0, 0);
+    int base = m.nv, np = m.npoly;
+    m.v = mimic_realloc(m.v, 3 * (size_t)(m.nv + 4), sizeof *m.v);
+    double extra[12] = {1, 0, 0, 1.5, 0, 0, 2, 0, 0, 5, 5, 5};   /* collinear, then isolated */
+    memcpy(m.v + 3 * (size_t)m.nv, extra, sizeof extra);
+    m.nv += 4;
+    m.poly_start = mimic_realloc(m.poly_start, (size_t)np + 3, sizeof *m.poly_start);
+    m.poly_idx = mimic_realloc(m.poly_idx, 3 * (size_t)np + 6, sizeof *m.poly_idx);
+    int tris[6] = {base, base + 1, base + 2, 0, 0, 1};
+    memcpy(m.poly_idx + 3 * np, tris, sizeof tris);
+    m.poly_start[np + 1] = 3 * np + 3;
+    m.poly_start[np + 2] = 3 * np + 6;
+    m.npoly += 2;
+    finish(&m);
+    double pos[3] = {0, 0, 1};
+    mimic_skeleton s = {0};
+    skeleton(&s, 1, pos, NULL);
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, NULL, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 1, 4) == 0);
+    mimic_skin_free(&w);
+    double two[6] = {0, 0, 0.5, 0, 0, 1.5};
+    mimic_skeleton_free(&s);
+    skeleton(&s, 2, two, NULL);
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, NULL, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 2, 4) == 0);
+    double *d = dense(&w, 2);
+    CHECK(d[0] > 0.99 && d[2 * (size_t)(10 * 8) + 1] > 0.99);   /* bottom and top rings */
+    free(d);
+    mimic_skin_free(&w);
+    mimic_error err = {{0}};
+    mimic_mesh empty = {0};
+    CHECK(mimic_auto_skin(&empty, NULL, &s, NULL, NULL, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    mimic_skeleton none = {0};
+    CHECK(mimic_auto_skin(&m, NULL, &none, NULL, NULL, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    double bad[6] = {0, 0, NAN, 0, 0, 1};
+    CHECK(mimic_auto_skin(&m, NULL, &s, bad, NULL, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&m);
+}
+
 /* The cube2 rigs against their own weights (tuned on punch and forward;
  * these clips held out). Measured: mrfixit idle 0.173% (max 5.06), taunt
  * 0.208%; snoutx10k pain 0.438%, taunt 0.451% of the height. */
@@ -462,6 +508,7 @@ int main(void) {
     RUN(winding_invariance);
     RUN(soup_components);
     RUN(joint_outside);
+    RUN(point_bone_and_degenerate);
     RUN(quality_mrfixit);
     RUN(quality_snoutx10k);
     RUN(glb_skinned);
