@@ -325,9 +325,9 @@ TEST(point_bone_and_degenerate) {
     mimic_mesh_free(&m);
 }
 
-/* The cube2 rigs against their own weights (tuned on punch and forward;
- * these clips held out). Measured: mrfixit idle 0.173% (max 5.06), taunt
- * 0.208%; snoutx10k pain 0.438%, taunt 0.451% of the height. */
+/* The cube2 rigs against their own weights (heat and sharpening tuned on
+ * punch and forward). Measured: mrfixit idle 0.160% (max 5.06), taunt
+ * 0.196%; snoutx10k pain 0.214% (max 5.31), taunt 0.200% of the height. */
 static void quality(const char *model, const char *const *clips, int nclips, double bar) {
     mimic_character c;
     CHECK_OK(mimic_load(model, NULL, &c, &e_));
@@ -350,12 +350,12 @@ static void quality(const char *model, const char *const *clips, int nclips, dou
 
 TEST(quality_mrfixit) {
     const char *clips[] = {"snoutx10k/taunt.md5anim.iqm"};
-    quality(assimp_model("IQM/mrfixit.iqm"), clips, 1, 0.0024);   /* measured 0.183% pooled (idle + taunt) */
+    quality(assimp_model("IQM/mrfixit.iqm"), clips, 1, 0.0021);   /* measured 0.170% pooled (idle + taunt) */
 }
 
 TEST(quality_snoutx10k) {
     const char *clips[] = {"snoutx10k/pain.md5anim.iqm", "snoutx10k/taunt.md5anim.iqm"};
-    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0055);   /* measured 0.447% pooled */
+    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0026);   /* measured 0.205% pooled */
 }
 
 /* The rigged GLB: valid glTF, and it reads back through assimp with the
@@ -487,7 +487,7 @@ TEST(cli_eval_skin) {
     CHECK(run(a) == 0);
     cJSON *j = cJSON_Parse(out), *clips = j ? cJSON_GetObjectItem(j, "clips") : NULL;
     CHECK(j && jnum(j, "vertices") == 1504 && jnum(j, "deforming") == 48 && jnum(j, "height") > 7);
-    CHECK(j && jnum(j, "mean") > 0 && jnum(j, "mean") <= 0.0024 && jnum(j, "max") >= jnum(j, "mean"));
+    CHECK(j && jnum(j, "mean") > 0 && jnum(j, "mean") <= 0.0021 && jnum(j, "max") >= jnum(j, "mean"));
     CHECK(cJSON_GetArraySize(clips) == 2);
     cJSON *c0 = cJSON_GetArrayItem(clips, 0);
     CHECK(c0 && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(c0, "name")), "idle") &&

@@ -32,7 +32,9 @@
  *  - bones bridge weightless helper joints when they stay inside the body,
  *    leaf bones continue their parent's direction, pivots hand their bones
  *    to their parent and twins are points (mimic_auto_skin_bones; all 34
- *    clips: mrfixit 0.333% → 0.295%). */
+ *    clips: mrfixit 0.333% → 0.295%);
+ *  - separate pieces that one joint dominates move rigidly with it
+ *    (rigid_pieces; snoutx10k's 33 clips 0.584% → 0.377%). */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -48,6 +50,9 @@
 #define COT_MAX 1e3
 #define MAX_TESTS 16    /* nearest bones tried for visibility per vertex */
 #define COLLINEAR_COS 0.9   /* ties between bones within 26° share the heat */
+#define RIGID_SHARE 0.5     /* a piece whose heat one joint holds in majority… */
+#define RIGID_RATIO 1.5     /* …and 1.5 times the next joint's moves with it… */
+#define RIGID_PIECE 0.25    /* …when it holds at most a quarter of the vertices */
 
 typedef struct bone { double a[3], b[3]; int owner; } bone;
 
@@ -228,6 +233,45 @@ static void *vis_run(void *arg) {
     }
     free(d2);
     return NULL;
+}
+
+/* Separate pieces (armour plates, a helmet, eyes: a connected component of
+ * the welded mesh with at most RIGID_PIECE of its vertices, so never the
+ * body itself) that one joint dominates, holding at least RIGID_SHARE of
+ * the piece's summed weights and RIGID_RATIO times the runner-up's, move
+ * rigidly with it: X's rows there become that joint's indicator. A piece
+ * spanning a joint (an arm, a leg of a soup) keeps its blend. snoutx10k's
+ * plates are rigid in its own weights: all clips 0.584% → 0.377%. */
+static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, mimic_error *err) {
+    double *sum = mimic_calloc((size_t)nw * (size_t)ncol, sizeof *sum);
+    int *size = mimic_calloc((size_t)nw, sizeof *size);
+    if (!sum || !size) {
+        free(sum); free(size);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (int i = 0; i < nw; i++) size[comp[i]]++;
+    for (int i = 0; i < nw; i++)
+        for (int c = 0; c < ncol; c++) {
+            double x = X[(size_t)i * ncol + c];
+            if (x > 0) sum[(size_t)comp[i] * ncol + c] += x;
+        }
+    for (int i = 0; i < nw; i++) {
+        const double *t = sum + (size_t)comp[i] * ncol;
+        double tot = 0, second = 0;
+        int best = 0;
+        for (int c = 0; c < ncol; c++) {
+            tot += t[c];
+            if (t[c] > t[best]) best = c;
+        }
+        for (int c = 0; c < ncol; c++)
+            if (c != best && t[c] > second) second = t[c];
+        if (size[comp[i]] <= RIGID_PIECE * nw && tot > 0 && t[best] >= RIGID_SHARE * tot &&
+            t[best] >= RIGID_RATIO * second)
+            for (int c = 0; c < ncol; c++) X[(size_t)i * ncol + c] = c == best;
+    }
+    free(sum);
+    free(size);
+    return MIMIC_OK;
 }
 
 static int uf_find(int *par, int x) {
@@ -443,6 +487,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     if (!Xd) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "auto skin: solve failed"); goto done; }
     for (int c = 0; c < ncol; c++)
         for (int i = 0; i < nw; i++) X[(size_t)i * ncol + c] = ((double *)Xd->x)[(size_t)c * Xd->d + (size_t)i];
+    if ((r = rigid_pieces(X, nw, ncol, comp, err))) goto done;
     r = mimic_auto_skin_finish(m, X, ncol, col, n, kmax, out, err);
 done:
     if (Xd) cholmod_free_dense(&Xd, &cc);

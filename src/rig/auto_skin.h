@@ -34,8 +34,8 @@ mimic_result mimic_auto_skin_finish(const mimic_mesh *m, const double *X, int nc
  * spine, whose segments leave the body, and sockets outside it take no
  * weight. All 1 when no joint qualifies. Measured with the cube2 rigs' own
  * joints as a joints file (every joint, helpers included): mrfixit 0.71%,
- * snoutx10k 1.11% over the cube2 clips, against 1.34% and 2.63% for the joints
- * inside alone (the rigs' own deforming sets: 0.30% and 0.58%). */
+ * snoutx10k 0.90% over the cube2 clips, against 1.34% and 2.32% for the joints
+ * inside alone (the rigs' own deforming sets: 0.30% and 0.38%). */
 mimic_result mimic_inside_joints(const mimic_mesh *m, const mimic_skeleton *s, int threads,
                                  unsigned char *def, mimic_error *err);
 #endif
