@@ -14,7 +14,7 @@ run() {  # run LABEL CMD...: parse its "N passed, N failed" line
     printf '%s\n' "$out" | tail -n 30
     echo "$label: crashed or printed no result (exit $rc)"; fail=$((fail + 1)); return
   fi
-  local p f; p=$(sed -E 's/.* ?([0-9]+) passed.*/\1/' <<<"$line"); f=$(sed -E 's/.*passed, ([0-9]+) failed.*/\1/' <<<"$line")
+  local p f; p=$(grep -oE '[0-9]+ passed' <<<"$line" | grep -oE '[0-9]+'); f=$(sed -E 's/.*passed, ([0-9]+) failed.*/\1/' <<<"$line")
   if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
   [ "$f" -ne 0 ] && printf '%s\n' "$out" | grep -v -E '^ok ' | tail -n 40
   echo "$label ${line#*: }"
