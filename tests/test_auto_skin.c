@@ -1,6 +1,10 @@
 /* mimic_auto_skin (bone heat): weights' invariants, a two-bone cylinder,
  * winding invariance, soups, joints outside the mesh, the quality against
  * the cube2 rigs' own weights (mimic_eval_skin) and the rigged GLB. */
+#include <cjson/cJSON.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
 #include "check.h"
 #include "eval/skin_eval.h"
 #include "util/util.h"
@@ -127,12 +131,13 @@ TEST(two_bone_cylinder) {
     CHECK(d[(size_t)(41 * 24) * 3] > 0.999 && d[(size_t)(41 * 24 + 1) * 3 + 1] > 0.999);   /* cap centres */
     CHECK(lo_end > 0.99);
     CHECK(hi_end > 0.99);
-    /* A blend around the joint, not a cut nor a spread: measured 4 rings
-       (z 0.95–1.10, w 0.03, 0.20, 0.80, 0.97: half a radius each side),
-       symmetric about the joint (the ring at z = 1 ties and stays with the
-       lower bone, which ends there). */
+    /* A blend around the joint, not a cut nor a spread, symmetric about it
+       (the ring at z = 1 ties between the two collinear bones and shares):
+       measured on the rings at z 0.90–1.10: 0.012, 0.080, 0.5, 0.920,
+       0.988, 5 rings strictly between 0.01 and 0.99. */
     CHECK(blend >= 3 && blend <= 6);
-    CHECK_NEAR(d[(size_t)(20 * 24) * 3 + 1] + d[(size_t)(21 * 24) * 3 + 1], 1, 0.01);
+    CHECK_NEAR(d[(size_t)(20 * 24) * 3 + 1], 0.5, 1e-6);
+    CHECK_NEAR(d[(size_t)(19 * 24) * 3 + 1] + d[(size_t)(21 * 24) * 3 + 1], 1, 0.01);
     CHECK(monotone);
     /* One influence more than needed is never kept. */
     CHECK(d[2] == 0);
@@ -274,9 +279,55 @@ TEST(joint_outside) {
     mimic_mesh_free(&m);
 }
 
-/* The cube2 rigs against their own weights (tuned on punch and forward;
- * these clips held out). Measured: mrfixit idle 0.173% (max 5.06), taunt
- * 0.208%; snoutx10k pain 0.438%, taunt 0.451% of the height. */
+/* One joint (a point bone) takes everything; degenerate triangles (three
+ * collinear corners, a repeated corner) and an isolated vertex do not break
+ * the system; bad meshes are refused. */
+TEST(point_bone_and_degenerate) {
+    mimic_mesh m = {0};
+    cylinder(&m, 0, 0, 0, 2, 0.2, 11, 8, 0, 0);
+    int base = m.nv, np = m.npoly;
+    m.v = mimic_realloc(m.v, 3 * (size_t)(m.nv + 4), sizeof *m.v);
+    double extra[12] = {1, 0, 0, 1.5, 0, 0, 2, 0, 0, 5, 5, 5};   /* collinear, then isolated */
+    memcpy(m.v + 3 * (size_t)m.nv, extra, sizeof extra);
+    m.nv += 4;
+    m.poly_start = mimic_realloc(m.poly_start, (size_t)np + 3, sizeof *m.poly_start);
+    m.poly_idx = mimic_realloc(m.poly_idx, 3 * (size_t)np + 6, sizeof *m.poly_idx);
+    int tris[6] = {base, base + 1, base + 2, 0, 0, 1};
+    memcpy(m.poly_idx + 3 * np, tris, sizeof tris);
+    m.poly_start[np + 1] = 3 * np + 3;
+    m.poly_start[np + 2] = 3 * np + 6;
+    m.npoly += 2;
+    finish(&m);
+    double pos[3] = {0, 0, 1};
+    mimic_skeleton s = {0};
+    skeleton(&s, 1, pos, NULL);
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, NULL, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 1, 4) == 0);
+    mimic_skin_free(&w);
+    double two[6] = {0, 0, 0.5, 0, 0, 1.5};
+    mimic_skeleton_free(&s);
+    skeleton(&s, 2, two, NULL);
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, NULL, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 2, 4) == 0);
+    double *d = dense(&w, 2);
+    CHECK(d[0] > 0.99 && d[2 * (size_t)(10 * 8) + 1] > 0.99);   /* bottom and top rings */
+    free(d);
+    mimic_skin_free(&w);
+    mimic_error err = {{0}};
+    mimic_mesh empty = {0};
+    CHECK(mimic_auto_skin(&empty, NULL, &s, NULL, NULL, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    mimic_skeleton none = {0};
+    CHECK(mimic_auto_skin(&m, NULL, &none, NULL, NULL, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    double bad[6] = {0, 0, NAN, 0, 0, 1};
+    CHECK(mimic_auto_skin(&m, NULL, &s, bad, NULL, NULL, &w, &err) == MIMIC_ERR_INPUT);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&m);
+}
+
+/* The cube2 rigs against their own weights (heat and sharpening tuned on
+ * punch and forward). Measured: mrfixit idle 0.160% (max 5.06), taunt
+ * 0.196%; snoutx10k pain 0.214% (max 5.31), taunt 0.200% of the height. */
 static void quality(const char *model, const char *const *clips, int nclips, double bar) {
     mimic_character c;
     CHECK_OK(mimic_load(model, NULL, &c, &e_));
@@ -299,12 +350,12 @@ static void quality(const char *model, const char *const *clips, int nclips, dou
 
 TEST(quality_mrfixit) {
     const char *clips[] = {"snoutx10k/taunt.md5anim.iqm"};
-    quality(assimp_model("IQM/mrfixit.iqm"), clips, 1, 0.0024);   /* measured 0.183% pooled (idle + taunt) */
+    quality(assimp_model("IQM/mrfixit.iqm"), clips, 1, 0.0021);   /* measured 0.170% pooled (idle + taunt) */
 }
 
 TEST(quality_snoutx10k) {
     const char *clips[] = {"snoutx10k/pain.md5anim.iqm", "snoutx10k/taunt.md5anim.iqm"};
-    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0055);   /* measured 0.447% pooled */
+    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0026);   /* measured 0.205% pooled */
 }
 
 /* The rigged GLB: valid glTF, and it reads back through assimp with the
@@ -347,13 +398,121 @@ TEST(glb_skinned) {
     mimic_character_free(&c);
 }
 
+/* ---------------------------------------------------------------- CLI */
+
+static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
+static char out[1 << 16], errs[1 << 12];
+
+/* Runs "mimic ARGS" into out / errs; returns the exit code. */
+static int run(const char *args) {
+    char cmd[4096], ef[512];
+    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
+    FILE *p = popen(cmd, "r");
+    if (!p) return -1;
+    size_t n = fread(out, 1, sizeof out - 1, p);
+    out[n] = 0;
+    while (fgetc(p) != EOF) {}
+    int st = pclose(p);
+    FILE *e = fopen(ef, "r");
+    size_t m = e ? fread(errs, 1, sizeof errs - 1, e) : 0;
+    errs[m] = 0;
+    if (e) fclose(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int one_line_naming(const char *what) {
+    const char *nl = strchr(errs, '\n');
+    return !strncmp(errs, "mimic: ", 7) && nl && !nl[1] && strstr(errs, what) != NULL;
+}
+
+static double jnum(const cJSON *o, const char *k) {
+    const cJSON *v = cJSON_GetObjectItem(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : -1;
+}
+
+TEST(cli_skin) {
+    char a[2048], glb[512];
+    struct stat st;
+    snprintf(glb, sizeof glb, "%s/cli.glb", test_tmpdir());
+    snprintf(a, sizeof a, "skin %s -o %s --json", assimp_model("IQM/mrfixit.iqm"), glb);
+    CHECK(run(a) == 0);
+    cJSON *j = cJSON_Parse(out);
+    CHECK(j && jnum(j, "vertices_raw") == 1861 && jnum(j, "vertices_welded") == 1504 &&
+          jnum(j, "joints") == 75 && jnum(j, "deforming") == 48 && jnum(j, "max_influences") <= 4 &&
+          jnum(j, "seconds") > 0);
+    CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "rig"));
+    cJSON_Delete(j);
+    CHECK(stat(glb, &st) == 0 && st.st_size > 1000);
+    /* A joints file: the joints that lie inside the mesh with their bone
+       from the parent deform (35 of MakeHuman's 54: not the face's, on the
+       skin, nor the thumb tips), and mrfixit's own joints as a joints file
+       leave out its IK goals hung under the spine (ArmIK, SpineIK2),
+       ElbowRot poles and other helpers (68 of 75). */
+    snprintf(a, sizeof a, "skin %s --joints data/human.joints.json -o %s --json",
+             assimp_model("Collada/human.zae"), glb);
+    CHECK(run(a) == 0);
+    j = cJSON_Parse(out);
+    CHECK(j && jnum(j, "vertices_raw") == 57592 && jnum(j, "vertices_welded") == 14444 &&
+          jnum(j, "joints") == 54 && jnum(j, "deforming") == 35);
+    CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "joints file"));
+    cJSON_Delete(j);
+    char jf[512];
+    snprintf(jf, sizeof jf, "%s/mrfixit.json", test_tmpdir());
+    snprintf(a, sizeof a, "convert %s %s", assimp_model("IQM/mrfixit.iqm"), jf);
+    CHECK(run(a) == 0);
+    snprintf(a, sizeof a, "skin %s --joints %s -o %s --json", assimp_model("IQM/mrfixit.iqm"), jf, glb);
+    CHECK(run(a) == 0);
+    j = cJSON_Parse(out);
+    CHECK(j && jnum(j, "joints") == 75 && jnum(j, "deforming") == 68);
+    cJSON_Delete(j);
+    /* Bad input: exit 2, one line naming the file at fault, nothing written. */
+    char none[512];
+    snprintf(none, sizeof none, "%s/none.glb", test_tmpdir());
+    snprintf(a, sizeof a, "skin %s -o %s", assimp_model("OBJ/box.obj"), none);
+    CHECK(run(a) == 2 && one_line_naming("box.obj") && strstr(errs, "--joints"));
+    snprintf(a, sizeof a, "skin %s --joints %s/missing.json -o %s", assimp_model("IQM/mrfixit.iqm"),
+             test_tmpdir(), none);
+    CHECK(run(a) == 2 && one_line_naming("missing.json"));
+    CHECK(stat(none, &st) != 0);
+    CHECK(run("skin") == 1);
+    snprintf(a, sizeof a, "skin %s", assimp_model("IQM/mrfixit.iqm"));
+    CHECK(run(a) == 1);   /* no -o */
+}
+
+TEST(cli_eval_skin) {
+    char a[2048];
+    snprintf(a, sizeof a, "eval skin %s --anim %s --json", assimp_model("IQM/mrfixit.iqm"),
+             cube2_model("snoutx10k/taunt.md5anim.iqm"));
+    CHECK(run(a) == 0);
+    cJSON *j = cJSON_Parse(out), *clips = j ? cJSON_GetObjectItem(j, "clips") : NULL;
+    CHECK(j && jnum(j, "vertices") == 1504 && jnum(j, "deforming") == 48 && jnum(j, "height") > 7);
+    CHECK(j && jnum(j, "mean") > 0 && jnum(j, "mean") <= 0.0021 && jnum(j, "max") >= jnum(j, "mean"));
+    CHECK(cJSON_GetArraySize(clips) == 2);
+    cJSON *c0 = cJSON_GetArrayItem(clips, 0);
+    CHECK(c0 && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(c0, "name")), "idle") &&
+          jnum(c0, "frames") == 101);
+    cJSON_Delete(j);
+    snprintf(a, sizeof a, "eval skin %s --clip taunt --anim %s", assimp_model("IQM/mrfixit.iqm"),
+             cube2_model("snoutx10k/taunt.md5anim.iqm"));
+    CHECK(run(a) == 0 && strstr(out, "taunt") && !strstr(out, "idle"));
+    snprintf(a, sizeof a, "eval skin %s --clip nope", assimp_model("IQM/mrfixit.iqm"));
+    CHECK(run(a) == 2 && one_line_naming("mrfixit.iqm"));
+    snprintf(a, sizeof a, "eval skin %s", assimp_model("OBJ/box.obj"));
+    CHECK(run(a) == 2 && one_line_naming("box.obj"));
+    CHECK(run("eval skin --help") == 0 && strstr(out, "usage: mimic eval skin"));
+}
+
 int main(void) {
     RUN(two_bone_cylinder);
     RUN(winding_invariance);
     RUN(soup_components);
     RUN(joint_outside);
+    RUN(point_bone_and_degenerate);
     RUN(quality_mrfixit);
     RUN(quality_snoutx10k);
     RUN(glb_skinned);
+    RUN(cli_skin);
+    RUN(cli_eval_skin);
     DONE("test_auto_skin");
 }

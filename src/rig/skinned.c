@@ -5,97 +5,39 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "context/bvh.h"
-#include "geometry/winding_number.h"
+#include "rig/auto_skin.h"
 #include "rig/skin_refine.h"
 #include "util/util.h"
-
-static double dist3(const double *a, const double *b)
-{
-    double d = 0;
-    for (int k = 0; k < 3; k++) d += (a[k] - b[k]) * (a[k] - b[k]);
-    return sqrt(d);
-}
-
-static int is_ancestor(const mimic_skeleton *s, int a, int j)
-{
-    for (int p = s->joints[j].parent; p >= 0; p = s->joints[p].parent)
-        if (p == a) return 1;
-    return 0;
-}
 
 mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
                               int threads, mimic_skeleton *out_skel, unsigned char *deforming,
                               mimic_error *err)
 {
-    if (!verts) verts = m->v;
     int n = s->njoints;
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) lo[k] = fmin(lo[k], verts[3 * i + k]), hi[k] = fmax(hi[k], verts[3 * i + k]);
-    double h = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
-    double *pos = mimic_calloc(3 * (size_t)n, sizeof(double)), *wn = mimic_calloc((size_t)n, sizeof(double));
-    unsigned char *cut = mimic_calloc((size_t)n, 1), *has_bone = mimic_calloc((size_t)n, 1);
     out_skel->njoints = n;
-    out_skel->joints = mimic_calloc((size_t)n, sizeof(mimic_joint));
-    mimic_bvh bvh = {0};
-    mimic_result r = MIMIC_OK;
-    if (!pos || !wn || !cut || !has_bone || !out_skel->joints) {
-        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        goto done;
-    }
+    out_skel->joints = mimic_calloc((size_t)n + 1, sizeof(mimic_joint));
+    if (!out_skel->joints) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     memcpy(out_skel->joints, s->joints, (size_t)n * sizeof(mimic_joint));
     int marked = 0;
     for (int j = 0; j < n; j++) marked |= s->joints[j].no_deform;
-    if (marked) {
-        /* The file says which joints are helpers: they take no weight, and
-         * no bone runs into one that has children (an IK link from the spine
-         * to the hand); a helper leaf still ends its parent's bone (a hand
-         * joint ending the forearm). */
-        for (int j = 0; j < n; j++) {
-            int leaf = 1;
-            for (int c = 0; c < n && leaf; c++) leaf = s->joints[c].parent != j;
-            deforming[j] = !s->joints[j].no_deform;
-            if (s->joints[j].no_deform && !leaf) out_skel->joints[j].parent = -1;
-        }
-        goto done;
+    if (!marked) {
+        mimic_mesh posed = *m;   /* the same mesh at `verts` */
+        if (verts) posed.v = (double *)verts;
+        mimic_result r = mimic_inside_joints(&posed, s, threads, deforming, err);
+        if (r) mimic_skeleton_free(out_skel);
+        return r;
     }
-    for (int j = 0; j < n; j++) memcpy(pos + 3 * j, s->joints[j].pos, 3 * sizeof(double));
-    if ((r = mimic_winding_numbers(verts, m->tri, m->ntri, pos, n, threads, wn, err)) ||
-        (r = mimic_bvh_build(&bvh, verts, m->nv, m->tri, m->ntri, err)))
-        goto done;
-    double eps = 1e-3 * h;
-    for (int j = 0; j < n; j++) {
-        double d = 0;
-        /* |w|: a mesh wound inward has w = -1 inside. */
-        if (fabs(wn[j]) < 0.5 && mimic_bvh_closest(&bvh, pos + 3 * j, 0, NULL, NULL, NULL, &d) &&
-            d > 0.02 * h)
-            cut[j] = 2;   /* outside: takes no weight, no bone runs to it */
-        for (int q = 0; q < n && !cut[j]; q++)
-            if (q != j && dist3(pos + 3 * j, pos + 3 * q) < eps && !is_ancestor(s, q, j) &&
-                !is_ancestor(s, j, q))
-                cut[j] = 1;   /* on another chain's joint */
-    }
-    for (int j = 0; j < n; j++) {
-        int p = s->joints[j].parent;
-        if (cut[j]) out_skel->joints[j].parent = -1;
-        else if (p >= 0 && dist3(pos + 3 * j, pos + 3 * p) >= eps) has_bone[p] = 1;
-    }
+    /* The file says which joints are helpers: they take no weight, and no
+     * bone runs into one that has children (an IK link from the spine to the
+     * hand would hand the arm to the spine); a helper leaf still ends its
+     * parent's bone (a hand joint ending the forearm). */
     for (int j = 0; j < n; j++) {
         int leaf = 1;
-        for (int c = 0; c < n && leaf; c++) leaf = out_skel->joints[c].parent != j;
-        int on_other = 0;
-        for (int q = 0; q < n && !on_other; q++) on_other = q != j && dist3(pos + 3 * j, pos + 3 * q) < eps;
-        deforming[j] = cut[j] != 2 && (has_bone[j] || (leaf && !on_other));
+        for (int c = 0; c < n && leaf; c++) leaf = s->joints[c].parent != j;
+        deforming[j] = !s->joints[j].no_deform;
+        if (s->joints[j].no_deform && !leaf) out_skel->joints[j].parent = -1;
     }
-done:
-    mimic_bvh_free(&bvh);
-    free(pos);
-    free(wn);
-    free(cut);
-    free(has_bone);
-    if (r) mimic_skeleton_free(out_skel);
-    return r;
+    return MIMIC_OK;
 }
 
 void mimic_skinned_free(mimic_skinned *sk)

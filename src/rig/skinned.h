@@ -41,15 +41,12 @@ mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, floa
 void mimic_skinned_free(mimic_skinned *sk);
 
 /* Which joints take automatic weights, and the skeleton their bones come
- * from. Joints marked no_deform (a joints file's "deform": false) decide
- * it when any is marked: helpers take no weight, and no bone runs into a
- * helper that has children. Else, guessed: joints well outside the mesh (IK goals, pole targets; winding number
- * below 1/2 and farther than 2% of the height from the surface) and joints
- * that sit on a joint of another chain (an IK goal on the hand) are cut from
- * their parents, so that no bone runs to them; a joint deforms when a bone
- * of non-zero length starts at it, or when it is a leaf inside the mesh on
- * no other joint (finger tips, ears, a head end). out_skel is a copy of s
- * with those parents removed. */
+ * from (out_skel: a copy of s, maybe with parents cut; deforming: njoints
+ * flags). Joints marked no_deform (a joints file's "deform": false, written
+ * by `mimic convert` from a rig's weights) decide it when any is marked:
+ * helpers take no weight, and no bone runs into a helper that has children.
+ * Else mimic_inside_joints (rig/auto_skin.h) guesses them from the mesh.
+ * verts: positions instead of m->v (NULL: m->v). */
 mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
                               int threads, mimic_skeleton *out_skel, unsigned char *deforming,
                               mimic_error *err);
