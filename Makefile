@@ -3,7 +3,7 @@
 PREFIX ?= /usr/local
 CC ?= cc
 BUILD ?= build
-PKGS := assimp libcjson libpng lapacke openblas
+PKGS := assimp libcjson libpng lapacke openblas nettle
 CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextra -Werror \
   -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
   -I/usr/include/suitesparse

@@ -432,6 +432,11 @@ typedef struct mimic_retarget_options {
                                (rig/skin_refine.h); frames of other counts are
                                ignored */
     int refine_iterations;  /* that refit's iterations; 0: 2; < 0: none */
+    /* The skinned method's automatic weights of an unrigged side, computed
+     * earlier by mimic_retarget_auto_weights (e.g. read from a cache); NULL:
+     * computed here. Ignored for a side with its own skin; refused when its
+     * vertex or joint count differs from the side's. */
+    const mimic_skin *source_weights, *target_weights;
 } mimic_retarget_options;
 
 typedef struct mimic_retarget mimic_retarget;
@@ -491,6 +496,134 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
                                    float *tgt_out, mimic_error *err);
 
 void mimic_retarget_destroy(mimic_retarget *rt);
+
+/* ------------------------------------------------------------------ motion libraries */
+
+/* The automatic weights the skinned method gives a character without a skin
+ * (its mesh and skeleton, e.g. from a joints file): the deterministic, costly
+ * part of its calibration, to be stored and passed back as
+ * mimic_retarget_options.source_weights / target_weights. threads <= 0: 2.
+ * out: CSR over c->mesh.nv raw vertices. MIMIC_ERR_USAGE when c has a skin
+ * or no joints. */
+mimic_result mimic_retarget_auto_weights(const mimic_character *c, int threads, mimic_skin *out,
+                                         mimic_error *err);
+
+/* A skin as a little-endian binary file ("MIMICSK1", nv, njoints, entries,
+ * start[nv+1], joint[], weight[] float), written atomically. Reading checks
+ * the magic, the counts against nv and njoints, and every index. */
+mimic_result mimic_skin_write(const char *path, const mimic_skin *s, int njoints,
+                              mimic_error *err);
+mimic_result mimic_skin_read(const char *path, int nv, int njoints, mimic_skin *out,
+                             mimic_error *err);
+
+/* One line of a batch manifest: retarget `source`'s motion (its clip `clip`,
+ * or the animation `anim`) onto `target`, written to `output`. Paths are
+ * resolved against the manifest's folder; empty strings: absent. */
+typedef struct mimic_batch_job {
+    int line;                       /* CSV: the manifest line; JSON: the job's index + 1 */
+    char source[1024], anim[1024], target[1024], output[1024];
+    char source_joints[1024], target_joints[1024];
+    char clip[MIMIC_NAME_MAX];
+    char options[512];              /* the options, normalised ("key=value …", sorted) */
+    mimic_retarget_options ro;      /* from options: method, refine, threads, … */
+    double fps;                     /* options fps: sampling rate of a skeletal clip (0: native) */
+    mimic_up up, target_up;         /* options up / target_up (0: detected) */
+    int frame_a, frame_b;           /* options frames=A:B, half-open; frame_b -1: to the end */
+} mimic_batch_job;
+
+typedef struct mimic_batch {
+    char manifest[1024];
+    int njobs;
+    mimic_batch_job *jobs;
+} mimic_batch;
+
+/* Reads a manifest, by extension: .json, else CSV.
+ *  CSV: a header line naming the columns (any order; source, target and
+ *    output required; clip, anim, source_joints, target_joints, options
+ *    optional), then one job a line; fields may be "quoted" ("" for a quote);
+ *    blank lines and lines starting with # are skipped.
+ *  JSON: {"defaults": {…}, "jobs": [{…}, …]} or just the array; each job an
+ *    object with the same keys; "defaults" fills keys a job leaves out.
+ *  options: "key=value" words separated by spaces (in JSON also an object):
+ *    method=skinned|harmonic refine=N fps=R frames=A:B up=y|z target_up=y|z
+ *    no_context=1 singularities=N offset=D svd_cutoff=R bone_points=N
+ *    calibration=bind|apose|auto threads=N.
+ * Two jobs writing one output are refused. err: "line N: what is wrong"
+ * (JSON: "job N: …"); the caller names the manifest. */
+mimic_result mimic_batch_read(const char *manifest, mimic_batch *out, mimic_error *err);
+void mimic_batch_free(mimic_batch *b);
+
+typedef enum mimic_batch_status {
+    MIMIC_BATCH_PENDING = 0,   /* not run (another shard's, or the run stopped) */
+    MIMIC_BATCH_DONE = 1,      /* retargeted and written */
+    MIMIC_BATCH_SKIPPED = 2,   /* its output already existed (a finished job) */
+    MIMIC_BATCH_FAILED = 3     /* error says why */
+} mimic_batch_status;
+
+/* What became of one job. cache: what its calibration found in the cache,
+ * over the automatic weights of its unrigged sides: hits and misses
+ * (computed and stored); both 0 when both sides are rigged. */
+typedef struct mimic_batch_result {
+    mimic_batch_status status;
+    int frames;
+    int cache_hits, cache_misses;
+    int calibrated;                 /* 1: this job built the calibration (0: reused the
+                                       previous job's of the same pair, same worker) */
+    double calib_s, seconds;        /* calibration; the whole job (load to write) */
+    char error[2048];               /* FAILED: "FILE: what is wrong" */
+} mimic_batch_result;
+
+typedef struct mimic_batch_progress {
+    int total;                      /* jobs of this run (this shard's) */
+    int done, skipped, failed;      /* finished so far */
+    long frames;                    /* frames retargeted so far */
+    double elapsed_s, eta_s;        /* eta_s < 0: not known yet */
+} mimic_batch_progress;
+
+typedef struct mimic_batch_options {
+    const char *cache_dir;          /* NULL: .mimic-cache beside the manifest */
+    int jobs;                       /* worker processes; 0: 1 */
+    int threads;                    /* threads of each worker (and OpenBLAS's);
+                                       0: online CPUs / jobs, at least 1 */
+    int shard, nshards;             /* nshards > 0: run only shard `shard` (0-based)
+                                       of nshards, contiguous runs of the jobs
+                                       ordered by pair */
+    int force;                      /* 1: redo jobs whose output exists */
+    /* Called from the calling process about 5 times a second and at the end. */
+    void (*progress)(const mimic_batch_progress *p, void *user);
+    void *user;
+} mimic_batch_options;
+
+/* Runs the jobs of b (or of one shard) in `jobs` worker processes
+ * (processes: OpenBLAS's threads are process-wide). Jobs are ordered by
+ * (source, joints, target, options); a worker keeps its calibration for the
+ * next job of the same pair, and rebuilds it per clip only where the clip
+ * changes it (an unrigged source's weights refitted to its motion). The
+ * automatic weights of unrigged sides are cached in the cache folder under
+ * the SHA-256 of the side's file and joints file bytes and its options (a
+ * lock file makes concurrent workers and shards compute one once). A job
+ * whose output exists is skipped; outputs are written atomically; a failed
+ * job is recorded and the others go on. Each finished job appends a line to
+ * CACHE/batch.log. results: b->njobs entries, PENDING for jobs of other
+ * shards. Returns an error only when the run cannot start (cache folder,
+ * shard, fork); failed jobs are in results. */
+mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *opt,
+                             mimic_batch_result *results, mimic_error *err);
+
+/* A Slurm job array over the shards: writes DIR/batch.sbatch whose task K
+ * runs `mimic_exe batch MANIFEST --shard K/N --jobs 1 --cache DIR --quiet`
+ * (N = array tasks, threads from SLURM_CPUS_PER_TASK; DIR: cache_dir, or NULL for the
+ * default of mimic_batch_run, created), with extra "#SBATCH" lines from
+ * sbatch_options (space separated, e.g. "--time=10 --mem=2G"; may be NULL),
+ * logs in DIR/slurm-%A_%a.out. path receives the script's path. */
+mimic_result mimic_batch_slurm_script(const mimic_batch *b, const char *mimic_exe,
+                                      const char *cache_dir, int ntasks,
+                                      const char *sbatch_options, char *path, size_t pathsize,
+                                      mimic_error *err);
+
+/* Submits the script with `sbatch --parsable`; job_id receives the array's
+ * id. MIMIC_ERR_INTERNAL when sbatch is missing or refuses it. */
+mimic_result mimic_batch_slurm_submit(const char *script, char *job_id, size_t n, mimic_error *err);
 
 #ifdef __cplusplus
 }

@@ -1,18 +1,21 @@
 #!/usr/bin/env bash
 # Installs the Debian packages mimic needs that are missing, and says which.
-# Usage: scripts/deps.sh build|test|interop|demo. The Makefile and .ci/run
+# Usage: scripts/deps.sh build|test|interop|demo|slurm. The Makefile and .ci/run
 # both call it. Needs root (or sudo) only when something is missing.
 set -eu
 profile=${1:-build}
-build="gcc make pkg-config libassimp-dev liblapacke-dev libopenblas-dev libcjson-dev libpng-dev libembree-dev libsuitesparse-dev"
+build="gcc make pkg-config libassimp-dev liblapacke-dev libopenblas-dev libcjson-dev libpng-dev libembree-dev libsuitesparse-dev nettle-dev"
 data="assimp-testmodels dpkg-dev"
 interop="blender python3-numpy"
 browser="chromium nodejs npm"
+# make test-slurm: a single-node Slurm started locally (slurmctld, slurmd, munge).
+slurm="slurmctld slurmd slurm-client munge"
 case "$profile" in
   build) want="$build" ;;
   demo) want="$build $data" ;;
   interop) want="$build $data $interop" ;;
   test) want="$build $data $interop $browser" ;;
+  slurm) want="$build $data $slurm" ;;
   *) echo "deps.sh: unknown profile '$profile'" >&2; exit 1 ;;
 esac
 missing=""

@@ -86,4 +86,5 @@ int cmd_render(int argc, char **argv);
 int cmd_view(int argc, char **argv);
 int cmd_joints(int argc, char **argv);
 int cmd_skin(int argc, char **argv);
+int cmd_batch(int argc, char **argv);
 #endif

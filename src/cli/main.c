@@ -19,6 +19,7 @@ static const struct {
     {"joints", cmd_joints, "place a rig's joints inside an unrigged mesh by registration"},
     {"segment", cmd_segment, "split a mesh into body parts (coloured PLY)"},
     {"skin", cmd_skin, "automatic skin weights for a mesh and its joints (rigged GLB)"},
+    {"batch", cmd_batch, "retarget a manifest of clips onto targets (cached, resumable, Slurm)"},
 };
 
 static void usage(FILE *f)

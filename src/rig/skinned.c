@@ -110,23 +110,65 @@ void mimic_skinned_free(mimic_skinned *sk)
     memset(sk, 0, sizeof *sk);
 }
 
-/* The side's rig weights, or automatic ones from its joints. */
-static mimic_result side_skin(mimic_skinned *sk, int s, const mimic_character *c, int threads,
-                              int *automatic, mimic_error *err)
+mimic_result mimic_retarget_auto_weights(const mimic_character *c, int threads, mimic_skin *out,
+                                         mimic_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (c->skin.nv == c->mesh.nv && c->skin.start)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "has a skin of its own");
+    if (!c->skel.njoints) return mimic_fail(err, MIMIC_ERR_USAGE, "has no joints");
+    mimic_skeleton bones = {0};
+    unsigned char *def = mimic_calloc((size_t)c->skel.njoints, 1);
+    if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (threads <= 0) threads = 2;
+    mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
+    mimic_auto_skin_options ao = {.threads = threads};
+    if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, out, err);
+    mimic_skeleton_free(&bones);
+    free(def);
+    return r;
+}
+
+static mimic_result skin_copy(mimic_skin *dst, const mimic_skin *src, mimic_error *err)
+{
+    size_t ne = (size_t)src->start[src->nv];
+    dst->nv = src->nv;
+    dst->start = mimic_calloc((size_t)src->nv + 1, sizeof(int));
+    dst->joint = mimic_calloc(ne, sizeof(int));
+    dst->weight = mimic_calloc(ne, sizeof(float));
+    if (!dst->start || !dst->joint || !dst->weight) {
+        mimic_skin_free(dst);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    memcpy(dst->start, src->start, ((size_t)src->nv + 1) * sizeof(int));
+    memcpy(dst->joint, src->joint, ne * sizeof(int));
+    memcpy(dst->weight, src->weight, ne * sizeof(float));
+    return MIMIC_OK;
+}
+
+/* The side's rig weights, or automatic ones: given (`given`, a copy, as the
+ * source's may be refitted) or computed from its joints. */
+static mimic_result side_skin(mimic_skinned *sk, int s, const mimic_character *c,
+                              const mimic_skin *given, int threads, int *automatic,
+                              mimic_error *err)
 {
     *automatic = 0;
     if (c->skin.nv == c->mesh.nv && c->skin.start) {
         sk->skin[s] = &c->skin;
         return MIMIC_OK;
     }
-    mimic_skeleton bones = {0};
-    unsigned char *def = mimic_calloc((size_t)c->skel.njoints, 1);
-    if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
-    mimic_auto_skin_options ao = {.threads = threads};
-    if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, &sk->own[s], err);
-    mimic_skeleton_free(&bones);
-    free(def);
+    mimic_result r;
+    if (given) {
+        int ok = given->nv == c->mesh.nv && given->start;
+        for (int i = 0; ok && i < given->start[given->nv]; i++)
+            ok = given->joint[i] >= 0 && given->joint[i] < c->skel.njoints;
+        if (!ok)
+            return mimic_fail(err, MIMIC_ERR_USAGE, "the given %s weights do not fit its mesh and joints",
+                              s ? "target" : "source");
+        r = skin_copy(&sk->own[s], given, err);
+    } else {
+        r = mimic_retarget_auto_weights(c, threads, &sk->own[s], err);
+    }
     if (r) return r;
     sk->skin[s] = &sk->own[s];
     *automatic = 1;
@@ -152,8 +194,8 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     sk->calib_t = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(double));
     mimic_result r = MIMIC_OK;
     if (!sj || !tj || !sk->Ms || !sk->Mt || !sk->calib_t) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    if (!r) r = side_skin(sk, 0, src, threads, &info->source_auto_skin, err);
-    if (!r) r = side_skin(sk, 1, tgt, threads, &info->target_auto_skin, err);
+    if (!r) r = side_skin(sk, 0, src, o->source_weights, threads, &info->source_auto_skin, err);
+    if (!r) r = side_skin(sk, 1, tgt, o->target_weights, threads, &info->target_auto_skin, err);
     const mimic_anim *mo = o->source_motion;
     if (!r && info->source_auto_skin && mo && mo->nv == src->mesh.nv && mo->frames >= 2 &&
         o->refine_iterations >= 0) {
