@@ -18,7 +18,7 @@ LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
-.PHONY: all deps test test-unit test-asan test-interop test-browser demo bench install clean data
+.PHONY: all deps test test-unit test-asan test-interop test-browser test-slurm demo bench install clean data
 all: $(BUILD)/libmimic.a $(BUILD)/libmimic.so $(BUILD)/mimic
 
 $(BUILD)/obj/%.o: %.c include/mimic.h
@@ -60,6 +60,11 @@ test-unit: all $(TEST_BIN)
 test-interop: all
 	@scripts/deps.sh interop
 	@tests/interop/run.sh
+
+# mimic batch --slurm against a single-node Slurm started locally (as root).
+test-slurm: all
+	@scripts/deps.sh slurm && scripts/fetch-data.sh
+	@scripts/test-slurm.sh
 
 demo: all
 	@scripts/deps.sh demo && scripts/fetch-data.sh
