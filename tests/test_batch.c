@@ -326,6 +326,10 @@ TEST(cli_lines_and_exit_codes)
     char dir[1024], path[1100], args[2400];
     snprintf(dir, sizeof dir, "%s/cli", test_tmpdir());
     mkdir(dir, 0777);
+    CHECK(run("batch --help", out, sizeof out, err, sizeof err) == 0);
+    CHECK(strstr(out, "usage: mimic batch MANIFEST") != NULL);
+    CHECK(run("batch", out, sizeof out, err, sizeof err) == 1);
+    CHECK(run("batch x.csv --shard 4/4", out, sizeof out, err, sizeof err) == 1);
     snprintf(path, sizeof path, "%s/bad.csv", dir);
     write_text(path, "source,target,output,options\ns.iqm,t.obj,o.pc2,refine=x\n");
     snprintf(args, sizeof args, "batch %s", path);

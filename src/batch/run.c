@@ -124,17 +124,20 @@ mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *op
     /* Jobs of one pair run together (a worker keeps its calibration), and a
      * shard is a contiguous run of them, so that few shards share a pair. */
     order_item *ord = mimic_calloc((size_t)b->njobs, sizeof *ord);
-    char *keys = mimic_calloc((size_t)b->njobs, 8192);
     int *todo = mimic_calloc((size_t)b->njobs, sizeof(int));
-    if (!ord || !keys || !todo) {
+    int nkeys = 0;
+    char *key = malloc(8192);
+    for (; ord && key && nkeys < b->njobs; nkeys++) {
+        if (!mimic_batch_pair_key(&b->jobs[nkeys], key, 8192)) key[0] = 0;
+        ord[nkeys] = (order_item){strdup(key), nkeys};
+        if (!ord[nkeys].key) break;
+    }
+    free(key);
+    if (!ord || !todo || nkeys < b->njobs) {
+        for (int i = 0; i < nkeys; i++) free((void *)ord[i].key);
         free(ord);
-        free(keys);
         free(todo);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    }
-    for (int i = 0; i < b->njobs; i++) {
-        if (!mimic_batch_pair_key(&b->jobs[i], keys + (size_t)i * 8192, 8192)) keys[(size_t)i * 8192] = 0;
-        ord[i] = (order_item){keys + (size_t)i * 8192, i};
     }
     qsort(ord, (size_t)b->njobs, sizeof *ord, cmp_order);
     int lo = 0, hi = b->njobs;
@@ -158,8 +161,8 @@ mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *op
             todo[ntodo++] = i;
         }
     }
+    for (int i = 0; i < b->njobs; i++) free((void *)ord[i].key);
     free(ord);
-    free(keys);
     double t0 = now_s();
     mimic_result rc = MIMIC_OK;
     size_t shsize = sizeof(shared) + (size_t)(ntodo ? ntodo : 1) * sizeof(mimic_batch_result);

@@ -22,7 +22,8 @@ typedef struct mimic_skinned {
 } mimic_skinned;
 
 /* Prepares both sides. match: source joint → target joint (-1: none), with
- * at least one match; o: threads, source_motion, refine_iterations. info
+ * at least one match; o: threads, source_motion, refine_iterations, and
+ * source_weights / target_weights (given automatic weights). info
  * receives the skins' origin and the pose disagreement. */
 mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
                                   const mimic_character *tgt, const int *match,
