@@ -523,6 +523,7 @@ typedef struct mimic_batch_job {
     int line;                       /* CSV: the manifest line; JSON: the job's index + 1 */
     char source[1024], anim[1024], target[1024], output[1024];
     char source_joints[1024], target_joints[1024];
+    char joint_map[1024];           /* JSON {"source name": "target name", …} */
     char clip[MIMIC_NAME_MAX];
     char options[512];              /* the options, normalised ("key=value …", sorted) */
     mimic_retarget_options ro;      /* from options: method, refine, threads, … */
@@ -539,8 +540,8 @@ typedef struct mimic_batch {
 
 /* Reads a manifest, by extension: .json, else CSV.
  *  CSV: a header line naming the columns (any order; source, target and
- *    output required; clip, anim, source_joints, target_joints, options
- *    optional), then one job a line; fields may be "quoted" ("" for a quote);
+ *    output required; clip, anim, source_joints, target_joints, joint_map,
+ *    options optional), then one job a line; fields may be "quoted" ("" for a quote);
  *    blank lines and lines starting with # are skipped.
  *  JSON: {"defaults": {…}, "jobs": [{…}, …]} or just the array; each job an
  *    object with the same keys; "defaults" fills keys a job leaves out.

@@ -340,13 +340,17 @@ TEST(cli_lines_and_exit_codes)
     CHECK(!exists("o.pc2"));
     /* A job that fails: one line naming the manifest, line and file; exit 2. */
     make_target(dir);
-    snprintf(path, sizeof path, "%s/one.csv", dir);
     char text[8192];
-    snprintf(text, sizeof text, "source,anim,target,target_joints,output,options\n"
-             "%s,%s/nope.iqm,mrfixit.obj,mrfixit.joints.json,o.pc2,frames=0:2\n"
-             "%s,%s,mrfixit.obj,mrfixit.joints.json,o2.pc2,frames=0:2\n",
+    snprintf(text, sizeof text, "source,anim,target,target_joints,output,joint_map,options\n"
+             "%s,%s/nope.iqm,mrfixit.obj,mrfixit.joints.json,o.pc2,,frames=0:2\n"
+             "%s,%s,mrfixit.obj,mrfixit.joints.json,o2.pc2,,frames=0:2\n"
+             "%s,%s,mrfixit.obj,mrfixit.joints.json,o3.pc2,map.json,frames=0:2\n",
              absolute(cube2_model("snoutx10k/snoutx10k.iqm")), dir,
+             absolute(cube2_model("snoutx10k/snoutx10k.iqm")), absolute(cube2_model("snoutx10k/idle.md5anim.iqm")),
              absolute(cube2_model("snoutx10k/snoutx10k.iqm")), absolute(cube2_model("snoutx10k/idle.md5anim.iqm")));
+    snprintf(path, sizeof path, "%s/map.json", dir);
+    write_text(path, "[\"not\", \"a map\"]");
+    snprintf(path, sizeof path, "%s/one.csv", dir);
     write_text(path, text);
     snprintf(args, sizeof args, "batch %s --json --quiet", path);
     CHECK(run(args, out, sizeof out, err, sizeof err) == 2);
@@ -356,12 +360,14 @@ TEST(cli_lines_and_exit_codes)
     CHECK(o != NULL);
     if (o) {
         CHECK(cJSON_GetObjectItem(o, "done")->valuedouble == 1);
-        CHECK(cJSON_GetObjectItem(o, "failed")->valuedouble == 1);
+        CHECK(cJSON_GetObjectItem(o, "failed")->valuedouble == 2);
         CHECK(cJSON_GetObjectItem(o, "cache_misses")->valuedouble == 1);
         cJSON_Delete(o);
     }
     snprintf(path, sizeof path, "%s/o2.pc2", dir);
     CHECK(exists(path));
+    snprintf(want, sizeof want, "mimic: %s/one.csv: line 4: %s/map.json: not a JSON object", dir, dir);
+    CHECK(strstr(err, want) != NULL);
 }
 
 int main(void)

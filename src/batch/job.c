@@ -1,6 +1,7 @@
 /* One batch job in a worker; see job.h. */
 #include "batch/job.h"
 
+#include <cjson/cJSON.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,7 +32,8 @@ int mimic_batch_pair_key(const mimic_batch_job *j, char *key, size_t n)
         if (strncmp(p, "frames=", 7)) k += (size_t)snprintf(opts + k, sizeof opts - k, "%s%.*s", k ? " " : "", (int)len, p);
         p += len + (e != NULL);
     }
-    int w = snprintf(key, n, "%s\n%s\n%s\n%s\n%s", j->source, j->source_joints, j->target, j->target_joints, opts);
+    int w = snprintf(key, n, "%s\n%s\n%s\n%s\n%s\n%s", j->source, j->source_joints, j->target, j->target_joints,
+                     j->joint_map, opts);
     return w >= 0 && (size_t)w < n;
 }
 
@@ -44,6 +46,10 @@ static void release_pair(mimic_batch_worker *w)
     mimic_character_free(&w->src_cal);
     mimic_skin_free(&w->weights[0]);
     mimic_skin_free(&w->weights[1]);
+    for (int k = 0; k < 2 * w->map_pairs; k++) free(w->map[k]);
+    free(w->map);
+    w->map = NULL;
+    w->map_pairs = 0;
     w->pair[0] = 0;
     w->hits = w->misses = 0;
 }
@@ -91,11 +97,42 @@ static mimic_result side_weights(mimic_batch_worker *w, const mimic_batch_job *j
     return r;
 }
 
+/* A joint map file: {"source name": "target name", …}. */
+static mimic_result read_joint_map(mimic_batch_worker *w, const char *path, mimic_error *err)
+{
+    unsigned char *buf;
+    size_t len;
+    mimic_result r = mimic_read_file(path, 1 << 20, 0, &buf, &len, err);
+    if (r) return r;
+    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
+    free(buf);
+    if (!cJSON_IsObject(o)) {
+        cJSON_Delete(o);
+        return mimic_fail(err, MIMIC_ERR_INPUT, "not a JSON object of source name -> target name");
+    }
+    w->map = mimic_calloc(2 * (size_t)cJSON_GetArraySize(o) + 1, sizeof(char *));
+    r = w->map ? MIMIC_OK : mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    for (const cJSON *e = o->child; e && !r; e = e->next) {
+        if (!cJSON_IsString(e)) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "every value must be a target joint name");
+            break;
+        }
+        w->map[2 * w->map_pairs] = strdup(e->string);
+        w->map[2 * w->map_pairs + 1] = strdup(e->valuestring);
+        w->map_pairs++;
+        if (!w->map[2 * w->map_pairs - 2] || !w->map[2 * w->map_pairs - 1])
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    cJSON_Delete(o);
+    return r;
+}
+
 /* Loads the pair of job j (source, target, joints files, cached weights). */
 static int load_pair(mimic_batch_worker *w, const mimic_batch_job *j, int threads, mimic_batch_result *res)
 {
     mimic_error e = {{0}};
     mimic_load_options so = {.up = j->up, .fps = j->fps}, to = {.up = j->target_up};
+    if (j->joint_map[0] && read_joint_map(w, j->joint_map, &e)) return fail(res, j->joint_map, &e), 0;
     if (mimic_load(j->source, &so, &w->src, &e)) return fail(res, j->source, &e), 0;
     if (!w->src.mesh.nv) return fail(res, j->source, &(mimic_error){"has no mesh"}), 0;
     if (j->source_joints[0]) {
@@ -256,6 +293,8 @@ void mimic_batch_job_run(mimic_batch_worker *w, const mimic_batch_job *j, mimic_
         mimic_retarget_options o = j->ro;
         o.threads = threads;
         o.source_motion = &a;
+        o.joint_map = (const char *const *)w->map;
+        o.joint_map_pairs = w->map_pairs;
         o.source_weights = w->weights[0].start ? &w->weights[0] : NULL;
         o.target_weights = w->weights[1].start ? &w->weights[1] : NULL;
         r = mimic_retarget_create(&w->rt, sc, &w->tgt, &o, &e);

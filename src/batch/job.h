@@ -14,6 +14,8 @@ typedef struct mimic_batch_worker {
     mimic_skin weights[2];      /* cached automatic weights of unrigged sides */
     int hits, misses;           /* the cache's answers for the pair */
     mimic_retarget *rt;         /* kept when no clip changes the calibration */
+    char **map;                 /* the joint map's names, 2 per pair */
+    int map_pairs;
 } mimic_batch_worker;
 
 /* The identity of a job's calibration: its inputs and options, not its

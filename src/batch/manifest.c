@@ -8,9 +8,10 @@
 
 #include "util/util.h"
 
-enum { COL_SOURCE, COL_CLIP, COL_ANIM, COL_TARGET, COL_OUTPUT, COL_SJOINTS, COL_TJOINTS, COL_OPTIONS, NCOL };
+enum { COL_SOURCE, COL_CLIP, COL_ANIM, COL_TARGET, COL_OUTPUT, COL_SJOINTS, COL_TJOINTS, COL_MAP,
+       COL_OPTIONS, NCOL };
 static const char *const col_names[NCOL] = {"source", "clip", "anim", "target", "output",
-                                            "source_joints", "target_joints", "options"};
+                                            "source_joints", "target_joints", "joint_map", "options"};
 
 static int col_find(const char *name)
 {
@@ -159,7 +160,8 @@ static int fill_job(mimic_batch_job *j, const char *dir, const char *const f[NCO
         {COL_SOURCE, j->source, sizeof j->source}, {COL_ANIM, j->anim, sizeof j->anim},
         {COL_TARGET, j->target, sizeof j->target}, {COL_OUTPUT, j->output, sizeof j->output},
         {COL_SJOINTS, j->source_joints, sizeof j->source_joints},
-        {COL_TJOINTS, j->target_joints, sizeof j->target_joints}};
+        {COL_TJOINTS, j->target_joints, sizeof j->target_joints},
+        {COL_MAP, j->joint_map, sizeof j->joint_map}};
     for (size_t k = 0; k < sizeof paths / sizeof paths[0]; k++) {
         const char *v = f[paths[k].col];
         if (v && v[0] && !resolve(paths[k].dst, paths[k].n, dir, v)) {
@@ -233,7 +235,7 @@ static mimic_result read_csv(char *text, const char *dir, mimic_batch *b, mimic_
                 if (cols[c] < 0)
                     return mimic_fail(err, MIMIC_ERR_INPUT, "line %d: unknown column '%s' (the header "
                                       "names columns of source, clip, anim, target, output, "
-                                      "source_joints, target_joints, options)", line, fields[c]);
+                                      "source_joints, target_joints, joint_map, options)", line, fields[c]);
                 if (seen[cols[c]]++)
                     return mimic_fail(err, MIMIC_ERR_INPUT, "line %d: column %s twice", line, fields[c]);
             }
