@@ -570,7 +570,8 @@ typedef struct mimic_batch_result {
     int cache_hits, cache_misses;
     int calibrated;                 /* 1: this job built the calibration (0: reused the
                                        previous job's of the same pair, same worker) */
-    double calib_s, seconds;        /* calibration; the whole job (load to write) */
+    double calib_s, seconds;        /* calibration (the weights computed or read, and
+                                       mimic_retarget_create); the whole job */
     char error[2048];               /* FAILED: "FILE: what is wrong" */
 } mimic_batch_result;
 

@@ -25,9 +25,10 @@ for jobs in 1 2; do
     python3 - "$T/run.json" "$jobs" "$cache" "$t0" "$t1" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-print("bench batch jobs=%s cache=%s clips=%d frames=%d calibrations=%d cache_hits=%d cache_misses=%d wall_s=%.2f"
+calib = sum(r.get("calib_s", 0) for r in d["results"])
+print("bench batch jobs=%s cache=%s clips=%d frames=%d calibrations=%d cache_hits=%d cache_misses=%d calib_s=%.3f wall_s=%.2f"
       % (sys.argv[2], sys.argv[3], d["done"], d["frames"], d["calibrations"], d["cache_hits"],
-         d["cache_misses"], float(sys.argv[5]) - float(sys.argv[4])))
+         d["cache_misses"], calib, float(sys.argv[5]) - float(sys.argv[4])))
 PY
   done
 done

@@ -52,6 +52,7 @@ static void release_pair(mimic_batch_worker *w)
     w->map_pairs = 0;
     w->pair[0] = 0;
     w->hits = w->misses = 0;
+    w->weights_s = 0;
 }
 
 void mimic_batch_worker_free(mimic_batch_worker *w) { release_pair(w); }
@@ -144,11 +145,13 @@ static int load_pair(mimic_batch_worker *w, const mimic_batch_job *j, int thread
     if (!w->tgt.mesh.nv) return fail(res, j->target, &(mimic_error){"has no mesh"}), 0;
     if (j->target_joints[0] && apply_joints(j->target_joints, &w->tgt, &e))
         return fail(res, j->target_joints, &e), 0;
+    double t0 = now_s();
     if (j->ro.method == MIMIC_METHOD_SKINNED) {
         const mimic_character *sc = j->source_joints[0] ? &w->src_cal : &w->src;
         if (sc->skel.njoints && side_weights(w, j, 0, sc, threads, &e)) return fail(res, j->source, &e), 0;
         if (w->tgt.skel.njoints && side_weights(w, j, 1, &w->tgt, threads, &e)) return fail(res, j->target, &e), 0;
     }
+    w->weights_s = now_s() - t0;
     return 1;
 }
 
@@ -305,7 +308,8 @@ void mimic_batch_job_run(mimic_batch_worker *w, const mimic_batch_job *j, mimic_
         mimic_retarget_info info;
         mimic_retarget_get_info(w->rt, &info);
         res->calibrated = 1;
-        res->calib_s = info.calib_s;
+        res->calib_s = info.calib_s + w->weights_s;
+        w->weights_s = 0;   /* counted once per pair */
     }
     if ((r = mimic_anim_alloc(&out, a.frames, w->tgt.mesh.nv, &e))) {
         fail(res, j->output, &e);

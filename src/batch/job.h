@@ -13,6 +13,7 @@ typedef struct mimic_batch_worker {
     mimic_character src_cal;    /* the source with its joints file (when one) */
     mimic_skin weights[2];      /* cached automatic weights of unrigged sides */
     int hits, misses;           /* the cache's answers for the pair */
+    double weights_s;           /* seconds getting them (computed or read) */
     mimic_retarget *rt;         /* kept when no clip changes the calibration */
     char **map;                 /* the joint map's names, 2 per pair */
     int map_pairs;
