@@ -193,26 +193,23 @@ mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *op
     int alive = nw, finished = 0;
     while (seen && (alive > 0 || finished < ntodo)) {
         int status;
-        pid_t p;
-        while (alive > 0 && (p = waitpid(-1, &status, WNOHANG)) > 0) {
-            for (int s = 0; s < nw; s++) {
-                if (pids[s] != p) continue;
-                pids[s] = 0;
-                alive--;
-                int t = __atomic_load_n(&sh->current[s], __ATOMIC_SEQ_CST);
-                if (t >= 0 && __atomic_load_n(&sh->res[t].status, __ATOMIC_SEQ_CST) == MIMIC_BATCH_PENDING) {
-                    /* Its job crashed it: recorded, and the others go on. */
-                    mimic_batch_result *r = &sh->res[t];
-                    memset(r, 0, sizeof *r);
-                    if (WIFSIGNALED(status))
-                        snprintf(r->error, sizeof r->error, "%s: worker killed by signal %d (%s)",
-                                 b->jobs[todo[t]].output, WTERMSIG(status), strsignal(WTERMSIG(status)));
-                    else
-                        snprintf(r->error, sizeof r->error, "%s: worker exited with %d", b->jobs[todo[t]].output,
-                                 WEXITSTATUS(status));
-                    r->status = MIMIC_BATCH_FAILED;
-                }
-            }
+        /* Our workers only: the caller may have children of its own. */
+        for (int s = 0; s < nw; s++) {
+            if (pids[s] <= 0 || waitpid(pids[s], &status, WNOHANG) != pids[s]) continue;
+            pids[s] = 0;
+            alive--;
+            int t = __atomic_load_n(&sh->current[s], __ATOMIC_SEQ_CST);
+            if (t < 0 || __atomic_load_n(&sh->res[t].status, __ATOMIC_SEQ_CST) != MIMIC_BATCH_PENDING) continue;
+            /* Its job crashed it: recorded, and the others go on. */
+            mimic_batch_result *r = &sh->res[t];
+            memset(r, 0, sizeof *r);
+            if (WIFSIGNALED(status))
+                snprintf(r->error, sizeof r->error, "%s: worker killed by signal %d (%s)", b->jobs[todo[t]].output,
+                         WTERMSIG(status), strsignal(WTERMSIG(status)));
+            else
+                snprintf(r->error, sizeof r->error, "%s: worker exited with %d", b->jobs[todo[t]].output,
+                         WEXITSTATUS(status));
+            r->status = MIMIC_BATCH_FAILED;
         }
         for (int t = 0; t < ntodo; t++) {
             mimic_batch_status st = __atomic_load_n(&sh->res[t].status, __ATOMIC_SEQ_CST);
@@ -225,7 +222,20 @@ mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *op
             else pr.failed++;
             log_line(log, b, &b->jobs[i], &results[i]);
         }
-        if (alive == 0 && finished < ntodo) break;   /* the rest were never taken */
+        if (alive == 0 && finished < ntodo) {
+            /* Every worker died (or none started): the rest were never taken. */
+            for (int t = 0; t < ntodo; t++) {
+                if (seen[t]) continue;
+                int i = todo[t];
+                memset(&results[i], 0, sizeof results[i]);
+                snprintf(results[i].error, sizeof results[i].error, "%s: not run: no worker left",
+                         b->jobs[i].output);
+                results[i].status = MIMIC_BATCH_FAILED;
+                pr.failed++;
+                log_line(log, b, &b->jobs[i], &results[i]);
+            }
+            break;
+        }
         pr.elapsed_s = now_s() - t0;
         int ran = pr.done + pr.failed;
         pr.eta_s = ran ? pr.elapsed_s / ran * (ntodo - ran) : -1;
