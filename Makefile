@@ -4,8 +4,10 @@ PREFIX ?= /usr/local
 CC ?= cc
 BUILD ?= build
 PKGS := assimp libcjson libpng lapacke openblas nettle
+# -Wno-missing-field-initializers: `mimic_error e = {{0}}` zeroes the fields
+# after msg too (C11 6.7.9), which is what every caller means.
 CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextra -Werror \
-  -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
+  -Wno-missing-field-initializers -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
   -I/usr/include/suitesparse
 OPT ?= -O2 -g
 CFLAGS += $(CFLAGS_BASE) $(OPT)
@@ -18,7 +20,8 @@ LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
-.PHONY: all deps test test-unit test-asan test-interop test-browser test-slurm demo bench install clean data
+.PHONY: all deps test test-unit test-asan test-interop test-browser test-slurm demo bench install clean data \
+  fuzz fuzz-build
 all: $(BUILD)/libmimic.a $(BUILD)/libmimic.so $(BUILD)/mimic
 
 $(BUILD)/obj/%.o: %.c include/mimic.h
@@ -42,6 +45,30 @@ $(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
 	@echo "  LD  $@"
 	@$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)
 
+# The replay of the fuzz corpus and regressions links the harnesses too.
+FUZZ_SRC := $(sort $(wildcard fuzz/fuzz_*.c))
+$(BUILD)/tests/test_fuzz_replay: tests/test_fuzz_replay.c tests/check.h fuzz/fuzz.h $(FUZZ_SRC) \
+  $(BUILD)/libmimic.a
+	@mkdir -p $(dir $@)
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -DMIMIC_FUZZ_REPLAY -Ifuzz -o $@ $< $(FUZZ_SRC) $(BUILD)/libmimic.a $(LDLIBS)
+
+# libFuzzer (clang) on every hand-written parser: build-fuzz/fuzz_NAME from
+# fuzz/fuzz_NAME.c, run by scripts/fuzz.sh for FUZZ_SECONDS each from
+# fuzz/corpus/NAME/ (FUZZ_TARGETS="obj ply" picks some).
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?= $(FUZZ_SRC:fuzz/fuzz_%.c=%)
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+fuzz-build:
+	@scripts/deps.sh fuzz
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=clang \
+	  OPT="-O1 -g -fsanitize=fuzzer-no-link $(FUZZ_SAN)" $(FUZZ_TARGETS:%=build-fuzz/fuzz_%)
+build-fuzz/fuzz_%: fuzz/fuzz_%.c fuzz/fuzz.h build-fuzz/libmimic.a
+	@echo "  LD  $@"
+	@$(CC) $(CFLAGS) -fsanitize=fuzzer -o $@ $< build-fuzz/libmimic.a $(LDLIBS)
+fuzz: fuzz-build
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz.sh $(FUZZ_TARGETS)
+
 deps:
 	@scripts/deps.sh test && scripts/npm-deps.sh
 data: deps
@@ -57,21 +84,26 @@ test: data
 test-unit: all $(TEST_BIN)
 	@ASAN=0 scripts/run-tests.sh
 
-test-interop: all
+test-interop:
 	@scripts/deps.sh interop
+	@$(MAKE) --no-print-directory all
 	@tests/interop/run.sh
 
 # mimic batch --slurm against a single-node Slurm started locally (as root).
-test-slurm: all
+test-slurm:
 	@scripts/deps.sh slurm && scripts/fetch-data.sh
+	@$(MAKE) --no-print-directory all
 	@scripts/test-slurm.sh
 
-demo: all
+# Targets that install first build through a sub-make: a prerequisite
+# (`demo: all`) would compile before, or with -j beside, the install.
+demo:
 	@scripts/deps.sh demo && scripts/fetch-data.sh
+	@$(MAKE) --no-print-directory all
 	@scripts/demo.sh
 
-bench: all
-	@scripts/fetch-data.sh
+bench:
+	@scripts/deps.sh demo && scripts/fetch-data.sh
 	@$(MAKE) --no-print-directory $(BUILD)/bench_mimic
 	@$(BUILD)/bench_mimic
 $(BUILD)/bench_mimic: bench/bench.c bench/refine.c bench/refine.h $(BUILD)/libmimic.a
@@ -93,4 +125,4 @@ install: all
 	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@VERSION@|0.1.0|' mimic.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mimic.pc
 
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-fuzz

@@ -36,9 +36,13 @@ typedef enum mimic_result {
 
 typedef struct mimic_error {
     char msg[512];
+    int side;   /* which input the error is about, set by every failure:
+                   -1 none (or not known), 0 the source, 1 the target
+                   (mimic_retarget_create), so a caller names the right file */
 } mimic_error;
 
-/* Writes a formatted message into err (if not NULL) and returns code. */
+/* Writes a formatted message into err (if not NULL), sets err->side to -1
+ * and returns code. */
 mimic_result mimic_fail(mimic_error *err, mimic_result code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
@@ -60,7 +64,8 @@ typedef struct mimic_submesh {
  *  v          nv×3 raw positions (row-major)
  *  poly_start npoly+1 offsets into poly_idx; polygon p uses
  *             poly_idx[poly_start[p] .. poly_start[p+1]-1] (raw indices)
- *  tri        ntri×3 raw vertex indices: polygons fan-triangulated, in order
+ *  tri        ntri×3 raw vertex indices: polygons fan-triangulated, in order,
+ *             each shell wound outward whatever the polygons' winding
  *  weld       nv entries: raw vertex -> welded vertex (exactly equal positions
  *             share one welded vertex; welded ids in order of first use)
  *  nwelded    number of welded vertices */
@@ -81,7 +86,12 @@ typedef struct mimic_mesh {
 void mimic_mesh_free(mimic_mesh *m);
 
 /* Builds tri from the polygons and weld/nwelded (and sub[].welded_count) from
- * the positions. Readers call it once the polygons and submeshes are set. */
+ * the positions. Readers call it once the polygons and submeshes are set.
+ * tri is then wound outward per shell (sets of triangles connected through
+ * manifold welded edges): consistently within the shell, then so that its
+ * signed volume is positive (a flat shell: a canonical winding), so a mesh
+ * and any copy with faces reversed get the same tri up to the order of a
+ * polygon's triangles. The polygons are left as they are. */
 mimic_result mimic_mesh_finish(mimic_mesh *m, mimic_error *err);
 
 /* Deep copy. */
@@ -103,7 +113,8 @@ mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, 
 /* ------------------------------------------------------------------ skeleton */
 
 /* A joint. `rest_local` is the transform relative to the parent joint in the
- * bind/rest pose (for a root: relative to the model). `pre` is the fixed
+ * bind/rest pose (for a root: relative to the model); a joint may carry no
+ * skin (an animated armature object or root node above the bones). `pre` is the fixed
  * transform of any non-joint scene nodes between the parent joint (or the
  * model root) and this joint, applied before rest_local:
  *   global(j) = global(parent) · pre(j) · local(j).
@@ -163,6 +174,8 @@ typedef struct mimic_clip {
     int frames;
     int ntracks;
     mimic_track *tracks;
+    int nlerp;              /* 1: rotation keys blended component-wise and
+                               normalised, as Blender plays glTF; 0: slerp */
 } mimic_clip;
 
 void mimic_clip_free(mimic_clip *c);
@@ -182,7 +195,24 @@ mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *er
 
 /* ------------------------------------------------------------------ character */
 
-typedef enum mimic_up { MIMIC_UP_UNKNOWN = 0, MIMIC_UP_Y = 1, MIMIC_UP_Z = 2 } mimic_up;
+/* The direction from a character's feet to its head: an axis with its sign.
+ * Y and Z keep their values (+y, +z); the others were added later. */
+typedef enum mimic_up {
+    MIMIC_UP_UNKNOWN = 0,
+    MIMIC_UP_Y = 1, MIMIC_UP_Z = 2, MIMIC_UP_X = 3,
+    MIMIC_UP_NEG_X = 4, MIMIC_UP_NEG_Y = 5, MIMIC_UP_NEG_Z = 6
+} mimic_up;
+
+/* Axis (0 x, 1 y, 2 z) and sign (+1 or −1) of an up direction; UNKNOWN (or
+ * any value outside the enum) reads as +y. */
+int mimic_up_axis(mimic_up up);
+int mimic_up_sign(mimic_up up);
+/* The up direction of an axis (0..2) and a sign (< 0: negative). */
+mimic_up mimic_up_make(int axis, int sign);
+/* "x" "y" "z" "-x" "-y" "-z" (UNKNOWN: "y"); parsing accepts those (and
+ * "+x" …) and returns UNKNOWN for anything else. */
+const char *mimic_up_name(mimic_up up);
+mimic_up mimic_up_parse(const char *s);
 
 /* Everything a file can hold. Any part may be empty (njoints 0, nclips 0…). */
 typedef struct mimic_character {
@@ -249,7 +279,7 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
 mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err);
 mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
 
-/* Joints file: {"up":"y"|"z","joints":[{"name":…,"position":[x,y,z],
+/* Joints file: {"up":"y"|"z"|"-y"|…,"joints":[{"name":…,"position":[x,y,z],
  * "parent":null|"name"[,"deform":false]}…]} ("deform": false marks a helper
  * joint, mimic_joint.no_deform; written for the joints of a rig that move no
  * vertex). Joints get identity rotations; pos and the
@@ -258,6 +288,18 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
                                mimic_error *err);
 mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic_up up,
                                 mimic_error *err);
+
+/* Joint map: a JSON object {"source joint name": "target joint name", …} (at
+ * most 1 MiB). On MIMIC_OK *pairs holds 2·*npairs strings, source and target
+ * names alternating (then a NULL), the layout of
+ * mimic_retarget_options.joint_map; free it with mimic_joint_map_free. On an
+ * error *pairs is NULL and *npairs 0. The parse variant reads `len` bytes of
+ * `text` (no terminator needed). */
+mimic_result mimic_read_joint_map(const char *path, char ***pairs, int *npairs,
+                                  mimic_error *err);
+mimic_result mimic_parse_joint_map(const char *text, size_t len, char ***pairs, int *npairs,
+                                   mimic_error *err);
+void mimic_joint_map_free(char **pairs, int npairs);
 
 /* ------------------------------------------------------------------ writing */
 
@@ -275,8 +317,9 @@ typedef struct mimic_glb_options {
     double max_error;       /* relative to height, used when components == 0
                                (0: 1e-3) */
     int one_per_frame;      /* 1: one morph target per frame instead of PCA */
-    mimic_up up;            /* the data's up axis: Z is turned to glTF's y-up
-                               ((x, y, z) -> (x, z, -y)); UNKNOWN or Y: as is */
+    mimic_up up;            /* the data's up axis, turned to glTF's +y by
+                               mimic_reorient_f (Z: (x, y, z) -> (x, z, -y));
+                               UNKNOWN or Y: as is */
 } mimic_glb_options;
 
 /* Mesh + animation as a GLB (glTF 2.0 binary). With an animation, morph
@@ -291,15 +334,16 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
  * NULL), a skin with JOINTS_0/WEIGHTS_0 (the 4 largest influences of each
  * vertex of `skin`, renormalised) and inverse bind matrices (s's inv_bind),
  * and s's joints as a node hierarchy in their bind pose. Blender imports it
- * as an armature with one vertex group per joint. up: the data's up axis (Z
- * is turned to glTF's y-up). Refuses a vertex without weight. */
+ * as an armature with one vertex group per joint. up: the data's up axis
+ * (turned to glTF's +y as mimic_reorient_d does). Refuses a vertex without
+ * weight. */
 mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, const double *verts,
                                      const mimic_skeleton *s, const mimic_skin *skin, mimic_up up,
                                      mimic_error *err);
 
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
  * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
- * fixes y-up, turns a z-up character upright; the caches keep the frame). */
+ * fixes +y up, turns any other up to it; the caches keep the frame). */
 mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
                                    mimic_up up, mimic_error *err);
 
@@ -313,12 +357,25 @@ void mimic_mat4_from_trs(double out[16], const double t[3], const double q[4],
                          const double s[3]);
 void mimic_mat4_apply(const double m[16], const double p[3], double out[3]);
 
-/* Height: extent along the up axis (1 = y, 2 = z) of the positions. */
+/* Height: extent along the up axis (its sign does not matter) of the nv
+ * positions v (nv×3); 0 when nv <= 0. */
 double mimic_height(const double *v, int nv, mimic_up up);
 
-/* Detects the up axis from the skeleton (root-to-head direction) when there
- * is one, else from the extent (the longest of y and z). */
+/* Detects the up direction, with its sign: from the skeleton (root to the
+ * first joint named "head", its largest component) when there is one, else
+ * mimic_detect_up_mesh of the mesh (or of the joint positions for a joints
+ * file alone). Never UNKNOWN. */
 mimic_up mimic_detect_up(const mimic_character *c);
+
+/* The up direction of a mesh without joints, standing along one of the
+ * axes in a T-, A- or arms-down pose. Axis: the largest extent × (1 − IoU
+ * of the vertices' occupancy (24 cells along the longest extent) with its
+ * mirror image across that axis's middle): a body mirrors itself left to
+ * right, not head to feet, so a T-pose's arm span loses to its height.
+ * Sign: the vertices' mean lies on the head's side of the middle (by 0.018
+ * to 0.16 of the extent on the test characters' rest and A-poses).
+ * v: nv×3 positions. nv <= 0 or a flat set: +y. */
+mimic_up mimic_detect_up_mesh(const double *v, int nv);
 
 /* Global joint transforms for one frame of a clip (time t seconds), njoints×16.
  * clip NULL: the rest pose. */
@@ -329,9 +386,12 @@ void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double 
  * out[i] = Σ w · globals(j) · inv_bind(j) · v[i]. out is nv×3 float. */
 void mimic_skin_positions(const mimic_character *c, const double *globals, float *out);
 
-/* Rotates n points (row-major n×3) from one up axis to the other, as a
- * rotation about x: z-up → y-up maps (x, y, z) to (x, z, −y); the inverse
- * the other way. from == to (or either UNKNOWN) leaves them unchanged. */
+/* Rotates n points (row-major n×3) from one up direction to another, by a
+ * rotation (never a mirror): R_to · R_from⁻¹, where R_u takes +y to u: the
+ * identity for +y, about x by +90° (+z), 180° (−y) and −90° (−z), about z by
+ * −90° (+x) and +90° (−x). So z-up → y-up maps (x, y, z) to (x, z, −y), the
+ * inverse the other way, and a character facing +z when y-up faces R_u(+z)
+ * (−y when z-up). from == to (or either UNKNOWN) leaves them unchanged. */
 void mimic_reorient_d(double *p, size_t n, mimic_up from, mimic_up to);
 void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
 
@@ -432,6 +492,13 @@ typedef struct mimic_retarget_options {
                                (rig/skin_refine.h); frames of other counts are
                                ignored */
     int refine_iterations;  /* that refit's iterations; 0: 2; < 0: none */
+    int contact;            /* skinned method: 1 adds the contact response (a harmonic
+                               correction field pushing limbs out of the body,
+                               synthesis/correction.h; frames in order); off by
+                               default: it costs accuracy where the source itself
+                               touches or penetrates (snoutx10k taunt as a vertex
+                               cache onto mrfixit 0.28% -> 0.51% of the height
+                               from the exact answer) and the limbs it stops jolt */
     /* The skinned method's automatic weights of an unrigged side, computed
      * earlier by mimic_retarget_auto_weights (e.g. read from a cache); NULL:
      * computed here. Ignored for a side with its own skin; refused when its
@@ -469,8 +536,11 @@ typedef struct mimic_retarget_info {
  * A-pose for rigged characters, see mimic_calibration), joint matching (each
  * needs a skeleton: from its rig or a joints file put in c->skel), both
  * harmonic bases, the analysis pseudo-inverse and the factored synthesis.
- * Fails with MIMIC_ERR_INPUT naming the missing joints when fewer than 4 are
- * matched or the root is unmatched. Both characters must outlive *rt. */
+ * Fails with MIMIC_ERR_INPUT, err->side naming the side at fault, when a
+ * side has no mesh or no joints, when fewer than 4 joint names match (the
+ * target's side: map them), or when fewer than 4 matched joints lie inside
+ * both meshes or most of them lie outside one mesh (that side: joints in
+ * another unit or frame than the mesh). Both characters must outlive *rt. */
 mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);
@@ -546,8 +616,8 @@ typedef struct mimic_batch {
  *  JSON: {"defaults": {…}, "jobs": [{…}, …]} or just the array; each job an
  *    object with the same keys; "defaults" fills keys a job leaves out.
  *  options: "key=value" words separated by spaces (in JSON also an object):
- *    method=skinned|harmonic refine=N fps=R frames=A:B up=y|z target_up=y|z
- *    no_context=1 singularities=N offset=D svd_cutoff=R bone_points=N
+ *    method=skinned|harmonic refine=N fps=R frames=A:B up=UP target_up=UP
+ *    (x y z -x -y -z) contact=1 no_context=1 singularities=N offset=D svd_cutoff=R bone_points=N
  *    calibration=bind|apose|auto threads=N.
  * Two jobs writing one output are refused. err: "line N: what is wrong"
  * (JSON: "job N: …"); the caller names the manifest. */

@@ -64,11 +64,13 @@ static int apply_option(mimic_batch_job *j, const char *key, const char *v, mimi
         j->frame_a = (int)a;
         j->frame_b = (int)b;
     } else if (!strcmp(key, "up") || !strcmp(key, "target_up")) {
-        mimic_up u = !strcmp(v, "y") ? MIMIC_UP_Y : !strcmp(v, "z") ? MIMIC_UP_Z : MIMIC_UP_UNKNOWN;
+        mimic_up u = mimic_up_parse(v);
         if (!u) goto bad;
         *(key[0] == 'u' ? &j->up : &j->target_up) = u;
     } else if (!strcmp(key, "no_context")) {
         if (!parse_int(v, 0, 1, &o->no_context)) goto bad;
+    } else if (!strcmp(key, "contact")) {
+        if (!parse_int(v, 0, 1, &o->contact)) goto bad;
     } else if (!strcmp(key, "singularities")) {
         if (!parse_int(v, 8, 4000, &o->singularities)) goto bad;
     } else if (!strcmp(key, "offset")) {

@@ -24,7 +24,7 @@ const char *cli_opt(int argc, char **argv, int *i, const char *name);
 double cli_num(const char *opt, const char *s);
 int cli_int(const char *opt, const char *s);
 int cli_is_help(const char *a);   /* -h or --help */
-/* "y" or "z" into *up; returns 1 for anything else. */
+/* "x" "y" "z" "-x" "-y" "-z" into *up; returns 1 for anything else. */
 int cli_parse_up(const char *v, mimic_up *up);
 
 /* Global flags: --quiet silences progress; progress shows only on a tty. */
@@ -71,6 +71,11 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p);
 int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
                   mimic_anim *anim, mimic_character *tgt);
 void cli_pair_free(cli_pair *p);
+/* The file an error of mimic_retarget_create is about (err->side): that
+ * side's joints file when one was given, else its character file; the source
+ * when the error names no side. */
+const char *cli_pair_culprit(const cli_pair *p, const char *source, const char *target,
+                             const mimic_error *err);
 
 int cmd_info(int argc, char **argv);
 int cmd_bake(int argc, char **argv);

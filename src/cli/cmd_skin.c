@@ -13,7 +13,7 @@
 
 static const char *help =
     "usage: mimic skin MESH [--joints J.json] -o OUT.glb [--json] [--heat C]\n"
-    "                  [--max-influences K] [--threads N] [--up y|z]\n\n"
+    "                  [--max-influences K] [--threads N] [--up UP]\n\n"
     "Computes skin weights for MESH from its joints by bone heat (Baran & Popovic\n"
     "2007, sharpened) and writes OUT.glb, a rigged glTF 2.0 binary: the mesh, a skin\n"
     "(JOINTS_0/WEIGHTS_0, inverse bind matrices) and the joint hierarchy, which\n"
@@ -26,7 +26,7 @@ static const char *help =
     "  --heat C            bone heat c in H = c/d^2 (default 2)\n"
     "  --max-influences K  joints kept per vertex (default 4; the GLB holds 4)\n"
     "  --threads N         threads for the visibility tests (default 2)\n"
-    "  --up y|z            override the up axis\n"
+    "  --up UP             override the up axis: x, y, z, -x, -y or -z\n"
     "  --json              print {\"output\",\"vertices_raw\",\"vertices_welded\",\"joints\",\n"
     "                      \"deforming\",\"from\",\"max_influences\",\"seconds\"}\n";
 
@@ -45,7 +45,7 @@ int cmd_skin(int argc, char **argv) {
         else if ((v = cli_opt(argc, argv, &i, "--max-influences"))) o.max_influences = cli_int("--max-influences", v);
         else if ((v = cli_opt(argc, argv, &i, "--threads"))) o.threads = cli_int("--threads", v);
         else if ((v = cli_opt(argc, argv, &i, "--up"))) {
-            if (cli_parse_up(v, &lo.up)) return cli_usage("skin", "--up takes y or z, not '%s'", v);
+            if (cli_parse_up(v, &lo.up)) return cli_usage("skin", "--up takes x, y, z, -x, -y or -z, not '%s'", v);
         } else if (!strcmp(argv[i], "--json")) json = 1;
         else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("skin", "unknown option %s", argv[i]);

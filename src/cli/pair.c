@@ -1,6 +1,5 @@
 /* The source/target pair of retarget and eval: loading, joints files, joint
  * map, frame range, and the method's options. */
-#include <cjson/cJSON.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,7 +25,7 @@ const char *cli_pair_help =
     "                         names differ (default: joints matched by equal names)\n"
     "  --fps R                sampling rate of a skeletal clip (default: native)\n"
     "  --frames A:B           source frames A (inclusive) to B (exclusive), 0-based\n"
-    "  --up y|z, --target-up y|z   override detected up axes\n"
+    "  --up UP, --target-up UP    override detected up axes (x, y, z, -x, -y, -z)\n"
     "  --singularities N      singularity points per character (default 384)\n"
     "  --offset D             their offset from the surface, fraction of height (0.04)\n"
     "  --svd-cutoff R         relative singular-value cutoff of the analysis (1e-6)\n"
@@ -39,6 +38,9 @@ const char *cli_pair_help =
     "  --near-edge L          their longest length, fraction of height (0.05)\n"
     "  --w-contact W          contact response: target points found inside a part\n"
     "                         they may not touch are pushed out (3000)\n"
+    "  --contact              skinned: add the contact response (a harmonic field\n"
+    "                         that pushes limbs out of the body; --w-contact W its\n"
+    "                         weight, 30)\n"
     "  --no-context           without the Context Graph (spatial, volume, near\n"
     "                         edges, contacts)\n"
     "  --graph-max-edge L     longest Context Graph edge, fraction of height (1)\n"
@@ -66,7 +68,7 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     else if ((v = cli_opt(argc, argv, i, "--target-joints"))) p->target_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--joint-map"))) p->joint_map_file = v;
     else if ((v = cli_opt(argc, argv, i, "--target-up"))) {
-        if (cli_parse_up(v, &p->target_up)) exit(cli_usage(argv[0], "--target-up takes y or z"));
+        if (cli_parse_up(v, &p->target_up)) exit(cli_usage(argv[0], "--target-up takes x, y, z, -x, -y or -z"));
     } else if ((v = cli_opt(argc, argv, i, "--frames"))) {
         char *colon = strchr(v, ':');
         char *end;
@@ -98,6 +100,7 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
         if (!(o->near_edge > 0 && o->near_edge <= 1)) exit(cli_usage(argv[0], "--near-edge must be in (0, 1]"));
     }
     else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
+    else if (!strcmp(argv[*i], "--contact")) o->contact = 1;
     else if ((v = cli_opt(argc, argv, i, "--graph-max-edge"))) {
         o->graph_max_edge = cli_num("--graph-max-edge", v);
         if (!(o->graph_max_edge > 0 && o->graph_max_edge <= 2))
@@ -123,40 +126,25 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
 
 static int load_joint_map(cli_pair *p)
 {
-    unsigned char *buf;
-    size_t len;
     mimic_error err = {{0}};
-    mimic_result r = mimic_read_file(p->joint_map_file, 1 << 20, 0, &buf, &len, &err);
+    mimic_result r = mimic_read_joint_map(p->joint_map_file, &p->map, &p->map_pairs, &err);
     if (r) return cli_report(p->joint_map_file, r, &err);
-    cJSON *o = cJSON_ParseWithLength((const char *)buf, len);
-    free(buf);
-    if (!cJSON_IsObject(o)) {
-        cJSON_Delete(o);
-        return cli_report(p->joint_map_file, MIMIC_ERR_INPUT,
-                          &(mimic_error){"not a JSON object of source name -> target name"});
-    }
-    int n = cJSON_GetArraySize(o);
-    p->map = calloc(2 * (size_t)n + 1, sizeof(char *));
-    for (cJSON *e = o->child; e && p->map; e = e->next) {
-        if (!cJSON_IsString(e) || !e->string) {
-            cJSON_Delete(o);
-            return cli_report(p->joint_map_file, MIMIC_ERR_INPUT,
-                              &(mimic_error){"every value must be a target joint name"});
-        }
-        p->map[2 * p->map_pairs] = strdup(e->string);
-        p->map[2 * p->map_pairs + 1] = strdup(e->valuestring);
-        p->map_pairs++;
-    }
-    cJSON_Delete(o);
     p->ro.joint_map = (const char *const *)p->map;
     p->ro.joint_map_pairs = p->map_pairs;
     return 0;
 }
 
+const char *cli_pair_culprit(const cli_pair *p, const char *source, const char *target,
+                             const mimic_error *err)
+{
+    if (err->side == 1) return p->target_joints ? p->target_joints : target;
+    if (err->side == 0 && p->source_joints) return p->source_joints;
+    return source;
+}
+
 void cli_pair_free(cli_pair *p)
 {
-    for (int k = 0; k < 2 * p->map_pairs; k++) free(p->map[k]);
-    free(p->map);
+    mimic_joint_map_free(p->map, p->map_pairs);
     p->map = NULL;
     p->map_pairs = 0;
 }
@@ -213,6 +201,14 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
     memset(tgt, 0, sizeof *tgt);
     if (p->joint_map_file && (rc = load_joint_map(p))) return rc;
     if ((rc = cli_load_motion(source, &p->motion, src, anim))) return rc;
+    if (anim->frames < 2) {
+        /* One frame (a static mesh, a one-key clip) is no motion to carry. */
+        mimic_error e1;
+        snprintf(e1.msg, sizeof e1.msg, "its motion '%s' has %d frame; retargeting needs at least "
+                 "2 — give a clip (--clip) or an animation (--anim)", anim->name, anim->frames);
+        rc = cli_report(p->motion.anim ? p->motion.anim : source, MIMIC_ERR_INPUT, &e1);
+        goto fail;
+    }
     if (p->source_joints && (rc = apply_joints(p->source_joints, src))) goto fail;
     mimic_load_options to = {.up = p->target_up};
     mimic_error err = {{0}};

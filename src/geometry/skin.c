@@ -1,6 +1,5 @@
 /* Skeletal poses from keyframe tracks (lerp / slerp), linear blend skinning,
- * baking clips to vertex animations, height and up-axis detection. */
-#include <ctype.h>
+ * baking clips to vertex animations, height. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -84,7 +83,8 @@ static void sample_vec3(const double *times, const float *v, int n, double t, do
     }
 }
 
-static void sample_quat(const double *times, const float *v, int n, double t, double out[4])
+static void sample_quat(const double *times, const float *v, int n, double t, int nlerp,
+                        double out[4])
 {
     double u;
     int i = key_at(times, n, t, &u);
@@ -101,7 +101,7 @@ static void sample_quat(const double *times, const float *v, int n, double t, do
         for (int k = 0; k < 4; k++) b[k] = -b[k];
     }
     double wa, wb;
-    if (d > 0.9995) { /* nearly parallel: lerp, then normalise in from_trs */
+    if (nlerp || d > 0.9995) { /* lerp, then normalise in from_trs */
         wa = 1 - u;
         wb = u;
     } else {
@@ -130,7 +130,7 @@ void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double 
             double T[3], Q[4], S[3];
             decompose(jt->rest_local, T, Q, S);
             if (tr->npos) sample_vec3(tr->pos_t, tr->pos, tr->npos, t, T);
-            if (tr->nrot) sample_quat(tr->rot_t, tr->rot, tr->nrot, t, Q);
+            if (tr->nrot) sample_quat(tr->rot_t, tr->rot, tr->nrot, t, clip->nlerp, Q);
             if (tr->nscale) sample_vec3(tr->scale_t, tr->scale, tr->nscale, t, S);
             mimic_mat4_from_trs(local, T, Q, S);
         } else {
@@ -205,7 +205,7 @@ mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, d
 
 double mimic_height(const double *v, int nv, mimic_up up)
 {
-    int a = up == MIMIC_UP_Z ? 2 : 1;
+    int a = mimic_up_axis(up);
     double lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < nv; i++) {
         if (v[3 * i + a] < lo) lo = v[3 * i + a];
@@ -214,48 +214,3 @@ double mimic_height(const double *v, int nv, mimic_up up)
     return nv > 0 ? hi - lo : 0;
 }
 
-static int name_has(const char *name, const char *word)
-{
-    char low[MIMIC_NAME_MAX];
-    size_t k = 0;
-    for (; name[k] && k + 1 < sizeof low; k++) low[k] = (char)tolower((unsigned char)name[k]);
-    low[k] = 0;
-    return strstr(low, word) != NULL;
-}
-
-mimic_up mimic_detect_up(const mimic_character *c)
-{
-    const mimic_skeleton *s = &c->skel;
-    if (s->njoints >= 2) {
-        /* Root-to-head direction; without a "head" joint, the root to the
-         * joint farthest from it along y or z. */
-        int root = 0, head = -1;
-        for (int j = 0; j < s->njoints; j++)
-            if (name_has(s->joints[j].name, "head")) {
-                head = j;
-                break;
-            }
-        const double *r = s->joints[root].pos;
-        if (head >= 0) {
-            const double *h = s->joints[head].pos;
-            if (fabs(h[1] - r[1]) != fabs(h[2] - r[2]))
-                return fabs(h[2] - r[2]) > fabs(h[1] - r[1]) ? MIMIC_UP_Z : MIMIC_UP_Y;
-        }
-    }
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    const double *v = c->mesh.v;
-    int n = c->mesh.nv;
-    if (n == 0 && s->njoints) { /* joints file only */
-        for (int j = 0; j < s->njoints; j++)
-            for (int k = 0; k < 3; k++) {
-                lo[k] = fmin(lo[k], s->joints[j].pos[k]);
-                hi[k] = fmax(hi[k], s->joints[j].pos[k]);
-            }
-    }
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++) {
-            lo[k] = fmin(lo[k], v[3 * i + k]);
-            hi[k] = fmax(hi[k], v[3 * i + k]);
-        }
-    return hi[2] - lo[2] > hi[1] - lo[1] ? MIMIC_UP_Z : MIMIC_UP_Y;
-}

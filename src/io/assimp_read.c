@@ -1,18 +1,19 @@
 /* Reader for every format assimp knows (X, Collada, FBX, glTF…), through its
  * C API. We keep assimp's polygons and raw vertices (no triangulation, no
  * joining: mimic_mesh_finish does both our way) and build the skeleton from
- * the nodes that are bones.
+ * the nodes that are bones and the animated nodes above them.
  *
  * Placement. A static mesh is moved by the global transform M of the node
  * that references it. A rigged vertex is placed where assimp's skinning puts
- * it in the rest pose, Σ w · G(j) · offset(j) · v (G: the bone node's global
- * transform; the offset already maps mesh space to bone space, so M is not
- * applied on top). With inv_bind(j) = G(j)⁻¹ the rest pose then reproduces
- * the bind mesh exactly, and any pose G'(j) gives G'·G⁻¹·(G·offset·v) =
- * G'·offset·v, assimp's own result, whenever the bones of a vertex agree on
- * G·offset. They do when the file's rest pose is its bind pose: the common
- * value is then M for most exporters, and the identity (to 3e-6) for
- * X/BCN_Epileptic.X, whose mesh nodes carry a -90° rotation the skin ignores. */
+ * it in the bind pose, Σ w · B(j) · offset(j) · v (offset: mesh space to
+ * bone space at bind; for Collada after M, see bone_offset). B(j) is the bone
+ * node's global transform G(j) when the bones of each mesh agree on
+ * G(j)·offset(j) (the file's nodes are its bind pose: the common value is M
+ * for most exporters, the identity for X/BCN_Epileptic.X, whose mesh nodes
+ * carry a -90° rotation the skin ignores), else M·offset(j)⁻¹ (a file saved
+ * posed: Blender's FBX exporter writes the current pose into the nodes). With
+ * inv_bind(j) = B(j)⁻¹ any pose G'(j) then gives G'·offset·v, assimp's own
+ * result, and the rest mesh is Blender's (tests/interop/conformance.sh). */
 #include <assimp/cimport.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -20,6 +21,8 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+#include "io/ogre_skeleton.h"
 #include "util/util.h"
 
 /* assimp's aiMatrix4x4 is row-major with the translation in a4 b4 c4, the
@@ -128,19 +131,139 @@ done:
     return r;
 }
 
-/* Joints: the nodes named by a bone of a kept mesh, in preorder. */
+/* The global transform of the first node that references mesh i (a mesh
+ * instanced by several nodes: the first placement); identity if none. */
+static void mesh_placement(const flat_node *nodes, int nn, unsigned i, double M[16]) {
+    mimic_mat4_identity(M);
+    for (int n = 0; n < nn; n++) {
+        const struct aiNode *nd = nodes[n].node;
+        for (unsigned k = 0; k < nd->mNumMeshes; k++)
+            if (nd->mMeshes[k] == i) {
+                memcpy(M, nodes[n].global, sizeof(double) * 16);
+                return;
+            }
+    }
+}
+
+static int name_cmp(const void *a, const void *b) {
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* 1 if a and b agree to 1e-4 of their largest element (at least 1). */
+static int mat_agree(const double a[16], const double b[16]) {
+    double big = 1, d = 0;
+    for (int i = 0; i < 16; i++) {
+        big = fmax(big, fabs(a[i]));
+        d = fmax(d, fabs(a[i] - b[i]));
+    }
+    return d <= 1e-4 * big;
+}
+
+/* The matrix that takes a bone's mesh's vertices to the bone's space at bind
+ * time: assimp's offset matrix, after the mesh node's placement for Collada.
+ * Collada says a skin ignores the node that instances it; Blender's importer
+ * (and exporter) place the mesh by that node first, which only differs when
+ * the node is not the identity (an armature rotated or scaled 0.01 above its
+ * mesh). The placement is taken in the file's frame: without the root node,
+ * into which assimp folds <up_axis>. */
+static void bone_offset(const struct aiBone *bo, const flat_node *nodes, const double M[16],
+                        int collada, double off[16]) {
+    ai_mat(off, &bo->mOffsetMatrix);
+    double inv[16], P[16], t[16];
+    if (!collada || !mimic_mat4_invert(inv, nodes[0].local)) return;
+    mimic_mat4_mul(P, inv, M);
+    mimic_mat4_mul(t, off, P);
+    memcpy(off, t, sizeof t);
+}
+
+/* Bind pose of the bones of kept meshes. For each mesh, C = G(j)·offset(j)
+ * (G: the bone node's global transform) is the matrix that takes the mesh's
+ * vertices to the rest pose. When the bones of every mesh agree on it, the
+ * nodes are the bind pose and bind_global(j) = G(j). When they do not, the
+ * file was saved posed away from its bind pose (Blender's FBX exporter writes
+ * the current pose into the nodes; the bind pose lives only in the offsets):
+ * the mesh's rest is then where its node puts it, C = M, the bind pose of a
+ * bone is M·offset(j)⁻¹ (from the first mesh that uses it), and a joint that
+ * skins nothing keeps its node transform relative to its parent. Expects
+ * bind_global to hold the nodes' global transforms, pre and rest_local the
+ * nodes'. Sets *posed. */
+static mimic_result bind_pose(const struct aiScene *sc, const flat_node *nodes, int nn,
+                              bone_name *names, size_t nnames, int collada,
+                              mimic_skeleton *skel, int *posed, mimic_error *err) {
+    *posed = 0;
+    for (unsigned i = 0; i < sc->mNumMeshes && !*posed; i++) {
+        const struct aiMesh *m = sc->mMeshes[i];
+        double C0[16], C[16], off[16], M[16];
+        int have = 0;
+        if (!mesh_kept(m)) continue;
+        mesh_placement(nodes, nn, i, M);
+        for (unsigned b = 0; b < m->mNumBones && !*posed; b++) {
+            const struct aiBone *bo = m->mBones[b];
+            if (bo->mNumWeights == 0) continue;
+            bone_offset(bo, nodes, M, collada, off);
+            mimic_mat4_mul(C, skel->joints[bone_find(names, nnames, bo->mName.data)->joint].bind_global, off);
+            if (!mimic_all_finite_d(C, 16)) continue;   /* build_mesh reports it */
+            if (!have) memcpy(C0, C, sizeof C0), have = 1;
+            else if (!mat_agree(C0, C)) *posed = 1;
+        }
+    }
+    if (!*posed) return MIMIC_OK;
+    char *done = mimic_calloc((size_t)skel->njoints, 1);
+    if (!done) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
+    for (unsigned i = 0; i < sc->mNumMeshes; i++) {
+        const struct aiMesh *m = sc->mMeshes[i];
+        if (!mesh_kept(m)) continue;
+        double M[16];
+        mesh_placement(nodes, nn, i, M);
+        for (unsigned b = 0; b < m->mNumBones; b++) {
+            const struct aiBone *bo = m->mBones[b];
+            int j = bone_find(names, nnames, bo->mName.data)->joint;
+            double off[16], inv[16];
+            bone_offset(bo, nodes, M, collada, off);
+            if (done[j] || bo->mNumWeights == 0 || !mimic_mat4_invert(inv, off)) continue;
+            mimic_mat4_mul(skel->joints[j].bind_global, M, inv);
+            done[j] = 1;
+        }
+    }
+    /* Joints that skin nothing follow their parent's bind pose. */
+    for (int j = 0; j < skel->njoints; j++) {
+        mimic_joint *jt = &skel->joints[j];
+        double t[16];
+        if (done[j]) continue;
+        if (jt->parent >= 0) {
+            mimic_mat4_mul(t, skel->joints[jt->parent].bind_global, jt->pre);
+            mimic_mat4_mul(jt->bind_global, t, jt->rest_local);
+        } else {
+            mimic_mat4_mul(jt->bind_global, jt->pre, jt->rest_local);
+        }
+    }
+    free(done);
+    return MIMIC_OK;
+}
+
+/* Joints: the nodes named by a bone of a kept mesh and the animated nodes
+ * above them (an animated armature object, a moving root: without them their
+ * motion would be lost), in preorder. */
 static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, int nn,
-                                   bone_name **names_out, size_t *nnames_out,
+                                   int collada, bone_name **names_out, size_t *nnames_out,
                                    mimic_skeleton *skel, mimic_error *err) {
-    size_t nb = 0;
+    size_t nb = 0, nch = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++)
         if (mesh_kept(sc->mMeshes[i])) nb += sc->mMeshes[i]->mNumBones;
     *names_out = NULL;
     *nnames_out = 0;
     if (nb == 0) return MIMIC_OK;
     if (nb > MIMIC_MAX_COUNT) return mimic_fail(err, MIMIC_ERR_INPUT, "scene has too many bones");
-    bone_name *names = mimic_calloc(nb, sizeof *names);
-    if (!names) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for bones");
+    for (unsigned a = 0; a < sc->mNumAnimations; a++) nch += sc->mAnimations[a]->mNumChannels;
+    if (nch > MIMIC_MAX_COUNT) return mimic_fail(err, MIMIC_ERR_INPUT, "scene has too many channels");
+    bone_name *names = mimic_calloc(nb + (size_t)nn, sizeof *names);
+    const char **animated = mimic_calloc(nch + 1, sizeof *animated);
+    char *below = mimic_calloc((size_t)nn, 1);   /* 1: a bone node is at or below */
+    mimic_result r = MIMIC_OK;
+    if (!names || !animated || !below) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for bones");
+        goto done;
+    }
     size_t k = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++) {
         const struct aiMesh *m = sc->mMeshes[i];
@@ -154,24 +277,63 @@ static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, i
     size_t u = 0;
     for (size_t i = 0; i < nb; i++)
         if (u == 0 || strcmp(names[u - 1].name, names[i].name) != 0) names[u++] = names[i];
-    *names_out = names;
-    *nnames_out = u;
-
-    int nj = 0;
+    size_t nbones = u;
     for (int i = 0; i < nn; i++) {
-        bone_name *bn = bone_find(names, u, nodes[i].node->mName.data);
+        bone_name *bn = bone_find(names, nbones, nodes[i].node->mName.data);
         /* A name used by several nodes: the first in preorder, as assimp's FindNode. */
         if (bn && bn->joint < 0) {
-            bn->joint = nj++;
-            nodes[i].joint = bn->joint;
+            bn->joint = 0;
+            nodes[i].joint = 0;
+            below[i] = 1;
         }
     }
+    for (size_t i = 0; i < nbones; i++)
+        if (names[i].joint < 0) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has no node in the scene",
+                           names[i].name);
+            goto done;
+        }
+    k = 0;
+    for (unsigned a = 0; a < sc->mNumAnimations; a++)
+        for (unsigned ch = 0; ch < sc->mAnimations[a]->mNumChannels; ch++)
+            animated[k++] = sc->mAnimations[a]->mChannels[ch]->mNodeName.data;
+    qsort(animated, nch, sizeof *animated, name_cmp);
+    for (int i = nn; i-- > 1;)   /* parents precede children */
+        if (below[i] && nodes[i].parent >= 0) below[nodes[i].parent] = 1;
+    for (int i = 0; i < nn; i++) {
+        const char *nm = nodes[i].node->mName.data;
+        if (nodes[i].joint < 0 && below[i] && nch &&
+            bsearch(&nm, animated, nch, sizeof *animated, name_cmp) &&
+            !bone_find(names, nbones, nm)) {
+            nodes[i].joint = 0;
+            names[u].name = nm;
+            names[u++].joint = 0;
+        }
+    }
+    qsort(names, u, sizeof *names, bone_name_cmp);
+    size_t w = 0;   /* promoted nodes sharing a name: the first keeps it */
     for (size_t i = 0; i < u; i++)
-        if (names[i].joint < 0)
-            return mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has no node in the scene",
-                              names[i].name);
+        if (w == 0 || strcmp(names[w - 1].name, names[i].name) != 0) names[w++] = names[i];
+    u = w;
+    *names_out = names;
+    *nnames_out = u;
+    names = NULL;
+
+    int nj = 0;
+    for (int i = 0; i < nn; i++)
+        if (nodes[i].joint >= 0) nodes[i].joint = nj++;
+    for (size_t i = 0; i < u; i++) (*names_out)[i].joint = -1;
+    /* A name's channels drive its first node in preorder. */
+    for (int i = 0; i < nn; i++) {
+        if (nodes[i].joint < 0) continue;
+        bone_name *bn = bone_find(*names_out, u, nodes[i].node->mName.data);
+        if (bn && bn->joint < 0) bn->joint = nodes[i].joint;
+    }
     skel->joints = mimic_calloc((size_t)nj, sizeof *skel->joints);
-    if (!skel->joints) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
+    if (!skel->joints) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for joints");
+        goto done;
+    }
     skel->njoints = nj;
     for (int i = 0; i < nn; i++) {
         flat_node *fn = &nodes[i];
@@ -189,19 +351,37 @@ static mimic_result build_skeleton(const struct aiScene *sc, flat_node *nodes, i
         else memcpy(j->pre, nodes[p].chain, sizeof j->pre);
         memcpy(j->rest_local, fn->local, sizeof j->rest_local);
         memcpy(j->bind_global, fn->global, sizeof j->bind_global);
-        if (!mimic_mat4_invert(j->inv_bind, j->bind_global))
-            return mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has a singular transform", j->name);
+    }
+    int posed;
+    r = bind_pose(sc, nodes, nn, *names_out, u, collada, skel, &posed, err);
+    for (int i = 0; r == MIMIC_OK && i < nj; i++) {
+        mimic_joint *j = &skel->joints[i];
+        if (!mimic_mat4_invert(j->inv_bind, j->bind_global)) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has a singular transform", j->name);
+            break;
+        }
         j->pos[0] = j->bind_global[3];
         j->pos[1] = j->bind_global[7];
         j->pos[2] = j->bind_global[11];
+        /* Posed files: rest_local is the bind pose's, so that the rest pose
+         * is the bind pose (global = global(parent) · pre · local). */
+        double base[16], inv[16];
+        if (!posed) continue;
+        if (j->parent >= 0) mimic_mat4_mul(base, skel->joints[j->parent].bind_global, j->pre);
+        else memcpy(base, j->pre, sizeof base);
+        if (mimic_mat4_invert(inv, base)) mimic_mat4_mul(j->rest_local, inv, j->bind_global);
     }
-    return MIMIC_OK;
+done:
+    free(names);
+    free(animated);
+    free(below);
+    return r;
 }
 
 /* Mesh, skin and placement (see the top of the file). */
 static mimic_result build_mesh(const struct aiScene *sc, const flat_node *nodes, int nn,
-                               bone_name *names, size_t nnames, mimic_character *c,
-                               mimic_error *err) {
+                               bone_name *names, size_t nnames, int collada,
+                               mimic_character *c, mimic_error *err) {
     size_t nv = 0, npoly = 0, nidx = 0, nsub = 0, ninf = 0;
     for (unsigned i = 0; i < sc->mNumMeshes; i++) {
         const struct aiMesh *m = sc->mMeshes[i];
@@ -275,17 +455,7 @@ static mimic_result build_mesh(const struct aiScene *sc, const flat_node *nodes,
         const struct aiMesh *m = sc->mMeshes[i];
         if (!mesh_kept(m)) continue;
         double M[16];
-        mimic_mat4_identity(M);
-        for (int n = 0; n < nn; n++) {
-            const struct aiNode *nd = nodes[n].node;
-            int found = 0;
-            for (unsigned k = 0; k < nd->mNumMeshes && !found; k++) found = nd->mMeshes[k] == i;
-            /* A mesh instanced by several nodes: the first placement. */
-            if (found) {
-                memcpy(M, nodes[n].global, sizeof M);
-                break;
-            }
-        }
+        mesh_placement(nodes, nn, i, M);
         mimic_submesh *sub = &me->sub[isub++];
         if (m->mName.length > 0) mimic_set_name(sub->name, m->mName.data, m->mName.length);
         else snprintf(sub->name, sizeof sub->name, "mesh%u", i);
@@ -320,7 +490,7 @@ static mimic_result build_mesh(const struct aiScene *sc, const flat_node *nodes,
             const struct aiBone *bo = m->mBones[b];
             int j = bone_find(names, nnames, bo->mName.data)->joint;
             double off[16];
-            ai_mat(off, &bo->mOffsetMatrix);
+            bone_offset(bo, nodes, M, collada, off);
             if (!mimic_all_finite_d(off, 16))
                 return mimic_fail(err, MIMIC_ERR_INPUT, "bone '%s' has a non-finite offset matrix",
                                   bo->mName.data);
@@ -375,7 +545,7 @@ static mimic_result copy_times(double **t, int *n, const void *keys, unsigned nk
 }
 
 static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size_t nnames,
-                                mimic_character *c, mimic_error *err) {
+                                int gltf, mimic_character *c, mimic_error *err) {
     if (sc->mNumAnimations == 0 || c->skel.njoints == 0) return MIMIC_OK;
     c->clips = mimic_calloc(sc->mNumAnimations, sizeof *c->clips);
     if (!c->clips) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for clips");
@@ -445,11 +615,36 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
                     if (ts[s][k] > ts[s][k - 1] && ts[s][k] - ts[s][k - 1] < dt_min)
                         dt_min = ts[s][k] - ts[s][k - 1];
         }
-        /* Native rate: the densest key spacing, when it is a plausible frame
-         * rate; otherwise 30. */
+        /* The clip starts at its first key, as in Blender (Blender's glTF
+         * and Collada exporters put frame 1 at 1/fps). Channels of one key
+         * are constant (assimp's glTF loader adds them at time 0 for the
+         * paths a node does not animate) and do not count. */
+        double t0 = INFINITY;
+        for (int k = 0; k < cl->ntracks; k++) {
+            mimic_track *t = &cl->tracks[k];
+            if (t->npos > 1) t0 = fmin(t0, t->pos_t[0]);
+            if (t->nrot > 1) t0 = fmin(t0, t->rot_t[0]);
+            if (t->nscale > 1) t0 = fmin(t0, t->scale_t[0]);
+        }
+        if (isfinite(t0) && t0 > 0) {
+            for (int k = 0; k < cl->ntracks; k++) {
+                mimic_track *t = &cl->tracks[k];
+                for (int i = 0; i < t->npos; i++) t->pos_t[i] -= t0;
+                for (int i = 0; i < t->nrot; i++) t->rot_t[i] -= t0;
+                for (int i = 0; i < t->nscale; i++) t->scale_t[i] -= t0;
+            }
+            cl->duration = fmax(0, cl->duration - t0);
+        }
+        /* Native rate: glTF stores none (0: the caller's, by default 30, so
+         * that motion between sparse keys is kept); otherwise the densest
+         * key spacing, when it is a plausible frame rate, else 30. */
         double fps = isfinite(dt_min) ? round(1.0 / dt_min) : 30;
-        cl->fps = fps >= 1 && fps <= 240 ? fps : 30;
-        double fr = round(cl->duration * cl->fps) + 1;
+        cl->fps = gltf ? 0 : fps >= 1 && fps <= 240 ? fps : 30;
+        /* glTF asks for slerp; Blender 3.4 blends quaternion components
+         * (1.1e-3 of the height apart on simple_skin, whose keys are 0.5 s
+         * apart): we play it as Blender does. */
+        cl->nlerp = gltf;
+        double fr = round(cl->duration * (cl->fps > 0 ? cl->fps : 30)) + 1;
         if (fr > MIMIC_MAX_COUNT)
             return mimic_fail(err, MIMIC_ERR_INPUT, "animation '%s' is too long", cl->name);
         cl->frames = (int)fr;
@@ -457,18 +652,26 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
     return MIMIC_OK;
 }
 
-/* Up axis from the scene metadata ("UpAxis": 0 x, 1 y, 2 z; FBX, glTF…),
- * else from formats whose loaders convert to y-up (Collada, glTF). */
+/* An int32 entry of the scene metadata; 0 if absent. */
+static int meta_int(const struct aiMetadata *md, const char *key, int32_t *out) {
+    for (unsigned i = 0; md && i < md->mNumProperties; i++)
+        if (!strcmp(md->mKeys[i].data, key) && md->mValues[i].mType == AI_INT32 &&
+            md->mValues[i].mData) {
+            memcpy(out, md->mValues[i].mData, sizeof *out);
+            return 1;
+        }
+    return 0;
+}
+
+/* Up axis from the scene metadata ("UpAxis": 0 x, 1 y, 2 z, "UpAxisSign"
+ * ±1; FBX, glTF…), else from formats whose loaders convert to y-up
+ * (Collada, glTF). */
 static void scene_up(const struct aiScene *sc, const char *path, mimic_character *c) {
-    const struct aiMetadata *md = sc->mMetaData;
-    for (unsigned i = 0; md && i < md->mNumProperties; i++) {
-        if (strcmp(md->mKeys[i].data, "UpAxis") != 0 || md->mValues[i].mType != AI_INT32 ||
-            !md->mValues[i].mData)
-            continue;
-        int32_t axis;
-        memcpy(&axis, md->mValues[i].mData, sizeof axis);
-        if (axis == 1 || axis == 2) {
-            c->up = axis == 1 ? MIMIC_UP_Y : MIMIC_UP_Z;
+    int32_t axis, sign = 1;
+    if (meta_int(sc->mMetaData, "UpAxis", &axis)) {
+        meta_int(sc->mMetaData, "UpAxisSign", &sign);
+        if (axis >= 0 && axis <= 2 && (sign == 1 || sign == -1)) {
+            c->up = mimic_up_make(axis, sign);
             c->up_from_format = 1;
         }
         return;
@@ -499,19 +702,120 @@ static int is_off(const char *path) {
     return k - i >= 3 && k - i <= 6 && !memcmp(head + k - 3, "OFF", 3);
 }
 
+/* A copy of a Collada document without the blanks that open an element's
+ * text: assimp 5.2 refuses "<color>  0.0 …" and runs out of memory on
+ * "<bind_shape_matrix> 1.0 …" (library_animation_clips.dae of
+ * assimp-testmodels, written by Godot's Blender exporter). NULL when out of
+ * memory. */
+static char *collada_trimmed(const unsigned char *x, size_t n, size_t *len) {
+    char *o = malloc(n ? n : 1);
+    size_t k = 0;
+    if (!o) return NULL;
+    for (size_t i = 0; i < n;) {
+        o[k++] = (char)x[i++];
+        if (x[i - 1] != '>') continue;
+        size_t j = i;
+        while (j < n && (x[j] == ' ' || x[j] == '\t' || x[j] == '\r' || x[j] == '\n')) j++;
+        if (j < n && x[j] != '<') i = j;
+    }
+    *len = k;
+    return o;
+}
+
+/* assimp 5.2 names the clips of <library_animation_clips> combinedAnim_K, in
+ * document order: they get the file's names (the name attribute, else the
+ * id). */
+static void collada_clip_names(const unsigned char *x, size_t n, mimic_character *c) {
+    static const char tag[] = "<animation_clip";
+    const size_t tl = sizeof tag - 1;
+    int k = 0;
+    for (size_t i = 0; i + tl < n; i++) {
+        if (memcmp(x + i, tag, tl) || !strchr(" \t\r\n", x[i + tl])) continue;
+        size_t e = i;
+        while (e < n && x[e] != '>') e++;
+        const char *attr[2] = {" name=\"", " id=\""};
+        for (int a = 0; a < 2; a++) {
+            size_t al = strlen(attr[a]), v = 0, q;
+            for (size_t j = i; j + al < e && !v; j++)
+                if (!memcmp(x + j, attr[a], al)) v = j + al;
+            for (q = v; v && q < e && x[q] != '"'; q++) {}
+            if (!v || q >= e || q == v) continue;
+            char want[32];
+            snprintf(want, sizeof want, "combinedAnim_%d", k);
+            for (int ci = 0; ci < c->nclips; ci++)
+                if (!strcmp(c->clips[ci].name, want))
+                    mimic_set_name(c->clips[ci].name, (const char *)x + v, q - v);
+            break;
+        }
+        k++;
+        i = e;
+    }
+}
+
+/* assimp 5.2's Ogre skeleton reader prints "Skeleton is not a valid root"
+ * to stdout on every file, which would corrupt `mimic info --json`; its
+ * stdout goes to /dev/null for the import. */
+static const struct aiScene *import_ogre_quietly(const char *path) {
+    fflush(stdout);
+    int saved = dup(STDOUT_FILENO);
+    FILE *null = fopen("/dev/null", "w");
+    if (saved >= 0 && null) dup2(fileno(null), STDOUT_FILENO);
+    const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    fflush(stdout);
+    if (saved >= 0) {
+        dup2(saved, STDOUT_FILENO);
+        close(saved);
+    }
+    if (null) fclose(null);
+    return sc;
+}
+
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
     if (is_off(path))
         return mimic_fail(err, MIMIC_ERR_INPUT,
                           "OFF files are read by mimic's own OFF reader, not through assimp");
-    const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
+    char ext[16];
+    mimic_path_ext(path, ext, sizeof ext);
+    int gltf = !strcmp(ext, "gltf") || !strcmp(ext, "glb");
+    int collada = !strcmp(ext, "dae") || !strcmp(ext, "zae");
+    int ogre = mimic_ogre_path(path);
+    const struct aiScene *sc = ogre ? import_ogre_quietly(path)
+                                    : aiImportFile(path, aiProcess_ValidateDataStructure);
+    /* Collada text: its clip names, and a second try on a trimmed copy. */
+    unsigned char *xml = NULL;
+    size_t xlen = 0;
+    mimic_error ignored;
+    if (!strcmp(ext, "dae") && mimic_read_file(path, (size_t)1 << 30, 0, &xml, &xlen, &ignored))
+        xml = NULL;
+    char line[256];
+    size_t n = 0;
     if (!sc) {
-        const char *e = aiGetErrorString();
-        char line[256];
-        size_t n = 0;
         /* One line: assimp's message up to its first newline. */
+        const char *e = aiGetErrorString();
         for (; e && e[n] && e[n] != '\n' && e[n] != '\r' && n + 1 < sizeof line; n++) line[n] = e[n];
-        line[n] = 0;
+    }
+    line[n] = 0;
+    if (!sc && xml) {
+        /* Through a file: assimp 5.2's Collada loader crashes on some
+         * documents read from memory that it refuses cleanly from a file. */
+        size_t tn;
+        char *trimmed = collada_trimmed(xml, xlen, &tn);
+        const char *tmpdir = getenv("TMPDIR");
+        char tmp[4096];
+        snprintf(tmp, sizeof tmp, "%s/mimic-dae-XXXXXX.dae", tmpdir && *tmpdir ? tmpdir : "/tmp");
+        int fd = trimmed && (tn != xlen || memcmp(trimmed, xml, xlen)) ? mkstemps(tmp, 4) : -1;
+        if (fd >= 0) {
+            FILE *f = fdopen(fd, "wb");
+            int ok = f && fwrite(trimmed, 1, tn, f) == tn;
+            if (f ? fclose(f) != 0 : close(fd) != 0) ok = 0;
+            if (ok) sc = aiImportFile(tmp, aiProcess_ValidateDataStructure);
+            unlink(tmp);
+        }
+        free(trimmed);
+    }
+    if (!sc) {
+        free(xml);
         return mimic_fail(err, MIMIC_ERR_INPUT, "assimp: %s", n ? line : "cannot read the file");
     }
     flat_node *nodes = NULL;
@@ -521,9 +825,12 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     mimic_result r = MIMIC_OK;
     if (!sc->mRootNode) r = mimic_fail(err, MIMIC_ERR_INPUT, "scene has no root node");
     if (r == MIMIC_OK) r = flatten(sc, &nodes, &nn, err);
-    if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, &names, &nnames, &out->skel, err);
-    if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, out, err);
-    if (r == MIMIC_OK) r = build_clips(sc, names, nnames, out, err);
+    if (r == MIMIC_OK) r = build_skeleton(sc, nodes, nn, collada, &names, &nnames, &out->skel, err);
+    if (r == MIMIC_OK) r = build_mesh(sc, nodes, nn, names, nnames, collada, out, err);
+    if (r == MIMIC_OK) r = build_clips(sc, names, nnames, gltf, out, err);
+    if (r == MIMIC_OK && xml) collada_clip_names(xml, xlen, out);
+    if (r == MIMIC_OK && ogre) mimic_ogre_fix_tracks(out);
+    free(xml);
     if (r == MIMIC_OK) r = mimic_mesh_finish(&out->mesh, err);
     if (r == MIMIC_OK) scene_up(sc, path, out);
     free(nodes);

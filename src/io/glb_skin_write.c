@@ -103,11 +103,12 @@ mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, cons
         if (s->joints[j].parent >= j)
             return mimic_fail(err, MIMIC_ERR_USAGE, "write_glb_skinned: joint %d comes before its parent", j);
     int nv = m->nv, nj = s->njoints;
-    double R[16];
+    /* R: mimic_reorient_d from up to glTF's +y (z-up: (x, y, z) -> (x, z, -y)). */
+    double R[16], img[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     mimic_mat4_identity(R);
-    if (up == MIMIC_UP_Z) { /* (x, y, z) -> (x, z, -y) */
-        R[5] = 0; R[6] = 1; R[9] = -1; R[10] = 0;
-    }
+    mimic_reorient_d(img, 3, up, MIMIC_UP_Y);
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++) R[4 * r + k] = img[3 * k + r];
     double Rt[16];
     for (int r = 0; r < 4; r++)
         for (int c = 0; c < 4; c++) Rt[4 * r + c] = R[4 * c + r];

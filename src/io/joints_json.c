@@ -88,11 +88,10 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
         goto done;
     }
     if (jup) {
-        if (cJSON_IsString(jup) && jup->valuestring && !strcmp(jup->valuestring, "y")) u = MIMIC_UP_Y;
-        else if (cJSON_IsString(jup) && jup->valuestring && !strcmp(jup->valuestring, "z"))
-            u = MIMIC_UP_Z;
-        else {
-            r = mimic_fail(err, MIMIC_ERR_INPUT, "\"up\" must be \"y\" or \"z\"");
+        if (cJSON_IsString(jup)) u = mimic_up_parse(jup->valuestring);
+        if (!u) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT,
+                           "\"up\" must be \"x\", \"y\", \"z\", \"-x\", \"-y\" or \"-z\"");
             goto done;
         }
     }
@@ -181,6 +180,13 @@ mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *
         double rel[3] = {j->pos[0], j->pos[1], j->pos[2]}, neg[3] = {-j->pos[0], -j->pos[1], -j->pos[2]};
         if (j->parent >= 0)
             for (int d = 0; d < 3; d++) rel[d] -= out->joints[j->parent].pos[d];
+        /* Finite positions can still be an infinite distance apart (1e308
+         * and -1e308). */
+        if (!mimic_all_finite_d(rel, 3)) {
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "joint '%s' is too far from its parent to measure",
+                           names[i]);
+            goto done;
+        }
         mimic_mat4_identity(j->pre);
         translation(j->rest_local, rel);
         translation(j->bind_global, j->pos);
@@ -233,7 +239,7 @@ mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic
         return MIMIC_ERR_INTERNAL;
     }
     fputs("{\n", f);
-    if (up == MIMIC_UP_Y || up == MIMIC_UP_Z) fprintf(f, "  \"up\": \"%c\",\n", up == MIMIC_UP_Y ? 'y' : 'z');
+    if (up) fprintf(f, "  \"up\": \"%s\",\n", mimic_up_name(up));
     fputs("  \"joints\": [\n", f);
     for (int i = 0; i < s->njoints; i++) {
         const mimic_joint *j = &s->joints[i];

@@ -99,29 +99,73 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* Calibration mesh and joint positions (m×3) of one character. */
-static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, double *verts,
-                              double *joints, int *reposed, mimic_error *err)
+/* Calibration mesh and joint positions (m×3) of one character. A side with
+ * joints but no rig is re-posed through automatic weights (rig/skinned.h),
+ * so both sides reach the same A-pose whichever is rigged. */
+static mimic_result calibrate(const mimic_character *c, mimic_calibration mode, int threads,
+                              double *verts, double *joints, int *reposed, mimic_error *err)
 {
     int m = c->skel.njoints;
     int rigged = m > 0 && c->skin.nv == c->mesh.nv;
     *reposed = 0;
-    if (mode == MIMIC_CALIB_APOSE && !rigged)
-        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs a rigged character");
+    mimic_character view;
+    mimic_skin own = {0};
+    if (mode != MIMIC_CALIB_BIND && !rigged && m > 0) {
+        mimic_skeleton bones = {0};
+        unsigned char *def = mimic_calloc((size_t)m, 1);
+        if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        mimic_auto_skin_options ao = {.threads = threads};
+        mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
+        if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, &own, err);
+        mimic_skeleton_free(&bones);
+        free(def);
+        if (r) return r;
+        view = *c;
+        view.skin = own;
+        c = &view;
+        rigged = 1;
+    }
     if (mode != MIMIC_CALIB_BIND && rigged) {
         double *g = mimic_calloc((size_t)m * 16, sizeof(double));
-        if (!g) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        if (!g) {
+            mimic_skin_free(&own);
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        }
         *reposed = mimic_apose(c, g, verts);
         for (int j = 0; j < m; j++)
             for (int k = 0; k < 3; k++) joints[3 * j + k] = g[16 * j + 4 * k + 3];
         free(g);
+        mimic_skin_free(&own);
         if (mode == MIMIC_CALIB_APOSE && !*reposed)
             return mimic_fail(err, MIMIC_ERR_INPUT, "no arm or leg joints recognised for the A-pose");
         return MIMIC_OK;
     }
+    if (mode == MIMIC_CALIB_APOSE)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "--calibration apose needs joints");
     memcpy(verts, c->mesh.v, 3 * (size_t)c->mesh.nv * sizeof(double));
     for (int j = 0; j < m; j++) memcpy(joints + 3 * j, c->skel.joints[j].pos, 3 * sizeof(double));
     return MIMIC_OK;
+}
+
+/* The largest angle (degrees) between matched bones of the two calibration
+ * poses (m used joints, ps/pt m×3, parent m), the source turned to the
+ * target's up axis. */
+static double pose_disagreement(const double *ps, const double *pt, const int *parent, int m,
+                                mimic_up sup, mimic_up tup)
+{
+    double worst = 0;
+    for (int k = 0; k < m; k++) {
+        int p = parent[k];
+        if (p < 0) continue;
+        double a[3], b[3], na = 0, nb = 0, d = 0;
+        for (int q = 0; q < 3; q++) a[q] = ps[3 * k + q] - ps[3 * p + q], b[q] = pt[3 * k + q] - pt[3 * p + q];
+        mimic_reorient_d(a, 1, sup, tup);
+        for (int q = 0; q < 3; q++) na += a[q] * a[q], nb += b[q] * b[q], d += a[q] * b[q];
+        if (!(na > 1e-12 && nb > 1e-12)) continue;
+        double c = d / sqrt(na * nb);
+        worst = fmax(worst, acos(c > 1 ? 1 : c < -1 ? -1 : c) * 180 / M_PI);
+    }
+    return worst;
 }
 
 static const char *mapped_name(const mimic_retarget_options *o, const char *src_name)
@@ -161,16 +205,16 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
     double *js = mimic_calloc(3 * (size_t)(m ? m : 1), sizeof(double));
     rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
     mimic_result r = !js || !rt->calib[0] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
-                                          : calibrate(src, o->calibration, rt->calib[0], js,
-                                                      &rt->info.source_limbs_reposed, err);
+                                          : calibrate(src, o->calibration, o->threads > 0 ? o->threads : 2,
+                                                      rt->calib[0], js, &rt->info.source_limbs_reposed, err);
     free(js);
     mimic_basis_options bo;
     if (!r) {
         basis_options(src, rt->calib[0], o, &bo);
         r = mimic_harmonic_basis_build(&rt->basis[0], rt->calib[0], src->mesh.nv, src->mesh.tri,
                                        src->mesh.ntri, &bo, err);
+        mimic_harmonic_set_threads(bo.threads);
     }
-    mimic_harmonic_set_threads(bo.threads);
     if (!r) r = mimic_analysis_prepare(&rt->an, &rt->basis[0], NULL, 0, o->svd_cutoff, err);
     if (!r && !(rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double))))
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -275,6 +319,14 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
     return r;
 }
 
+/* Records which side (0 source, 1 target) an error of mimic_retarget_create
+ * is about, for the caller to name the right file. */
+static mimic_result at_fault(mimic_error *err, int side, mimic_result r)
+{
+    if (err) err->side = side;
+    return r;
+}
+
 /* The skinned method (rig/skinned.h): joints matched by name (or map), no
  * harmonic basis. */
 static mimic_result skinned_create(mimic_retarget **out, const mimic_character *src,
@@ -342,10 +394,12 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     const mimic_character *side[2] = {src, tgt};
     for (int s = 0; s < 2; s++) {
         if (!side[s]->mesh.nv || !side[s]->mesh.ntri)
-            return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no mesh", s ? "target" : "source");
+            return at_fault(err, s, mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no mesh",
+                                               s ? "target" : "source"));
         if (side[s]->skel.njoints == 0)
-            return mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give a rigged "
-                              "character or a joints file)", s ? "target" : "source");
+            return at_fault(err, s, mimic_fail(err, MIMIC_ERR_INPUT, "the %s has no joints (give "
+                                               "a rigged character or a joints file)",
+                                               s ? "target" : "source"));
     }
     if (o->method == MIMIC_METHOD_SKINNED) return skinned_create(out, src, tgt, o, err);
     mimic_retarget *rt = calloc(1, sizeof *rt);
@@ -368,8 +422,9 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    if ((r = calibrate(src, o->calibration, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
-        (r = calibrate(tgt, o->calibration, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
+    int nthreads = o->threads > 0 ? o->threads : 2;
+    if ((r = calibrate(src, o->calibration, nthreads, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
+        (r = calibrate(tgt, o->calibration, nthreads, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
         goto done;
 
     /* Joints by name; a joint is used only when it lies inside both bodies
@@ -393,7 +448,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         free(wt);
         goto done;
     }
-    int m = 0, outside = 0;
+    int m = 0, outside = 0, out_side[2] = {0, 0};
     for (int j = 0; j < ms; j++) {
         used[j] = -1;
         if (match[j] < 0) {
@@ -401,6 +456,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
             append(rt->info.unmatched, sizeof rt->info.unmatched, "source", src->skel.joints[j].name);
         } else if (wn[j] < 0.5 || wt[match[j]] < 0.5) {
             outside++;
+            out_side[0] += wn[j] < 0.5;
+            out_side[1] += wt[match[j]] < 0.5;
         } else {
             used[j] = m++;
         }
@@ -415,10 +472,26 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     }
     free(wt);
     rt->info.matched = m;
-    if (m < 4) {
-        r = mimic_fail(err, MIMIC_ERR_INPUT, "only %d joints matched inside both meshes (%d outside "
-                       "a mesh); unmatched: %s", m, outside,
-                       rt->info.unmatched[0] ? rt->info.unmatched : "none");
+    /* Which side is at fault: names that do not match are the target's to
+       map; joints outside their mesh (most of them: another unit or frame
+       than the mesh's) are that side's. */
+    int named = m + outside, bad = out_side[1] >= out_side[0];
+    if (named < 4) {
+        char what[64];
+        if (named) snprintf(what, sizeof what, "only %d of its %d joint names are", named, mt);
+        else snprintf(what, sizeof what, "none of its %d joint names is", mt);
+        r = at_fault(err, 1, mimic_fail(err, MIMIC_ERR_INPUT, "%s among the source's %d — map "
+                                        "them with --joint-map {\"source name\": \"target "
+                                        "name\"}", what, ms));
+        goto done;
+    }
+    if (m < 4 || 2 * out_side[bad] > named) {
+        char what[64];
+        if (out_side[bad] == named) snprintf(what, sizeof what, "all %d", named);
+        else snprintf(what, sizeof what, "%d of the %d", out_side[bad], named);
+        r = at_fault(err, bad, mimic_fail(err, MIMIC_ERR_INPUT, "%s joints matched by name lie "
+                                          "outside its mesh (%d inside both meshes) — are they in "
+                                          "the mesh's units and frame?", what, m));
         goto done;
     }
     ps = mimic_calloc(3 * (size_t)m, sizeof(double));
@@ -437,6 +510,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         while (a >= 0 && used[a] < 0) a = src->skel.joints[a].parent;
         parent[k] = a >= 0 ? used[a] : -1;
     }
+    rt->info.pose_disagreement_deg = rt->info.pose_aligned_deg =
+        pose_disagreement(ps, pt, parent, m, src->up, tgt->up);
 
     /* Bases: each character normalised by its own height. */
     for (int s = 0; s < 2; s++) {
@@ -498,7 +573,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     mimic_synthesis_weights w = {.smooth = o->w_smooth, .pos = o->w_pos, .bone = o->w_bone};
     mimic_synthesis_setup st = {.basis = &rt->basis[1], .rest = rt->calib[1], .nv = tgt->mesh.nv,
                                 .points = points_t, .np = np, .bones = bones, .nbones = nbones,
-                                .root = 0, .up = tgt->up == MIMIC_UP_Z ? 2 : 1};
+                                .root = 0, .up = mimic_up_axis(tgt->up),
+                                .up_sign = mimic_up_sign(tgt->up)};
     if ((r = mimic_synthesis_prepare(&rt->syn, &st, &rt->an, &w, err))) goto done;
     if (!o->no_context && (r = add_context(rt, o, js, jt, points_t, np_bone, err))) goto done;
     if ((r = mimic_synthesis_factor(&rt->syn, err))) goto done;
@@ -556,10 +632,11 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
     double t0 = now_s();
     if (rt->sk) {
-        mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out);
+        mimic_result r = mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out, err);
         rt->info.frames++;
         rt->info.synthesis_s += now_s() - t0;
-        return MIMIC_OK;
+        if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+        return r;
     }
     mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
     double t1 = now_s();
