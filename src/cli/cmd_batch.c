@@ -47,14 +47,15 @@ static const char *help =
 
 static void progress(const mimic_batch_progress *p, void *user)
 {
-    (void)user;
-    if (cli_quiet || !isatty(2)) return;
+    int *ended = user;
+    if (cli_quiet || !isatty(2) || *ended) return;
     int ran = p->done + p->failed;
     fprintf(stderr, "\rbatch: %d/%d jobs (%d skipped, %d failed), %ld frames, %.1f frames/s",
             ran + p->skipped, p->total, p->skipped, p->failed, p->frames,
             p->elapsed_s > 0 ? p->frames / p->elapsed_s : 0);
-    if (p->eta_s >= 0) fprintf(stderr, ", %.0f s left   ", p->eta_s);
-    if (ran + p->skipped >= p->total) fputc('\n', stderr);
+    if (p->eta_s >= 0) fprintf(stderr, ", %.0f s left", p->eta_s);
+    fputs("      ", stderr);
+    if (ran + p->skipped >= p->total) fputc('\n', stderr), *ended = 1;
 }
 
 static const char *status_name(mimic_batch_status s)
@@ -94,7 +95,8 @@ static int slurm(const mimic_batch *b, const char *exe, const char *cache, int n
 int cmd_batch(int argc, char **argv)
 {
     const char *manifest = NULL, *v, *sopts = NULL;
-    mimic_batch_options o = {.progress = progress};
+    int ended = 0;
+    mimic_batch_options o = {.progress = progress, .user = &ended};
     int json = 0, use_slurm = 0, ntasks = 0, submit = 1;
     for (int i = 1; i < argc; i++) {
         if (cli_is_help(argv[i])) {
