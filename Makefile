@@ -3,7 +3,7 @@
 PREFIX ?= /usr/local
 CC ?= cc
 BUILD ?= build
-PKGS := assimp libcjson libpng lapacke openblas
+PKGS := assimp libcjson libpng lapacke openblas nettle
 # -Wno-missing-field-initializers: `mimic_error e = {{0}}` zeroes the fields
 # after msg too (C11 6.7.9), which is what every caller means.
 CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextra -Werror \
@@ -20,7 +20,7 @@ LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 CLI_OBJ := $(CLI_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 
-.PHONY: all deps test test-unit test-asan test-interop test-browser demo bench install clean data \
+.PHONY: all deps test test-unit test-asan test-interop test-browser test-slurm demo bench install clean data \
   fuzz fuzz-build
 all: $(BUILD)/libmimic.a $(BUILD)/libmimic.so $(BUILD)/mimic
 
@@ -88,6 +88,12 @@ test-interop:
 	@scripts/deps.sh interop
 	@$(MAKE) --no-print-directory all
 	@tests/interop/run.sh
+
+# mimic batch --slurm against a single-node Slurm started locally (as root).
+test-slurm:
+	@scripts/deps.sh slurm && scripts/fetch-data.sh
+	@$(MAKE) --no-print-directory all
+	@scripts/test-slurm.sh
 
 # Targets that install first build through a sub-make: a prerequisite
 # (`demo: all`) would compile before, or with -j beside, the install.
