@@ -349,6 +349,12 @@ void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
  * the bind pose). */
 int mimic_apose(const mimic_character *c, double *globals, double *verts);
 
+/* The same re-posing with other angles: upper arms arm_deg below horizontal
+ * (0: T-pose, 45: the A-pose, 90: hanging), thighs thigh_deg outward from
+ * vertical (< 0: the legs stay as bound). mimic_apose is (45, 8). */
+int mimic_pose_limbs(const mimic_character *c, double arm_deg, double thigh_deg, double *globals,
+                     double *verts);
+
 /* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
@@ -378,6 +384,44 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts,
                              const unsigned char *deforming,
                              const mimic_auto_skin_options *opt,
                              mimic_skin *out, mimic_error *err);
+
+/* Joint placement for a mesh without joints (mimic_place_joints). */
+typedef struct mimic_place_options {
+    mimic_up up;            /* the target's up axis when known; UNKNOWN: searched
+                               among the six signed axes */
+    double max_residual;    /* the registration RMS, fraction of the target's
+                               height, above which placement fails (0: 0.01) */
+} mimic_place_options;
+
+typedef struct mimic_place_report {
+    int joints;             /* joints placed */
+    int up_axis;            /* the target's up: 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z */
+    mimic_up up;            /* the same as a mimic_up (UNKNOWN: none for that axis) */
+    double arm_deg;         /* the source's pose fitted: upper arms below horizontal */
+    double thigh_deg;       /* ... thighs apart (< 0: as bound) */
+    double rigid_fit;       /* symmetric mean surface distance after the rigid fit,
+                               fraction of the target's height */
+    double residual;        /* RMS distance of the registered source surface to
+                               the target's, fraction of the target's height */
+    double height;          /* the target's height along its up axis (its units) */
+} mimic_place_report;
+
+/* "+x" … "-z" for a mimic_place_report.up_axis. */
+const char *mimic_axis_name(int axis);
+
+/* Places src's joints inside tgt's mesh (tgt's joints, rig and clips are
+ * ignored). src needs a mesh and joints, with its rig's weights or without
+ * (then automatic weights, mimic_auto_skin). The target's up axis is the
+ * best fit of the source among the six signed axes (or opt->up), its pose
+ * the best of the source re-posed through its weights (mimic_pose_limbs:
+ * T-, A-pose, arms down, legs as bound or apart); then non-rigid ICP from
+ * that pose carries the joints along. out: src's names, parents and helper
+ * flags, positions in tgt's frame, identity rotations (as mimic_read_joints
+ * builds them). Fails with MIMIC_ERR_INPUT when the registration residual is
+ * above opt->max_residual (*rep still filled). opt and rep may be NULL. */
+mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
+                                const mimic_place_options *opt, mimic_skeleton *out,
+                                mimic_place_report *rep, mimic_error *err);
 
 /* ------------------------------------------------------------------ retargeting */
 

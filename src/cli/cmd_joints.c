@@ -1,41 +1,45 @@
-/* mimic joints: place a source's joints inside an unrigged target by
- * non-rigid registration of the two surfaces. */
+/* mimic joints: place a source's joints inside an unrigged target
+ * (mimic_place_joints). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/cli.h"
-#include "context/nicp.h"
 #include "util/util.h"
 
 static const char *help =
-    "usage: mimic joints SOURCE TARGET -o JOINTS.json [--calibration bind|auto]\n"
-    "                    [--up y|z] [--target-up y|z] [--quiet]\n\n"
-    "Registers SOURCE's surface onto TARGET's (non-rigid ICP: an upright frame,\n"
-    "equal heights and the extremities for the initial alignment, then\n"
-    "decreasing stiffness) and carries SOURCE's joints along, so TARGET can be\n"
-    "retargeted with --target-joints JOINTS.json. SOURCE must be rigged.\n\n"
-    "  --calibration auto   a rigged SOURCE is first re-posed into mimic's A-pose,\n"
-    "                       the pose TARGET should stand in (default)\n"
-    "  --calibration bind   SOURCE as loaded\n";
+    "usage: mimic joints SOURCE TARGET -o JOINTS.json [--source-joints J]\n"
+    "                    [--up y|z] [--target-up y|z] [--max-residual R] [--quiet]\n\n"
+    "Places SOURCE's joints inside TARGET, a mesh: SOURCE is re-posed through its\n"
+    "rig (or automatic weights from its joints) into the pose TARGET stands in\n"
+    "(T-pose, A-pose, arms down: the best fit), TARGET's up axis found the same\n"
+    "way, SOURCE's surface registered onto TARGET's by non-rigid ICP and each\n"
+    "joint carried by the surface around it. Retarget with --target-joints\n"
+    "JOINTS.json (mimic retarget does this itself for a target without joints).\n\n"
+    "  --source-joints J   joints file of an unrigged SOURCE mesh\n"
+    "  --target-up y|z     TARGET's up axis (default: searched among ±x, ±y, ±z)\n"
+    "  --max-residual R    fail when the registered surface is farther than R\n"
+    "                      (RMS, fraction of TARGET's height) from TARGET's (0.01)\n";
 
 int cmd_joints(int argc, char **argv)
 {
-    const char *in[2] = {NULL, NULL}, *out = NULL, *v;
+    const char *in[2] = {NULL, NULL}, *out = NULL, *sj = NULL, *v;
     mimic_load_options lo[2] = {{0}, {0}};
-    int bind = 0;
+    mimic_place_options po = {0};
     for (int i = 1; i < argc; i++) {
         if (cli_is_help(argv[i])) {
             fputs(help, stdout);
             return 0;
         } else if ((v = cli_opt(argc, argv, &i, "-o"))) out = v;
+        else if ((v = cli_opt(argc, argv, &i, "--source-joints"))) sj = v;
         else if ((v = cli_opt(argc, argv, &i, "--up"))) {
             if (cli_parse_up(v, &lo[0].up)) return cli_usage("joints", "--up takes y or z");
         } else if ((v = cli_opt(argc, argv, &i, "--target-up"))) {
             if (cli_parse_up(v, &lo[1].up)) return cli_usage("joints", "--target-up takes y or z");
-        } else if ((v = cli_opt(argc, argv, &i, "--calibration"))) {
-            if (!strcmp(v, "bind")) bind = 1;
-            else if (strcmp(v, "auto")) return cli_usage("joints", "--calibration takes bind or auto");
+        } else if ((v = cli_opt(argc, argv, &i, "--max-residual"))) {
+            po.max_residual = cli_num("--max-residual", v);
+            if (!(po.max_residual > 0 && po.max_residual < 1))
+                return cli_usage("joints", "--max-residual must be in (0, 1)");
         } else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("joints", "unknown option %s", argv[i]);
         else if (!in[0]) in[0] = argv[i];
@@ -53,47 +57,46 @@ int cmd_joints(int argc, char **argv)
             return cli_report(in[s], r, &err);
         }
     int rc = 0;
-    mimic_nicp reg = {0};
     mimic_skeleton placed = {0};
-    if (!c[0].skel.njoints || !c[0].mesh.ntri || !c[1].mesh.ntri) {
-        rc = cli_report(c[0].skel.njoints ? in[1] : in[0], MIMIC_ERR_INPUT,
-                        &(mimic_error){"needs a mesh (and the source, joints)"});
-        goto done;
-    }
-    if (!bind && c[0].skin.nv == c[0].mesh.nv) {
-        /* Re-pose mesh and joints into the A-pose through the rig. */
-        int m = c[0].skel.njoints;
-        double *g = mimic_calloc((size_t)m * 16, sizeof(double));
-        double *verts = mimic_calloc(3 * (size_t)c[0].mesh.nv, sizeof(double));
-        if (!g || !verts) {
-            free(g);
-            free(verts);
-            rc = cli_report("joints", MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
+    mimic_place_report rep = {0};
+    if (sj) {
+        mimic_skeleton s = {0};
+        mimic_up up = MIMIC_UP_UNKNOWN;
+        if ((r = mimic_read_joints(sj, &s, &up, &err))) {
+            rc = cli_report(sj, r, &err);
             goto done;
         }
-        mimic_apose(&c[0], g, verts);
-        memcpy(c[0].mesh.v, verts, 3 * (size_t)c[0].mesh.nv * sizeof(double));
-        for (int j = 0; j < m; j++)
-            for (int k = 0; k < 3; k++) c[0].skel.joints[j].pos[k] = g[16 * j + 4 * k + 3];
-        free(g);
-        free(verts);
+        mimic_skeleton_free(&c[0].skel);
+        mimic_skin_free(&c[0].skin);   /* the rig no longer matches these joints */
+        c[0].skel = s;
+        if (up && !lo[0].up) c[0].up = up;
     }
-    if ((r = mimic_nicp_register(&c[0].mesh, c[0].up, &c[0].skel, &c[1].mesh, c[1].up, NULL, NULL,
-                                 &reg, &err)) ||
-        (r = mimic_nicp_transfer_joints(&reg, &c[0].mesh, &c[0].skel, &placed, &err))) {
-        rc = cli_report(in[0], r, &err);
+    if (!c[0].skel.njoints || !c[0].mesh.ntri) {
+        rc = cli_report(in[0], MIMIC_ERR_INPUT,
+                        &(mimic_error){"needs a mesh and joints (a rig, or --source-joints)"});
         goto done;
     }
-    if ((r = mimic_write_joints(out, &placed, c[1].up, &err))) {
+    po.up = lo[1].up ? lo[1].up : c[1].up_from_format ? c[1].up : MIMIC_UP_UNKNOWN;
+    if ((r = mimic_place_joints(&c[0], &c[1], &po, &placed, &rep, &err))) {
+        rc = cli_report(r == MIMIC_ERR_INPUT ? in[1] : in[0], r, &err);
+        goto done;
+    }
+    if (!rep.up) {
+        snprintf(err.msg, sizeof err.msg, "stands along %s, and mimic takes +y or +z as up",
+                 mimic_axis_name(rep.up_axis));
+        rc = cli_report(in[1], MIMIC_ERR_INPUT, &err);
+        goto done;
+    }
+    if ((r = mimic_write_joints(out, &placed, rep.up, &err))) {
         rc = cli_report(out, r, &err);
         goto done;
     }
     if (!cli_quiet)
-        fprintf(stderr, "mimic: placed %d joints of %s in %s (registration RMS %.3g of height) -> %s\n",
-                placed.njoints, in[0], in[1], reg.rms, out);
+        fprintf(stderr, "mimic: placed %d joints of %s in %s (up %s, arms %.0f° below horizontal, "
+                "registration RMS %.2g%% of height) -> %s\n", placed.njoints, in[0], in[1],
+                mimic_axis_name(rep.up_axis), rep.arm_deg, 100 * rep.residual, out);
 done:
     mimic_skeleton_free(&placed);
-    mimic_nicp_free(&reg);
     mimic_character_free(&c[0]);
     mimic_character_free(&c[1]);
     return rc;

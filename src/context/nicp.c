@@ -516,7 +516,10 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         }
     }
     int aligned = 0;
-    if (nmatch >= 3) {
+    if (o.init) {
+        memcpy(out->init, o.init, sizeof out->init);
+        aligned = 1;
+    } else if (nmatch >= 3) {
         double *P = mimic_calloc(3 * (size_t)nmatch, sizeof *P), *Q = mimic_calloc(3 * (size_t)nmatch, sizeof *Q);
         if (!P || !Q) { free(P); free(Q); free(match); r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
         int k = 0;

@@ -108,6 +108,12 @@ static void normalize(double v[3])
 
 int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
 {
+    return mimic_pose_limbs(c, 45, 8, globals_out, verts);
+}
+
+int mimic_pose_limbs(const mimic_character *c, double arm_deg, double thigh_deg, double *globals_out,
+                     double *verts)
+{
     const mimic_skeleton *s = &c->skel;
     int m = s->njoints, done = 0;
     double *g = mimic_calloc((size_t)(m ? m : 1) * 16, sizeof(double));
@@ -151,6 +157,7 @@ int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
             int pk;
             if (is_descendant(s, k, j) && limb_kind(s->joints[k].name, &pk) == kind && pk > pr) skip = 1;
         }
+        if (kind == 2 && thigh_deg < 0) skip = 1;
         int ch = kind && !skip ? main_child(s, j) : -1;
         if (ch < 0) continue;
         double p[3], d[3], side[3];
@@ -165,11 +172,12 @@ int mimic_apose(const mimic_character *c, double *globals_out, double *verts)
         double fwd[3] = {up[1] * side[2] - up[2] * side[1], up[2] * side[0] - up[0] * side[2],
                          up[0] * side[1] - up[1] * side[0]};
         double t[3];
-        if (kind == 1) { /* arm: 45° below horizontal, in the frontal plane */
-            for (int k = 0; k < 3; k++) t[k] = (side[k] - up[k]) * sqrt(0.5);
-        } else { /* thigh: 8° outward, forward tilt kept */
+        if (kind == 1) { /* arm: arm_deg below horizontal, in the frontal plane */
+            double ca = cos(arm_deg * M_PI / 180), sa = sin(arm_deg * M_PI / 180);
+            for (int k = 0; k < 3; k++) t[k] = ca * side[k] - sa * up[k];
+        } else { /* thigh: thigh_deg outward, forward tilt kept */
             double f = d[0] * fwd[0] + d[1] * fwd[1] + d[2] * fwd[2];
-            double sl = sin(8 * M_PI / 180), rest = 1 - sl * sl - f * f;
+            double sl = sin(thigh_deg * M_PI / 180), rest = 1 - sl * sl - f * f;
             double dn = rest > 0 ? sqrt(rest) : 0;
             for (int k = 0; k < 3; k++) t[k] = sl * side[k] + f * fwd[k] - dn * up[k];
             normalize(t);

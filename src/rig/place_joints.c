@@ -1,0 +1,395 @@
+/* Joints for a mesh that has none, from a source character with joints:
+ * the source is re-posed through its rig (or automatic weights) into the
+ * target's pose, aligned, registered non-rigidly (context/nicp.h) and its
+ * joints carried along.
+ *
+ * A target mesh states neither its up axis nor its pose, and the extent
+ * rule of mimic_detect_up fails on a T-pose (the arm span is longer than the
+ * body). Both are therefore searched against the source: for each of the six
+ * signed axes as the target's up and each facing (8 steps of 45° about up),
+ * the source is scaled to the target's height, stood on its floor and scored
+ * by the symmetric mean closest-point distance of the two surfaces; a
+ * standing body fits itself only upright. The source's pose is searched the
+ * same way: upper arms from horizontal to hanging (mimic_pose_limbs), legs
+ * as bound or 8° apart. The non-rigid registration then starts from the
+ * best of these, so T-pose, A-pose and arms-down targets all start close. */
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "context/bvh.h"
+#include "context/nicp.h"
+#include "util/util.h"
+
+#define DEFAULT_MAX_RESIDUAL 0.01   /* registration RMS, fraction of height */
+#define SCORE_SAMPLES 1500
+
+const char *mimic_axis_name(int axis)
+{
+    static const char *n[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+    return axis >= 0 && axis < 6 ? n[axis] : "?";
+}
+
+/* The mimic_up of a signed axis (UNKNOWN where mimic_up has none) and back. */
+static mimic_up up_of_axis(int axis)
+{
+    return axis == 2 ? MIMIC_UP_Y : axis == 4 ? MIMIC_UP_Z : MIMIC_UP_UNKNOWN;
+}
+
+static int axis_of_up(mimic_up up)
+{
+    return up == MIMIC_UP_Y ? 2 : up == MIMIC_UP_Z ? 4 : -1;
+}
+
+/* Proper rotation (3×3 row-major) taking the signed axis `from` onto +e_to
+ * (to: 1 y, 2 z): a quarter or half turn about an axis perpendicular to both. */
+static void axis_rotation(int from, int to, double R[9])
+{
+    double a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
+    a[from / 2] = from % 2 ? -1 : 1;
+    b[to] = 1;
+    double c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    double k[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    if (c < -0.5) { /* opposite: half turn about an axis other than `to` */
+        memset(k, 0, sizeof k);
+        k[(to + 1) % 3] = 1;
+    }
+    double s = sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
+    if (c > 0.5) {
+        for (int i = 0; i < 9; i++) R[i] = i % 4 == 0;
+        return;
+    }
+    if (s > 0)
+        for (int i = 0; i < 3; i++) k[i] /= s;
+    double th = c < -0.5 ? M_PI : M_PI / 2, ct = cos(th), st = sin(th);
+    /* Rodrigues. */
+    double K[9] = {0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            R[3 * i + j] = (i == j) * ct + st * K[3 * i + j] + (1 - ct) * k[i] * k[j];
+    for (int i = 0; i < 9; i++) R[i] = round(R[i]);
+}
+
+static void rot_apply(const double R[9], const double p[3], double o[3])
+{
+    for (int i = 0; i < 3; i++) o[i] = R[3 * i] * p[0] + R[3 * i + 1] * p[1] + R[3 * i + 2] * p[2];
+}
+
+/* Floor centre (horizontal area centroid, lowest point along up axis u) and
+ * height of positions v with triangles tri. */
+static double floor_centre(const double *v, int nv, const int *tri, int ntri, int u, double f[3])
+{
+    double area = 0, lo = DBL_MAX, hi = -DBL_MAX;
+    f[0] = f[1] = f[2] = 0;
+    for (int t = 0; t < ntri; t++) {
+        const double *a = v + 3 * (size_t)tri[3 * t], *b = v + 3 * (size_t)tri[3 * t + 1],
+                     *d = v + 3 * (size_t)tri[3 * t + 2];
+        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        double x = e1[1] * e2[2] - e1[2] * e2[1], y = e1[2] * e2[0] - e1[0] * e2[2], z = e1[0] * e2[1] - e1[1] * e2[0];
+        double ar = 0.5 * sqrt(x * x + y * y + z * z);
+        for (int k = 0; k < 3; k++) f[k] += ar * (a[k] + b[k] + d[k]) / 3;
+        area += ar;
+    }
+    for (int k = 0; k < 3; k++) f[k] = area > 0 ? f[k] / area : 0;
+    for (int i = 0; i < nv; i++) {
+        lo = fmin(lo, v[3 * (size_t)i + u]);
+        hi = fmax(hi, v[3 * (size_t)i + u]);
+    }
+    f[u] = lo;
+    return hi - lo;
+}
+
+/* Mean distance of up to SCORE_SAMPLES of the n points p, under M, to b. */
+static double mean_dist(const double *p, int n, const double M[16], const mimic_bvh *b)
+{
+    int stride = n > SCORE_SAMPLES ? n / SCORE_SAMPLES : 1, cnt = 0;
+    double s = 0;
+    for (int i = 0; i < n; i += stride) {
+        double q[3], d;
+        mimic_mat4_apply(M, p + 3 * (size_t)i, q);
+        if (mimic_bvh_closest(b, q, 0, NULL, NULL, NULL, &d)) {
+            s += d;
+            cnt++;
+        }
+    }
+    return cnt ? s / cnt : DBL_MAX;
+}
+
+/* The target, turned so that each candidate axis is the source's up. */
+typedef struct target_frame {
+    double R[9];        /* target → canonical (source's up) */
+    double *v;          /* nv×3 turned positions */
+    double floor[3];
+    double height;
+    mimic_bvh bvh;
+} target_frame;
+
+/* One posed source. */
+typedef struct posed {
+    double arm, thigh;
+    double *v;          /* nv×3 */
+    double *g;          /* njoints×16 */
+    double floor[3];
+    double height;
+    mimic_bvh bvh;
+} posed;
+
+static void posed_free(posed *p)
+{
+    free(p->v);
+    free(p->g);
+    mimic_bvh_free(&p->bvh);
+    memset(p, 0, sizeof *p);
+}
+
+static mimic_result pose_source(const mimic_character *w, int su, double arm, double thigh, posed *p,
+                                mimic_error *err)
+{
+    memset(p, 0, sizeof *p);
+    p->arm = arm;
+    p->thigh = thigh;
+    p->v = mimic_calloc(3 * (size_t)w->mesh.nv, sizeof *p->v);
+    p->g = mimic_calloc(16 * (size_t)w->skel.njoints, sizeof *p->g);
+    if (!p->v || !p->g) {
+        posed_free(p);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    mimic_pose_limbs(w, arm, thigh, p->g, p->v);
+    p->height = floor_centre(p->v, w->mesh.nv, w->mesh.tri, w->mesh.ntri, su, p->floor);
+    mimic_result r = mimic_bvh_build(&p->bvh, p->v, w->mesh.nv, w->mesh.tri, w->mesh.ntri, err);
+    if (r) posed_free(p);
+    return r;
+}
+
+/* Best facing of posed source p against target frame t: the similarity
+ * (canonical frame) in M and its score (fraction of the target height). */
+static double fit(const posed *p, int nsv, const target_frame *t, int ntv, int su, double M[16])
+{
+    double s = t->height / p->height, best = DBL_MAX;
+    int a1 = (su + 1) % 3, a2 = (su + 2) % 3;
+    for (int k = 0; k < 8; k++) {
+        double th = k * M_PI / 4, L[9] = {0}, Mk[16], Mi[16];
+        L[3 * su + su] = s;
+        L[3 * a1 + a1] = s * cos(th);
+        L[3 * a1 + a2] = -s * sin(th);
+        L[3 * a2 + a1] = s * sin(th);
+        L[3 * a2 + a2] = s * cos(th);
+        mimic_mat4_identity(Mk);
+        for (int i = 0; i < 3; i++) {
+            double acc = t->floor[i];
+            for (int j = 0; j < 3; j++) {
+                Mk[4 * i + j] = L[3 * i + j];
+                acc -= L[3 * i + j] * p->floor[j];
+            }
+            Mk[4 * i + 3] = acc;
+        }
+        if (!mimic_mat4_invert(Mi, Mk)) continue;
+        double e = (mean_dist(p->v, nsv, Mk, &t->bvh) + s * mean_dist(t->v, ntv, Mi, &p->bvh)) / t->height;
+        if (e < best) {
+            best = e;
+            memcpy(M, Mk, sizeof Mk);
+        }
+    }
+    return best;
+}
+
+static mimic_result frame_target(const mimic_mesh *m, int axis, int su, target_frame *t, mimic_error *err)
+{
+    memset(t, 0, sizeof *t);
+    axis_rotation(axis, su, t->R);
+    t->v = mimic_calloc(3 * (size_t)m->nv, sizeof *t->v);
+    if (!t->v) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    for (int i = 0; i < m->nv; i++) rot_apply(t->R, m->v + 3 * (size_t)i, t->v + 3 * (size_t)i);
+    t->height = floor_centre(t->v, m->nv, m->tri, m->ntri, su, t->floor);
+    return mimic_bvh_build(&t->bvh, t->v, m->nv, m->tri, m->ntri, err);
+}
+
+static void frame_free(target_frame *t)
+{
+    free(t->v);
+    mimic_bvh_free(&t->bvh);
+    memset(t, 0, sizeof *t);
+}
+
+/* The target's up axis: of the candidates (all six, or `forced` alone), the
+ * one the source fits best in any of a T-, A- and arms-down pose. Keeps its
+ * frame in *best_t. One function so that more candidate axes only change
+ * the list. */
+static mimic_result find_up(const mimic_character *w, int su, const mimic_mesh *tm, int forced,
+                            target_frame *best_t, int *best_axis, mimic_error *err)
+{
+    static const double probe_arm[3] = {0, 45, 80};
+    posed ps[3];
+    mimic_result r = MIMIC_OK;
+    int np = 0;
+    for (; np < 3 && !r; np++) r = pose_source(w, su, probe_arm[np], -1, &ps[np], err);
+    if (r) np--;
+    double best = DBL_MAX;
+    *best_axis = -1;
+    for (int axis = 0; axis < 6 && !r; axis++) {
+        if (forced >= 0 && axis != forced) continue;
+        target_frame t;
+        if ((r = frame_target(tm, axis, su, &t, err))) break;
+        double e = DBL_MAX, M[16];
+        if (t.height > 0)
+            for (int k = 0; k < np; k++) e = fmin(e, fit(&ps[k], w->mesh.nv, &t, tm->nv, su, M));
+        if (e < best) {
+            best = e;
+            if (*best_axis >= 0) frame_free(best_t);
+            *best_t = t;
+            *best_axis = axis;
+        } else {
+            frame_free(&t);
+        }
+    }
+    for (int k = 0; k < np; k++) posed_free(&ps[k]);
+    if (!r && *best_axis < 0) r = mimic_fail(err, MIMIC_ERR_INPUT, "the mesh has no height");
+    if (r && *best_axis >= 0) frame_free(best_t);
+    return r;
+}
+
+/* The source pose that fits the target best: arms every 7.5° from
+ * horizontal to 90° below, then refined to 1.9°; legs as bound or 8°
+ * apart. Leaves it in *out with its alignment M and score. */
+static mimic_result find_pose(const mimic_character *w, int su, const target_frame *t, int ntv,
+                              posed *out, double M[16], double *score, mimic_error *err)
+{
+    mimic_result r;
+    double best = DBL_MAX, best_arm = 0, best_thigh = -1;
+    int have = 0;
+    double step = 7.5;
+    for (int pass = 0; pass < 3; pass++) {
+        double lo = pass ? best_arm - step : 0, hi = pass ? best_arm + step : 90;
+        double thighs[2] = {-1, 8};
+        for (double arm = lo; arm <= hi + 1e-9; arm += step) {
+            if (arm < -10 || arm > 95) continue;
+            for (int l = 0; l < 2; l++) {
+                if (pass && thighs[l] != best_thigh) continue;
+                posed p;
+                if ((r = pose_source(w, su, arm, thighs[l], &p, err))) {
+                    if (have) posed_free(out);
+                    return r;
+                }
+                double Mk[16], e = fit(&p, w->mesh.nv, t, ntv, su, Mk);
+                if (e < best) {
+                    best = e;
+                    best_arm = arm;
+                    best_thigh = thighs[l];
+                    if (have) posed_free(out);
+                    *out = p;
+                    have = 1;
+                    memcpy(M, Mk, sizeof Mk);
+                } else {
+                    posed_free(&p);
+                }
+            }
+        }
+        step /= 2;
+    }
+    *score = best;
+    return have ? MIMIC_OK : mimic_fail(err, MIMIC_ERR_INPUT, "no pose of the source fits");
+}
+
+mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
+                                const mimic_place_options *opt, mimic_skeleton *out,
+                                mimic_place_report *rep, mimic_error *err)
+{
+    memset(out, 0, sizeof *out);
+    mimic_place_report rp = {0};
+    mimic_place_options o = opt ? *opt : (mimic_place_options){0};
+    if (o.max_residual <= 0) o.max_residual = DEFAULT_MAX_RESIDUAL;
+    if (!src || !tgt || src->skel.njoints < 2 || src->mesh.ntri <= 0)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "placing joints needs a source mesh with joints");
+    if (tgt->mesh.ntri <= 0) return mimic_fail(err, MIMIC_ERR_INPUT, "no triangles to place joints in");
+    int su = src->up == MIMIC_UP_Z ? 2 : 1;
+    /* A working view of the source, skinned: its rig, or automatic weights. */
+    mimic_character w = {0};
+    w.mesh = src->mesh;
+    w.skel = src->skel;
+    w.up = src->up;
+    mimic_skin own = {0};
+    mimic_result r = MIMIC_OK;
+    if (src->skin.nv == src->mesh.nv) {
+        w.skin = src->skin;
+    } else {
+        int m = src->skel.njoints;
+        unsigned char *def = mimic_calloc((size_t)m, 1);
+        if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        for (int j = 0; j < m; j++) def[j] = !src->skel.joints[j].no_deform;
+        r = mimic_auto_skin(&src->mesh, NULL, &src->skel, NULL, def, NULL, &own, err);
+        free(def);
+        if (r) return r;
+        w.skin = own;
+    }
+    target_frame t = {0};
+    posed p = {0};
+    mimic_nicp reg = {0};
+    mimic_skeleton sk = {0}, placed = {0};
+    int axis = -1, have_t = 0, have_p = 0;
+    if ((r = find_up(&w, su, &tgt->mesh, axis_of_up(o.up), &t, &axis, err))) goto done;
+    have_t = 1;
+    double M[16];
+    if ((r = find_pose(&w, su, &t, tgt->mesh.nv, &p, M, &rp.rigid_fit, err))) goto done;
+    have_p = 1;
+    rp.up_axis = axis;
+    rp.up = up_of_axis(axis);
+    rp.arm_deg = p.arm;
+    rp.thigh_deg = p.thigh;
+    rp.height = t.height;
+    /* The registration: the posed source onto the turned target. */
+    mimic_mesh sm = src->mesh, tm = tgt->mesh;
+    sm.v = p.v;
+    tm.v = t.v;
+    int m = src->skel.njoints;
+    sk.njoints = m;
+    sk.joints = mimic_calloc((size_t)m, sizeof *sk.joints);
+    if (!sk.joints) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    memcpy(sk.joints, src->skel.joints, (size_t)m * sizeof *sk.joints);
+    for (int j = 0; j < m; j++)
+        for (int k = 0; k < 3; k++) sk.joints[j].pos[k] = p.g[16 * j + 4 * k + 3];
+    mimic_nicp_options no = {.init = M};
+    mimic_up cu = su == 2 ? MIMIC_UP_Z : MIMIC_UP_Y;
+    if ((r = mimic_nicp_register(&sm, cu, &sk, &tm, cu, NULL, &no, &reg, err)) ||
+        (r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &placed, err)))
+        goto done;
+    rp.residual = reg.rms / reg.height;
+    rp.joints = placed.njoints;
+    /* Back into the target's own frame (R is a rotation: its transpose). */
+    for (int j = 0; j < m; j++) {
+        mimic_joint *q = &placed.joints[j];
+        double c[3] = {q->pos[0], q->pos[1], q->pos[2]};
+        for (int i = 0; i < 3; i++) q->pos[i] = t.R[i] * c[0] + t.R[3 + i] * c[1] + t.R[6 + i] * c[2];
+        q->no_deform = src->skel.joints[j].no_deform;
+    }
+    for (int j = 0; j < m; j++) {
+        mimic_joint *q = &placed.joints[j];
+        for (int k = 0; k < 3; k++) {
+            q->bind_global[4 * k + 3] = q->pos[k];
+            q->inv_bind[4 * k + 3] = -q->pos[k];
+            q->rest_local[4 * k + 3] = q->pos[k] - (q->parent >= 0 ? placed.joints[q->parent].pos[k] : 0);
+        }
+    }
+    if (rp.residual > o.max_residual) {
+        r = mimic_fail(err, MIMIC_ERR_INPUT,
+                       "joints cannot be placed reliably: the source's surface fits this mesh only "
+                       "to %.2g%% of its height (over %.2g%%: not a body like the source's, or a "
+                       "pose far from it); give its joints with --target-joints",
+                       100 * rp.residual, 100 * o.max_residual);
+        goto done;
+    }
+    *out = placed;
+    placed = (mimic_skeleton){0};
+done:
+    if (rep) *rep = rp;
+    mimic_skeleton_free(&placed);
+    mimic_skeleton_free(&sk);
+    mimic_nicp_free(&reg);
+    if (have_p) posed_free(&p);
+    if (have_t) frame_free(&t);
+    mimic_skin_free(&own);
+    return r;
+}
