@@ -60,6 +60,9 @@ typedef struct cli_pair {
     mimic_retarget_options ro;
     char **map;                     /* joint map storage: 2·pairs names */
     int map_pairs;
+    const char *save_target_joints; /* --save-target-joints FILE */
+    int placed;                     /* 1: the target's joints were placed (cli_place_joints) */
+    mimic_place_report place;       /* ... and how */
 } cli_pair;
 
 /* The help text of the options above. */
@@ -71,6 +74,11 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p);
 int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
                   mimic_anim *anim, mimic_character *tgt);
 void cli_pair_free(cli_pair *p);
+/* Joints for a target without any (place.c): src's placed in tgt's mesh
+ * (mimic_place_joints), tgt->up set from the search, saved to
+ * p->save_target_joints if given. Returns 0 or an exit code (error printed,
+ * naming the target). */
+int cli_place_joints(cli_pair *p, const char *target, const mimic_character *src, mimic_character *tgt);
 
 int cmd_info(int argc, char **argv);
 int cmd_bake(int argc, char **argv);

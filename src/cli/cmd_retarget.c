@@ -116,6 +116,14 @@ int cmd_retarget(int argc, char **argv)
             cJSON_AddNumberToObject(o, "rest_pose_disagreement_deg", info.pose_disagreement_deg);
             cJSON_AddNumberToObject(o, "calibration_pose_disagreement_deg", info.pose_aligned_deg);
         }
+        if (p.placed) {
+            cJSON *pl = cJSON_AddObjectToObject(o, "target_joints_placed");
+            cJSON_AddNumberToObject(pl, "joints", p.place.joints);
+            cJSON_AddStringToObject(pl, "up", mimic_axis_name(p.place.up_axis));
+            cJSON_AddNumberToObject(pl, "registration_rms", p.place.residual);
+            cJSON_AddNumberToObject(pl, "rigid_fit", p.place.rigid_fit);
+            cJSON_AddNumberToObject(pl, "arm_deg", p.place.arm_deg);
+        }
         char *s = cJSON_PrintUnformatted(o);
         puts(s ? s : "{}");
         free(s);

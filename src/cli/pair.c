@@ -21,7 +21,9 @@ const char *cli_pair_help =
     "  --source-joints J      joints file for an unrigged source\n"
     "  --refine N             skinned: iterations refitting an unrigged source's\n"
     "                         automatic weights to its own motion (2; 0: none)\n"
-    "  --target-joints J      joints file for an unrigged target\n"
+    "  --target-joints J      joints file for an unrigged target (without one, the\n"
+    "                         source's joints are placed in it: mimic joints)\n"
+    "  --save-target-joints F  write the joints placed to F (a joints file)\n"
     "  --joint-map FILE       JSON {\"source name\": \"target name\", …} for rigs whose\n"
     "                         names differ (default: joints matched by equal names)\n"
     "  --fps R                sampling rate of a skeletal clip (default: native)\n"
@@ -64,6 +66,7 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
         o->refine_iterations = n ? n : -1;
     } else if ((v = cli_opt(argc, argv, i, "--source-joints"))) p->source_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--target-joints"))) p->target_joints = v;
+    else if ((v = cli_opt(argc, argv, i, "--save-target-joints"))) p->save_target_joints = v;
     else if ((v = cli_opt(argc, argv, i, "--joint-map"))) p->joint_map_file = v;
     else if ((v = cli_opt(argc, argv, i, "--target-up"))) {
         if (cli_parse_up(v, &p->target_up)) exit(cli_usage(argv[0], "--target-up takes y or z"));
@@ -222,6 +225,7 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
         goto fail;
     }
     if (p->target_joints && (rc = apply_joints(p->target_joints, tgt))) goto fail;
+    if (!tgt->skel.njoints && src->skel.njoints && (rc = cli_place_joints(p, target, src, tgt))) goto fail;
     double offset = p->ro.offset > 0 ? p->ro.offset : 0.04;
     warn_touching(source, src, offset);
     warn_touching(target, tgt, offset);
