@@ -391,6 +391,9 @@ typedef struct mimic_place_options {
                                among the six signed axes */
     double max_residual;    /* the registration RMS, fraction of the target's
                                height, above which placement fails (0: 0.01) */
+    double max_fit;         /* the same for the rigid fit's symmetric mean surface
+                               distance (mimic_place_report.rigid_fit; 0: 0.06):
+                               a mesh unlike the source's */
 } mimic_place_options;
 
 typedef struct mimic_place_report {
@@ -417,8 +420,8 @@ const char *mimic_axis_name(int axis);
  * T-, A-pose, arms down, legs as bound or apart); then non-rigid ICP from
  * that pose carries the joints along. out: src's names, parents and helper
  * flags, positions in tgt's frame, identity rotations (as mimic_read_joints
- * builds them). Fails with MIMIC_ERR_INPUT when the registration residual is
- * above opt->max_residual (*rep still filled). opt and rep may be NULL. */
+ * builds them). Fails with MIMIC_ERR_INPUT when the rigid fit or the
+ * registration residual is above its threshold in opt (*rep still filled). opt and rep may be NULL. */
 mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
                                 const mimic_place_options *opt, mimic_skeleton *out,
                                 mimic_place_report *rep, mimic_error *err);

@@ -93,8 +93,8 @@ int cmd_joints(int argc, char **argv)
     }
     if (!cli_quiet)
         fprintf(stderr, "mimic: placed %d joints of %s in %s (up %s, arms %.0f° below horizontal, "
-                "registration RMS %.2g%% of height) -> %s\n", placed.njoints, in[0], in[1],
-                mimic_axis_name(rep.up_axis), rep.arm_deg, 100 * rep.residual, out);
+                "rigid fit %.2g%%, registration RMS %.2g%% of height) -> %s\n", placed.njoints, in[0],
+                in[1], mimic_axis_name(rep.up_axis), rep.arm_deg, 100 * rep.rigid_fit, 100 * rep.residual, out);
 done:
     mimic_skeleton_free(&placed);
     mimic_character_free(&c[0]);

@@ -23,6 +23,7 @@
 #include "util/util.h"
 
 #define DEFAULT_MAX_RESIDUAL 0.01   /* registration RMS, fraction of height */
+#define DEFAULT_MAX_FIT 0.06        /* rigid fit, fraction of height */
 #define SCORE_SAMPLES 1500
 
 const char *mimic_axis_name(int axis)
@@ -263,7 +264,7 @@ static mimic_result find_pose(const mimic_character *w, int su, const target_fra
         double lo = pass ? best_arm - step : 0, hi = pass ? best_arm + step : 90;
         double thighs[2] = {-1, 8};
         for (double arm = lo; arm <= hi + 1e-9; arm += step) {
-            if (arm < -10 || arm > 95) continue;
+            if (arm < 0 || arm > 90) continue;
             for (int l = 0; l < 2; l++) {
                 if (pass && thighs[l] != best_thigh) continue;
                 posed p;
@@ -299,6 +300,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     mimic_place_report rp = {0};
     mimic_place_options o = opt ? *opt : (mimic_place_options){0};
     if (o.max_residual <= 0) o.max_residual = DEFAULT_MAX_RESIDUAL;
+    if (o.max_fit <= 0) o.max_fit = DEFAULT_MAX_FIT;
     if (!src || !tgt || src->skel.njoints < 2 || src->mesh.ntri <= 0)
         return mimic_fail(err, MIMIC_ERR_USAGE, "placing joints needs a source mesh with joints");
     if (tgt->mesh.ntri <= 0) return mimic_fail(err, MIMIC_ERR_INPUT, "no triangles to place joints in");
@@ -372,6 +374,14 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
             q->inv_bind[4 * k + 3] = -q->pos[k];
             q->rest_local[4 * k + 3] = q->pos[k] - (q->parent >= 0 ? placed.joints[q->parent].pos[k] : 0);
         }
+    }
+    if (rp.rigid_fit > o.max_fit) {
+        r = mimic_fail(err, MIMIC_ERR_INPUT,
+                       "joints cannot be placed: the source's surface, posed and scaled, lies %.2g%% "
+                       "of the height from this mesh's on average (over %.2g%%: not a body like the "
+                       "source's); give its joints with --target-joints",
+                       100 * rp.rigid_fit, 100 * o.max_fit);
+        goto done;
     }
     if (rp.residual > o.max_residual) {
         r = mimic_fail(err, MIMIC_ERR_INPUT,
