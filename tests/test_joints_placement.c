@@ -1,0 +1,158 @@
+/* Joints placed in a mesh without any (mimic_place_joints): mrfixit and
+ * snoutx10k share a 75-joint rig on different surfaces, so each, posed
+ * through its rig (T-pose, A-pose, arms down) and stripped to a mesh, is a
+ * target whose true joints are known; the other is the source. Also turned
+ * to stand along +x and -z (the up axis search), a source given as a mesh
+ * with joints (automatic weights), and a mesh unlike a body. */
+
+#include "check.h"
+
+static int asan(void) { return getenv("MIMIC_ASAN") != NULL; }
+
+/* A mesh-only copy of c posed through its rig (mimic_pose_limbs) and turned
+ * by R (3×3), with its posed, turned joints in truth (njoints×3). */
+static void posed_target(const mimic_character *c, double arm, double thigh, const double R[9],
+                         mimic_character *out, double *truth)
+{
+    int m = c->skel.njoints;
+    double *g = calloc((size_t)m * 16, sizeof *g), *v = calloc(3 * (size_t)c->mesh.nv, sizeof *v);
+    memset(out, 0, sizeof *out);
+    CHECK(mimic_pose_limbs(c, arm, thigh, g, v) == (thigh < 0 ? 2 : 4));
+    CHECK_OK(mimic_mesh_copy(&out->mesh, &c->mesh, &e_));
+    for (int i = 0; i < c->mesh.nv; i++)
+        for (int k = 0; k < 3; k++) {
+            const double *p = v + 3 * i;
+            out->mesh.v[3 * i + k] = R[3 * k] * p[0] + R[3 * k + 1] * p[1] + R[3 * k + 2] * p[2];
+        }
+    for (int j = 0; j < m; j++)
+        for (int k = 0; k < 3; k++)
+            truth[3 * j + k] = R[3 * k] * g[16 * j + 3] + R[3 * k + 1] * g[16 * j + 7] + R[3 * k + 2] * g[16 * j + 11];
+    free(g);
+    free(v);
+}
+
+/* Mean and max distance (fractions of height h) of the placed body joints
+ * to the truth: all but the fingers. */
+static void joint_errors(const mimic_character *rig, const mimic_skeleton *placed, const double *truth,
+                         double h, double *mean, double *max)
+{
+    int n = 0;
+    *mean = *max = 0;
+    for (int j = 0; j < rig->skel.njoints && j < placed->njoints; j++) {
+        const char *name = rig->skel.joints[j].name;
+        if (strstr(name, "inger") || strstr(name, "humb")) continue;
+        CHECK(!strcmp(placed->joints[j].name, name));
+        double d = sqrt(pow(placed->joints[j].pos[0] - truth[3 * j], 2) +
+                        pow(placed->joints[j].pos[1] - truth[3 * j + 1], 2) +
+                        pow(placed->joints[j].pos[2] - truth[3 * j + 2], 2)) / h;
+        *mean += d;
+        *max = fmax(*max, d);
+        n++;
+    }
+    CHECK(n == 35);
+    *mean /= n ? n : 1;
+}
+
+static const double ID[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+static const double Z_TO_X[9] = {0, 0, 1, 0, 1, 0, -1, 0, 0};     /* +z up → +x up */
+static const double Z_TO_NZ[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1};   /* +z up → -z up */
+
+/* One case: src's joints into tgt posed (arm, thigh) and turned by R;
+ * expects the up axis `axis` and errors below the bounds. */
+static void one_case(const mimic_character *src, const mimic_character *tgt, double arm, double thigh,
+                     const double R[9], int axis, double mean_bound, double max_bound)
+{
+    mimic_character t;
+    double *truth = calloc(3 * (size_t)tgt->skel.njoints, sizeof *truth);
+    posed_target(tgt, arm, thigh, R, &t, truth);
+    mimic_skeleton placed = {0};
+    mimic_place_report rep;
+    CHECK_OK(mimic_place_joints(src, &t, NULL, &placed, &rep, &e_));
+    CHECK(rep.up_axis == axis);
+    CHECK(rep.up == (axis == 4 ? MIMIC_UP_Z : MIMIC_UP_UNKNOWN));
+    CHECK(rep.joints == 75 && placed.njoints == 75);
+    CHECK_NEAR(rep.arm_deg, arm, 10);
+    CHECK(rep.residual > 0 && rep.residual < 0.008);
+    CHECK(rep.rigid_fit > 0 && rep.rigid_fit < 0.035);
+    double mean, max;
+    joint_errors(tgt, &placed, truth, rep.height, &mean, &max);
+    if (getenv("VERBOSE"))
+        fprintf(stderr, "  arm %.0f axis %s: arms fitted %.1f, fit %.4f, rms %.4f, joints mean %.4f max %.4f\n",
+                arm, mimic_axis_name(axis), rep.arm_deg, rep.rigid_fit, rep.residual, mean, max);
+    CHECK(mean < mean_bound);
+    CHECK(max < max_bound);
+    for (int j = 1; j < placed.njoints; j++) /* parents and translations as a joints file's */
+        CHECK(placed.joints[j].parent == tgt->skel.joints[j].parent &&
+              fabs(placed.joints[j].inv_bind[3] + placed.joints[j].pos[0]) < 1e-12);
+    mimic_skeleton_free(&placed);
+    mimic_character_free(&t);
+    free(truth);
+}
+
+/* snoutx10k's joints into mrfixit: measured mean 1.55 / 1.60 / 1.48% and
+ * max 5.15 / 5.05 / 5.14% of the height for the T-pose, A-pose and arms
+ * down (the largest errors are along the depth axis, SpineTwist and the
+ * neck: the two rigs sit differently inside their bodies; the other
+ * direction's errors are the same with the sign flipped). */
+TEST(every_pose_and_orientation)
+{
+    mimic_character s = {0}, m = {0};
+    CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
+    if (!asan()) {
+        one_case(&s, &m, 0, -1, ID, 4, 0.018, 0.06);
+        one_case(&s, &m, 45, 8, ID, 4, 0.018, 0.06);
+        one_case(&s, &m, 80, -1, ID, 4, 0.018, 0.06);
+        one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.018, 0.06);
+    }
+    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.018, 0.06);
+    mimic_character_free(&s);
+    mimic_character_free(&m);
+}
+
+/* The other way, mrfixit's joints into snoutx10k, arms down (measured mean
+ * 1.95%, max 6.14%), and from mrfixit given as a mesh with a joints file
+ * (automatic weights posing it; measured 1.89%, 6.09%). */
+TEST(other_way_and_unrigged_source)
+{
+    if (asan()) return; /* every_pose_and_orientation runs the same code under ASan */
+    mimic_character s = {0}, m = {0}, mu = {0};
+    CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
+    one_case(&m, &s, 80, -1, ID, 4, 0.022, 0.07);
+    CHECK_OK(mimic_character_unrigged_copy(&m, &mu, &e_));
+    CHECK(mu.skin.nv == 0);
+    one_case(&mu, &s, 45, 8, ID, 4, 0.022, 0.07);
+    mimic_character_free(&s);
+    mimic_character_free(&m);
+    mimic_character_free(&mu);
+}
+
+/* A spider is not a body like mrfixit's: refused, naming --target-joints. */
+TEST(not_a_body)
+{
+    mimic_character m = {0}, t = {0};
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
+    CHECK_OK(mimic_load(assimp_model("OBJ/spider.obj"), NULL, &t, &e_));
+    mimic_skeleton placed = {0};
+    mimic_place_report rep;
+    mimic_error err = {{0}};
+    CHECK(mimic_place_joints(&m, &t, NULL, &placed, &rep, &err) == MIMIC_ERR_INPUT);
+    CHECK(strstr(err.msg, "--target-joints") != NULL && !strchr(err.msg, '\n'));
+    CHECK(placed.njoints == 0 && placed.joints == NULL);
+    CHECK(rep.rigid_fit > 0.08);   /* measured 0.096 */
+    /* A target without triangles and a source without joints. */
+    mimic_character none = {0};
+    CHECK(mimic_place_joints(&m, &none, NULL, &placed, &rep, &err) == MIMIC_ERR_INPUT);
+    CHECK(mimic_place_joints(&t, &m, NULL, &placed, &rep, &err) == MIMIC_ERR_USAGE);
+    mimic_character_free(&m);
+    mimic_character_free(&t);
+}
+
+int main(void)
+{
+    RUN(every_pose_and_orientation);
+    RUN(other_way_and_unrigged_source);
+    RUN(not_a_body);
+    DONE("test_joints_placement");
+}
