@@ -5,6 +5,10 @@
  * to stand along +x and -z (the up axis search), a source given as a mesh
  * with joints (automatic weights), and a mesh unlike a body. */
 
+#include <cjson/cJSON.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
 #include "check.h"
 
 static int asan(void) { return getenv("MIMIC_ASAN") != NULL; }
@@ -149,10 +153,72 @@ TEST(not_a_body)
     mimic_character_free(&t);
 }
 
+static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
+
+/* Runs "mimic ARGS", stdout into out, stderr into err; returns the exit code. */
+static int run(const char *args, char *out, size_t nout, char *err, size_t nerr)
+{
+    char cmd[4096], ef[512];
+    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
+    FILE *p = popen(cmd, "r");
+    if (!p) return -1;
+    size_t n = fread(out, 1, nout - 1, p);
+    out[n] = 0;
+    while (fgetc(p) != EOF) {}
+    int st = pclose(p);
+    FILE *e = fopen(ef, "r");
+    size_t m = e ? fread(err, 1, nerr - 1, e) : 0;
+    err[m] = 0;
+    if (e) fclose(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* mimic retarget onto a mesh alone places its joints: reported in --json,
+ * kept by --save-target-joints; a spider is refused in one line. */
+TEST(retarget_places_joints)
+{
+    if (asan()) return; /* the library path runs under ASan above */
+    static char out[1 << 16], err[1 << 14];
+    char a[4096], obj[512], js[512], pc2[512];
+    snprintf(obj, sizeof obj, "%s/mrfixit_down.obj", test_tmpdir());
+    snprintf(js, sizeof js, "%s/mrfixit_down.json", test_tmpdir());
+    snprintf(pc2, sizeof pc2, "%s/out.pc2", test_tmpdir());
+    snprintf(a, sizeof a, "convert %s %s --pose 80", assimp_model("IQM/mrfixit.iqm"), obj);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "retarget %s %s --anim %s --frames 0:4 -o %s --json --quiet "
+             "--save-target-joints %s", cube2_model("snoutx10k/snoutx10k.iqm"), obj,
+             cube2_model("snoutx10k/taunt.md5anim.iqm"), pc2, js);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    cJSON *o = cJSON_Parse(out), *pl = cJSON_GetObjectItem(o, "target_joints_placed");
+    CHECK(pl != NULL);
+    if (pl) {
+        CHECK(cJSON_GetObjectItem(pl, "joints")->valueint == 75);
+        CHECK(!strcmp(cJSON_GetObjectItem(pl, "up")->valuestring, "+z"));
+        double rms = cJSON_GetObjectItem(pl, "registration_rms")->valuedouble;
+        CHECK(rms > 0 && rms < 0.008);   /* measured 0.0068 */
+        CHECK_NEAR(cJSON_GetObjectItem(pl, "arm_deg")->valuedouble, 80, 5);
+    }
+    cJSON_Delete(o);
+    mimic_skeleton s = {0};
+    mimic_up up;
+    CHECK_OK(mimic_read_joints(js, &s, &up, &e_));
+    CHECK(s.njoints == 75 && up == MIMIC_UP_Z);
+    mimic_skeleton_free(&s);
+    snprintf(pc2, sizeof pc2, "%s/spider.pc2", test_tmpdir());
+    snprintf(a, sizeof a, "retarget %s %s -o %s", assimp_model("IQM/mrfixit.iqm"),
+             assimp_model("OBJ/spider.obj"), pc2);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(strstr(err, "spider.obj: ") && strstr(err, "--target-joints") && strchr(err, '\n') == strrchr(err, '\n'));
+    struct stat st;
+    CHECK(stat(pc2, &st) != 0);
+}
+
 int main(void)
 {
     RUN(every_pose_and_orientation);
     RUN(other_way_and_unrigged_source);
     RUN(not_a_body);
+    RUN(retarget_places_joints);
     DONE("test_joints_placement");
 }
