@@ -5,6 +5,7 @@
 #include "check.h"
 #include "context/bvh.h"
 #include "context/graph.h"
+#include "geometry/polar.h"
 #include "harmonic/singularities.h"
 #include "util/util.h"
 
