@@ -120,7 +120,7 @@ TEST(contacts_and_jerk_self) {
     CHECK(j > 0);
     CHECK_NEAR(j / mimic_eval_jerk(&s.b, a.pos, a.frames), 1, 0);
     CHECK(mimic_eval_jerk(&s.b, a.pos, 3) == -1);
-    CHECK_NEAR(mimic_eval_reference_error(&s.b, a.pos, a.pos, a.frames), 0, 0);
+    CHECK_NEAR(mimic_eval_reference_error(&s.b, a.pos, a.pos, a.frames, NULL), 0, 0);
     free(id);
     mimic_anim_free(&a);
     free_body(&s);
