@@ -182,6 +182,21 @@ static void append(char *buf, size_t n, const char *side, const char *name)
     if (k + strlen(name) + 12 < n) snprintf(buf + k, n - k, "%s%s:%s", k ? ", " : "", side, name);
 }
 
+/* Counts and lists (info->unmatched) the target joints no source joint
+ * matched (match: ms entries). */
+static void note_unmatched_targets(mimic_retarget_info *info, const int *match, int ms,
+                                   const mimic_skeleton *t)
+{
+    for (int j = 0; j < t->njoints; j++) {
+        int found = 0;
+        for (int i = 0; i < ms && !found; i++) found = match[i] == j;
+        if (!found) {
+            info->target_unmatched++;
+            append(info->unmatched, sizeof info->unmatched, "target", t->joints[j].name);
+        }
+    }
+}
+
 static void basis_options(const mimic_character *c, const double *calib,
                           const mimic_retarget_options *o, mimic_basis_options *bo)
 {
@@ -383,14 +398,7 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
             append(rt->info.unmatched, sizeof rt->info.unmatched, "source", src->skel.joints[j].name);
         } else m++;
     }
-    for (int j = 0; j < mt; j++) {
-        int found = 0;
-        for (int i = 0; i < ms && !found; i++) found = match[i] == j;
-        if (!found) {
-            rt->info.target_unmatched++;
-            append(rt->info.unmatched, sizeof rt->info.unmatched, "target", tgt->skel.joints[j].name);
-        }
-    }
+    note_unmatched_targets(&rt->info, match, ms, &tgt->skel);
     rt->info.matched = m;
     /* Joints outside their mesh are fine here (IK goals skin nothing), but
      * most of them outside means another unit or frame. */
@@ -508,14 +516,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
             used[j] = m++;
         }
     }
-    for (int j = 0; j < mt; j++) {
-        int found = 0;
-        for (int i = 0; i < ms && !found; i++) found = match[i] == j;
-        if (!found) {
-            rt->info.target_unmatched++;
-            append(rt->info.unmatched, sizeof rt->info.unmatched, "target", tgt->skel.joints[j].name);
-        }
-    }
+    note_unmatched_targets(&rt->info, match, ms, &tgt->skel);
     free(wt);
     rt->info.matched = m;
     if ((r = joint_fault(m + outside, out_side, m, ms, mt, 4, err))) goto done;
