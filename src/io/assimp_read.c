@@ -499,28 +499,11 @@ static int is_off(const char *path) {
     return k - i >= 3 && k - i <= 6 && !memcmp(head + k - 3, "OFF", 3);
 }
 
-/* 1 if an SMD file (by name, as assimp picks its SMD loader) holds a NUL
- * byte: assimp 5.2's SMD loader never returns from one inside a line
- * (fuzz/regressions/assimp/smd-nul-in-nodes.bin). SMD is text. */
-static int is_smd_with_nul(const char *path) {
-    char ext[16];
-    mimic_path_ext(path, ext, sizeof ext);
-    if (strcmp(ext, "smd") && strcmp(ext, "vta")) return 0;
-    unsigned char *buf;
-    size_t len;
-    if (mimic_read_file(path, (size_t)1 << 31, 1, &buf, &len, NULL)) return 0;
-    int nul = memchr(buf, 0, len) != NULL;
-    free(buf);
-    return nul;
-}
-
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
     if (is_off(path))
         return mimic_fail(err, MIMIC_ERR_INPUT,
                           "OFF files are read by mimic's own OFF reader, not through assimp");
-    if (is_smd_with_nul(path))
-        return mimic_fail(err, MIMIC_ERR_INPUT, "SMD file contains a NUL byte");
     const struct aiScene *sc = aiImportFile(path, aiProcess_ValidateDataStructure);
     if (!sc) {
         const char *e = aiGetErrorString();
