@@ -26,6 +26,8 @@ for t in $targets; do
     -artifact_prefix="build-fuzz/crashes/$t/" ${FUZZ_ARGS:-} \
     "build-fuzz/corpus/$t" "fuzz/corpus/$t" >"build-fuzz/$t.log" 2>&1
   rc=$?
+  # A worker killed by a hang or a crash leaves its input file behind.
+  rm -f /dev/shm/mimic-fuzz-*-"$t".*
   # Fork mode prints no final stats: its last status line has the count.
   last=$(grep -E '^#[0-9]+' "build-fuzz/$t.log" | tail -n 1)
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$')
