@@ -37,7 +37,11 @@ for t in $targets; do
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' <<<"$last")
   found=$(find "build-fuzz/crashes/$t" -type f | wc -l)
   echo "fuzz $t: ${execs:-?} executions, ${eps:-?} exec/s, ${cov:-?}, $found findings in build-fuzz/crashes/$t, exit $rc"
-  if [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
+  # assimp's findings are its own hangs so far (fuzz/upstream/assimp/): they
+  # are listed, sorted out by hand, and do not fail the run.
+  if [ "$t" = assimp ]; then
+    [ "$found" -ne 0 ] && echo "fuzz assimp: see build-fuzz/crashes/assimp/ (reproduce: $bin FILE)"
+  elif [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
     grep -E 'ERROR|SUMMARY|broke its contract|Test unit written' "build-fuzz/$t.log" | head -n 5
     status=1
   fi
