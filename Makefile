@@ -98,7 +98,7 @@ test-slurm:
 # Targets that install first build through a sub-make: a prerequisite
 # (`demo: all`) would compile before, or with -j beside, the install.
 demo:
-	@scripts/deps.sh demo && scripts/fetch-data.sh
+	@scripts/deps.sh demo && scripts/npm-deps.sh && scripts/fetch-data.sh
 	@$(MAKE) --no-print-directory all
 	@scripts/demo.sh
 
