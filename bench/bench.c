@@ -34,10 +34,10 @@ static int fail(const char *what, const mimic_error *err)
 
 /* One configuration: RUNS calibrations, each followed by the whole clip. */
 static int bench(const char *name, const mimic_character *src, const mimic_character *tgt,
-                 const mimic_anim *a, int no_context, int batch)
+                 const mimic_anim *a, mimic_method method, int no_context, int batch)
 {
     mimic_error err = {{0}};
-    mimic_retarget_options o = {.threads = 2, .no_context = no_context, .method = MIMIC_METHOD_HARMONIC};
+    mimic_retarget_options o = {.threads = 2, .no_context = no_context, .method = method};
     double calib[RUNS], an[RUNS], sy[RUNS];
     size_t fs = 3 * (size_t)a->nv, ft = 3 * (size_t)tgt->mesh.nv;
     float *out = malloc(sizeof(float) * ft * (batch ? BATCH : 1));
@@ -94,10 +94,14 @@ int main(void)
     if (mimic_bake_clip(&src, &src.clips[0], 0, &a, &err)) return fail(bcn, &err);
     printf("%-22s %8s %8s %6s %8s %12s %12s %9s\n", "config", "src_v", "tgt_v", "frames",
            "calib_s", "analysis_ms", "synthesis_ms", "total_ms");
-    int rc = bench("harmonic_stream", &src, &tgt, &a, 1, 0) ||
-             bench("harmonic_batch16", &src, &tgt, &a, 1, 1) ||
-             bench("context_stream", &src, &tgt, &a, 0, 0) ||
-             bench("context_batch16", &src, &tgt, &a, 0, 1);
+    /* The skinned method (the default) reads and skins each frame: it has
+     * no analysis step, its whole frame is in synthesis_ms. */
+    int rc = bench("skinned_stream", &src, &tgt, &a, MIMIC_METHOD_SKINNED, 0, 0) ||
+             bench("skinned_batch16", &src, &tgt, &a, MIMIC_METHOD_SKINNED, 0, 1) ||
+             bench("harmonic_stream", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 1, 0) ||
+             bench("harmonic_batch16", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 1, 1) ||
+             bench("context_stream", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 0, 0) ||
+             bench("context_batch16", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 0, 1);
     mimic_anim_free(&a);
     mimic_character_free(&src);
     mimic_character_free(&tgt);
