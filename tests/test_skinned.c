@@ -22,16 +22,22 @@ static void rig_matrices(const mimic_character *c, const mimic_clip *clip, doubl
     free(g);
 }
 
+/* snoutx10k with taunt as its clips (freed with the character); 0 if the
+ * clip did not load. */
+static int load_snout_taunt(mimic_character *c)
+{
+    CHECK_OK(mimic_load(snout(), NULL, c, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &c->skel, &c->clips, &c->nclips, &e_));
+    return c->nclips > 0;
+}
+
 /* A rigged frame gives back its rig's matrices (joints that move vertices)
  * and the frame itself when re-skinned. */
 TEST(fit_reads_the_rig_back)
 {
     mimic_character c;
-    mimic_clip *cl = NULL;
-    int nc = 0;
-    CHECK_OK(mimic_load(snout(), NULL, &c, &e_));
-    CHECK_OK(mimic_load_iqm_clips(taunt(), &c.skel, &cl, &nc, &e_));
-    if (nc < 1) return;
+    if (!load_snout_taunt(&c)) return;
+    const mimic_clip *cl = c.clips;
     int n = c.skel.njoints;
     double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
     double *S = malloc(sizeof(double) * 16 * n), *M = malloc(sizeof(double) * 16 * n);
@@ -59,8 +65,6 @@ TEST(fit_reads_the_rig_back)
     CHECK(refit < 1e-5);
     mimic_skin_fit_free(&f);
     free(S), free(M), free(g), free(fr), free(re);
-    for (int i = 0; i < nc; i++) mimic_clip_free(&cl[i]);
-    free(cl);
     mimic_character_free(&c);
 }
 
@@ -69,11 +73,8 @@ TEST(fit_reads_the_rig_back)
 TEST(transfer_onto_the_same_skeleton)
 {
     mimic_character c;
-    mimic_clip *cl = NULL;
-    int nc = 0;
-    CHECK_OK(mimic_load(snout(), NULL, &c, &e_));
-    CHECK_OK(mimic_load_iqm_clips(taunt(), &c.skel, &cl, &nc, &e_));
-    if (nc < 1) return;
+    if (!load_snout_taunt(&c)) return;
+    const mimic_clip *cl = c.clips;
     int n = c.skel.njoints;
     double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
     double *j0 = malloc(sizeof(double) * 3 * n), *S = malloc(sizeof(double) * 16 * n),
@@ -97,8 +98,6 @@ TEST(transfer_onto_the_same_skeleton)
     CHECK(worst < 1e-4);   /* measured 2.2e-5: IK goals leaving their link */
     mimic_pose_transfer_free(&pt);
     free(j0), free(S), free(T), free(match);
-    for (int i = 0; i < nc; i++) mimic_clip_free(&cl[i]);
-    free(cl);
     mimic_character_free(&c);
 }
 
