@@ -6,8 +6,10 @@ BUILD ?= build
 PKGS := assimp libcjson libpng lapacke openblas nettle
 # -Wno-missing-field-initializers: `mimic_error e = {{0}}` zeroes the fields
 # after msg too (C11 6.7.9), which is what every caller means.
+# -fvisibility=hidden: libmimic.so exports only what include/mimic.h marks
+# MIMIC_API; the CLI, tests, bench and fuzzers link libmimic.a, internals too.
 CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextra -Werror \
-  -Wno-missing-field-initializers -fPIC -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
+  -Wno-missing-field-initializers -fPIC -fvisibility=hidden -pthread -Iinclude -Isrc $(shell pkg-config --cflags $(PKGS) 2>/dev/null) \
   -I/usr/include/suitesparse
 OPT ?= -O2 -g
 CFLAGS += $(CFLAGS_BASE) $(OPT)

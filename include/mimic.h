@@ -27,6 +27,14 @@ extern "C" {
 #define MIMIC_VERSION "0.1.0"
 #define MIMIC_NAME_MAX 64
 
+/* What libmimic exports: it is built with -fvisibility=hidden, so
+ * libmimic.so exports the functions declared here and nothing else. */
+#if defined(__GNUC__)
+#define MIMIC_API __attribute__((visibility("default")))
+#else
+#define MIMIC_API
+#endif
+
 typedef enum mimic_result {
     MIMIC_OK = 0,
     MIMIC_ERR_USAGE = 1,    /* caller passed something invalid */
@@ -43,7 +51,7 @@ typedef struct mimic_error {
 
 /* Writes a formatted message into err (if not NULL), sets err->side to -1
  * and returns code. */
-mimic_result mimic_fail(mimic_error *err, mimic_result code, const char *fmt, ...)
+MIMIC_API mimic_result mimic_fail(mimic_error *err, mimic_result code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
@@ -83,7 +91,7 @@ typedef struct mimic_mesh {
     int *weld;
 } mimic_mesh;
 
-void mimic_mesh_free(mimic_mesh *m);
+MIMIC_API void mimic_mesh_free(mimic_mesh *m);
 
 /* Builds tri from the polygons and weld/nwelded (and sub[].welded_count) from
  * the positions. Readers call it once the polygons and submeshes are set.
@@ -92,10 +100,10 @@ void mimic_mesh_free(mimic_mesh *m);
  * signed volume is positive (a flat shell: a canonical winding), so a mesh
  * and any copy with faces reversed get the same tri up to the order of a
  * polygon's triangles. The polygons are left as they are. */
-mimic_result mimic_mesh_finish(mimic_mesh *m, mimic_error *err);
+MIMIC_API mimic_result mimic_mesh_finish(mimic_mesh *m, mimic_error *err);
 
 /* Deep copy. */
-mimic_result mimic_mesh_copy(mimic_mesh *dst, const mimic_mesh *src, mimic_error *err);
+MIMIC_API mimic_result mimic_mesh_copy(mimic_mesh *dst, const mimic_mesh *src, mimic_error *err);
 
 /* Topology and size, on welded vertices.
  * boundary edges: used by exactly one triangle; non-manifold: by three or
@@ -108,7 +116,7 @@ typedef struct mimic_mesh_stats {
     double bbox_min[3], bbox_max[3];
 } mimic_mesh_stats;
 
-mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, mimic_error *err);
+MIMIC_API mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, mimic_error *err);
 
 /* ------------------------------------------------------------------ skeleton */
 
@@ -139,8 +147,8 @@ typedef struct mimic_skeleton {
     mimic_joint *joints;
 } mimic_skeleton;
 
-void mimic_skeleton_free(mimic_skeleton *s);
-int mimic_skeleton_find(const mimic_skeleton *s, const char *name); /* -1 if absent */
+MIMIC_API void mimic_skeleton_free(mimic_skeleton *s);
+MIMIC_API int mimic_skeleton_find(const mimic_skeleton *s, const char *name); /* -1 if absent */
 
 /* Skin weights in CSR form over raw vertices: vertex i is influenced by
  * joint[start[i] .. start[i+1]-1] with weight[...] (summing to 1). */
@@ -151,7 +159,7 @@ typedef struct mimic_skin {
     float *weight;
 } mimic_skin;
 
-void mimic_skin_free(mimic_skin *s);
+MIMIC_API void mimic_skin_free(mimic_skin *s);
 
 /* ------------------------------------------------------------------ animation */
 
@@ -178,7 +186,7 @@ typedef struct mimic_clip {
                                normalised, as Blender plays glTF; 0: slerp */
 } mimic_clip;
 
-void mimic_clip_free(mimic_clip *c);
+MIMIC_API void mimic_clip_free(mimic_clip *c);
 
 /* A vertex animation: `frames` frames of nv positions, float, row-major
  * frames×nv×3, in the raw vertex order of the mesh it animates. */
@@ -190,8 +198,8 @@ typedef struct mimic_anim {
     float *pos;
 } mimic_anim;
 
-void mimic_anim_free(mimic_anim *a);
-mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *err);
+MIMIC_API void mimic_anim_free(mimic_anim *a);
+MIMIC_API mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *err);
 
 /* ------------------------------------------------------------------ character */
 
@@ -205,14 +213,14 @@ typedef enum mimic_up {
 
 /* Axis (0 x, 1 y, 2 z) and sign (+1 or −1) of an up direction; UNKNOWN (or
  * any value outside the enum) reads as +y. */
-int mimic_up_axis(mimic_up up);
-int mimic_up_sign(mimic_up up);
+MIMIC_API int mimic_up_axis(mimic_up up);
+MIMIC_API int mimic_up_sign(mimic_up up);
 /* The up direction of an axis (0..2) and a sign (< 0: negative). */
-mimic_up mimic_up_make(int axis, int sign);
+MIMIC_API mimic_up mimic_up_make(int axis, int sign);
 /* "x" "y" "z" "-x" "-y" "-z" (UNKNOWN: "y"); parsing accepts those (and
  * "+x" …) and returns UNKNOWN for anything else. */
-const char *mimic_up_name(mimic_up up);
-mimic_up mimic_up_parse(const char *s);
+MIMIC_API const char *mimic_up_name(mimic_up up);
+MIMIC_API mimic_up mimic_up_parse(const char *s);
 
 /* Everything a file can hold. Any part may be empty (njoints 0, nclips 0…). */
 typedef struct mimic_character {
@@ -227,20 +235,20 @@ typedef struct mimic_character {
     int up_from_format;     /* 1 when the format states the up axis */
 } mimic_character;
 
-void mimic_character_free(mimic_character *c);
+MIMIC_API void mimic_character_free(mimic_character *c);
 
 /* Sets no_deform on the joints of a rigged character that move no vertex
  * (nothing without a skin). */
-void mimic_mark_helper_joints(mimic_character *c);
+MIMIC_API void mimic_mark_helper_joints(mimic_character *c);
 
 /* Leaves what a user without a rig has: the bind mesh and the joints' bind
  * positions as a joints file from `mimic convert` gives them (identity
  * rotations, helper joints marked), no skin and no skeletal clips (vertex
  * animations stay). */
-void mimic_character_strip_rig(mimic_character *c);
+MIMIC_API void mimic_character_strip_rig(mimic_character *c);
 
 /* A copy of c's mesh and joints, stripped as above (no animations). */
-mimic_result mimic_character_unrigged_copy(const mimic_character *c, mimic_character *out,
+MIMIC_API mimic_result mimic_character_unrigged_copy(const mimic_character *c, mimic_character *out,
                                            mimic_error *err);
 
 /* ------------------------------------------------------------------ reading */
@@ -254,39 +262,39 @@ typedef struct mimic_load_options {
  * hand), .iqm (by hand), .md2 (by hand), a directory of .obj files (a vertex
  * animation, natural sort; the first file gives the mesh), .json (a joints
  * file: skeleton only), anything else through assimp. opt may be NULL. */
-mimic_result mimic_load(const char *path, const mimic_load_options *opt,
+MIMIC_API mimic_result mimic_load(const char *path, const mimic_load_options *opt,
                         mimic_character *out, mimic_error *err);
 
 /* Reads a vertex animation (.pc2, .mdd, .md2, or an OBJ directory) for a mesh
  * of nv raw vertices (nv <= 0: accept any count). */
-mimic_result mimic_load_anim(const char *path, int nv, double fps,
+MIMIC_API mimic_result mimic_load_anim(const char *path, int nv, double fps,
                              mimic_anim *out, mimic_error *err);
 
 /* Reads the clips of an animation-only IQM file (or an IQM model's own clips)
  * and binds them to `skel` by joint index and parent array; refuses a
  * mismatch. Appends to *clips / *nclips. */
-mimic_result mimic_load_iqm_clips(const char *path, const mimic_skeleton *skel,
+MIMIC_API mimic_result mimic_load_iqm_clips(const char *path, const mimic_skeleton *skel,
                                   mimic_clip **clips, int *nclips, mimic_error *err);
 
 /* Individual readers (the dispatcher above calls these). */
-mimic_result mimic_read_obj(const char *path, mimic_mesh *out, mimic_error *err);
-mimic_result mimic_read_ply(const char *path, mimic_mesh *out, mimic_error *err);
-mimic_result mimic_read_off(const char *path, mimic_mesh *out, mimic_error *err);
-mimic_result mimic_read_obj_dir(const char *dir, mimic_character *out, mimic_error *err);
-mimic_result mimic_read_iqm(const char *path, mimic_character *out, mimic_error *err);
-mimic_result mimic_read_md2(const char *path, mimic_character *out, mimic_error *err);
-mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err);
-mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err);
-mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_obj(const char *path, mimic_mesh *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_ply(const char *path, mimic_mesh *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_off(const char *path, mimic_mesh *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_obj_dir(const char *dir, mimic_character *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_iqm(const char *path, mimic_character *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_md2(const char *path, mimic_character *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err);
+MIMIC_API mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);
 
 /* Joints file: {"up":"y"|"z"|"-y"|…,"joints":[{"name":…,"position":[x,y,z],
  * "parent":null|"name"[,"deform":false]}…]} ("deform": false marks a helper
  * joint, mimic_joint.no_deform; written for the joints of a rig that move no
  * vertex). Joints get identity rotations; pos and the
  * translations of bind_global/rest_local are set, inv_bind is its inverse. */
-mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *up,
+MIMIC_API mimic_result mimic_read_joints(const char *path, mimic_skeleton *out, mimic_up *up,
                                mimic_error *err);
-mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic_up up,
+MIMIC_API mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic_up up,
                                 mimic_error *err);
 
 /* Joint map: a JSON object {"source joint name": "target joint name", …} (at
@@ -295,22 +303,22 @@ mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic
  * mimic_retarget_options.joint_map; free it with mimic_joint_map_free. On an
  * error *pairs is NULL and *npairs 0. The parse variant reads `len` bytes of
  * `text` (no terminator needed). */
-mimic_result mimic_read_joint_map(const char *path, char ***pairs, int *npairs,
+MIMIC_API mimic_result mimic_read_joint_map(const char *path, char ***pairs, int *npairs,
                                   mimic_error *err);
-mimic_result mimic_parse_joint_map(const char *text, size_t len, char ***pairs, int *npairs,
+MIMIC_API mimic_result mimic_parse_joint_map(const char *text, size_t len, char ***pairs, int *npairs,
                                    mimic_error *err);
-void mimic_joint_map_free(char **pairs, int npairs);
+MIMIC_API void mimic_joint_map_free(char **pairs, int npairs);
 
 /* ------------------------------------------------------------------ writing */
 
 /* All writers write to a temporary file beside `path` and rename it, so a
  * failure leaves no partial output. */
-mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float *pos,
+MIMIC_API mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float *pos,
                              mimic_error *err);             /* pos NULL: m->v */
-mimic_result mimic_write_obj_dir(const char *dir, const mimic_mesh *m, const mimic_anim *a,
+MIMIC_API mimic_result mimic_write_obj_dir(const char *dir, const mimic_mesh *m, const mimic_anim *a,
                                  mimic_error *err);         /* frame_00000.obj … */
-mimic_result mimic_write_pc2(const char *path, const mimic_anim *a, mimic_error *err);
-mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mimic_error *err);
+MIMIC_API mimic_result mimic_write_pc2(const char *path, const mimic_anim *a, mimic_error *err);
+MIMIC_API mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mimic_error *err);
 
 typedef struct mimic_glb_options {
     int components;         /* PCA morph targets; 0: chosen automatically */
@@ -326,7 +334,7 @@ typedef struct mimic_glb_options {
  * targets + a weights animation that three.js and Blender play. opt may be
  * NULL. If rms_error is not NULL it receives the RMS reconstruction error of
  * the encoding in model units. */
-mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_anim *a,
+MIMIC_API mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_anim *a,
                              const mimic_glb_options *opt, double *rms_error,
                              mimic_error *err);
 
@@ -337,35 +345,35 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
  * as an armature with one vertex group per joint. up: the data's up axis
  * (turned to glTF's +y as mimic_reorient_d does). Refuses a vertex without
  * weight. */
-mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, const double *verts,
+MIMIC_API mimic_result mimic_write_glb_skinned(const char *path, const mimic_mesh *m, const double *verts,
                                      const mimic_skeleton *s, const mimic_skin *skin, mimic_up up,
                                      mimic_error *err);
 
 /* Writes by extension: .pc2 .mdd .glb, a path ending in '/' or without an
  * extension: an OBJ folder. up: the data's up axis (only GLB, whose format
  * fixes +y up, turns any other up to it; the caches keep the frame). */
-mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
+MIMIC_API mimic_result mimic_write_anim_auto(const char *path, const mimic_mesh *m, const mimic_anim *a,
                                    mimic_up up, mimic_error *err);
 
 /* ------------------------------------------------------------------ geometry */
 
 /* 4×4 helpers (row-major, column vectors). */
-void mimic_mat4_identity(double m[16]);
-void mimic_mat4_mul(double out[16], const double a[16], const double b[16]);
-int  mimic_mat4_invert(double out[16], const double m[16]);   /* 0 if singular */
-void mimic_mat4_from_trs(double out[16], const double t[3], const double q[4],
+MIMIC_API void mimic_mat4_identity(double m[16]);
+MIMIC_API void mimic_mat4_mul(double out[16], const double a[16], const double b[16]);
+MIMIC_API int  mimic_mat4_invert(double out[16], const double m[16]);   /* 0 if singular */
+MIMIC_API void mimic_mat4_from_trs(double out[16], const double t[3], const double q[4],
                          const double s[3]);
-void mimic_mat4_apply(const double m[16], const double p[3], double out[3]);
+MIMIC_API void mimic_mat4_apply(const double m[16], const double p[3], double out[3]);
 
 /* Height: extent along the up axis (its sign does not matter) of the nv
  * positions v (nv×3); 0 when nv <= 0. */
-double mimic_height(const double *v, int nv, mimic_up up);
+MIMIC_API double mimic_height(const double *v, int nv, mimic_up up);
 
 /* Detects the up direction, with its sign: from the skeleton (root to the
  * first joint named "head", its largest component) when there is one, else
  * mimic_detect_up_mesh of the mesh (or of the joint positions for a joints
  * file alone). Never UNKNOWN. */
-mimic_up mimic_detect_up(const mimic_character *c);
+MIMIC_API mimic_up mimic_detect_up(const mimic_character *c);
 
 /* The up direction of a mesh without joints, standing along one of the
  * axes in a T-, A- or arms-down pose. Axis: the largest extent × (1 − IoU
@@ -375,16 +383,16 @@ mimic_up mimic_detect_up(const mimic_character *c);
  * Sign: the vertices' mean lies on the head's side of the middle (by 0.018
  * to 0.16 of the extent on the test characters' rest and A-poses).
  * v: nv×3 positions. nv <= 0 or a flat set: +y. */
-mimic_up mimic_detect_up_mesh(const double *v, int nv);
+MIMIC_API mimic_up mimic_detect_up_mesh(const double *v, int nv);
 
 /* Global joint transforms for one frame of a clip (time t seconds), njoints×16.
  * clip NULL: the rest pose. */
-void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double t,
+MIMIC_API void mimic_pose_globals(const mimic_skeleton *s, const mimic_clip *clip, double t,
                         double *globals);
 
 /* Linear blend skinning of the bind mesh by globals (njoints×16):
  * out[i] = Σ w · globals(j) · inv_bind(j) · v[i]. out is nv×3 float. */
-void mimic_skin_positions(const mimic_character *c, const double *globals, float *out);
+MIMIC_API void mimic_skin_positions(const mimic_character *c, const double *globals, float *out);
 
 /* Rotates n points (row-major n×3) from one up direction to another, by a
  * rotation (never a mirror): R_to · R_from⁻¹, where R_u takes +y to u: the
@@ -392,8 +400,8 @@ void mimic_skin_positions(const mimic_character *c, const double *globals, float
  * −90° (+x) and +90° (−x). So z-up → y-up maps (x, y, z) to (x, z, −y), the
  * inverse the other way, and a character facing +z when y-up faces R_u(+z)
  * (−y when z-up). from == to (or either UNKNOWN) leaves them unchanged. */
-void mimic_reorient_d(double *p, size_t n, mimic_up from, mimic_up to);
-void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
+MIMIC_API void mimic_reorient_d(double *p, size_t n, mimic_up from, mimic_up to);
+MIMIC_API void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
 
 /* The calibration pose: re-poses a rigged character through its rig into a
  * separated A-pose, the same for every character: upper arms 45° below
@@ -407,16 +415,16 @@ void mimic_reorient_f(float *p, size_t n, mimic_up from, mimic_up to);
  *   verts    nv×3 skinned positions (double, raw vertex order)
  * Returns the number of limbs re-posed (0: none recognised; outputs then hold
  * the bind pose). */
-int mimic_apose(const mimic_character *c, double *globals, double *verts);
+MIMIC_API int mimic_apose(const mimic_character *c, double *globals, double *verts);
 
 /* The same re-posing with other angles: upper arms arm_deg below horizontal
  * (0: T-pose, 45: the A-pose, 90: hanging), thighs thigh_deg outward from
  * vertical (< 0: the legs stay as bound). mimic_apose is (45, 8). */
-int mimic_pose_limbs(const mimic_character *c, double arm_deg, double thigh_deg, double *globals,
+MIMIC_API int mimic_pose_limbs(const mimic_character *c, double arm_deg, double thigh_deg, double *globals,
                      double *verts);
 
 /* Bakes a clip to a vertex animation at clip->fps (or fps if > 0). */
-mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
+MIMIC_API mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err);
 
 /* ------------------------------------------------------------------ rigging */
@@ -440,7 +448,7 @@ typedef struct mimic_auto_skin_options {
  *              is driven by (its weight goes to) the parent joint.
  *   out        CSR skin over m->nv raw vertices (see mimic_skin),
  *              weights summing to 1, at most max_influences each. */
-mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts,
+MIMIC_API mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts,
                              const mimic_skeleton *s, const double *joints,
                              const unsigned char *deforming,
                              const mimic_auto_skin_options *opt,
@@ -471,7 +479,7 @@ typedef struct mimic_place_report {
 } mimic_place_report;
 
 /* "+x" … "-z" for a mimic_place_report.up_axis. */
-const char *mimic_axis_name(int axis);
+MIMIC_API const char *mimic_axis_name(int axis);
 
 /* Places src's joints inside tgt's mesh (tgt's joints, rig and clips are
  * ignored). src needs a mesh and joints, with its rig's weights or without
@@ -483,7 +491,7 @@ const char *mimic_axis_name(int axis);
  * flags, positions in tgt's frame, identity rotations (as mimic_read_joints
  * builds them). Fails with MIMIC_ERR_INPUT when the rigid fit or the
  * registration residual is above its threshold in opt (*rep still filled). opt and rep may be NULL. */
-mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
+MIMIC_API mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
                                 const mimic_place_options *opt, mimic_skeleton *out,
                                 mimic_place_report *rep, mimic_error *err);
 
@@ -589,31 +597,31 @@ typedef struct mimic_retarget_info {
  * target's side: map them), or when fewer than 4 matched joints lie inside
  * both meshes or most of them lie outside one mesh (that side: joints in
  * another unit or frame than the mesh). Both characters must outlive *rt. */
-mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
+MIMIC_API mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);
 
-void mimic_retarget_get_info(const mimic_retarget *rt, mimic_retarget_info *info);
+MIMIC_API void mimic_retarget_get_info(const mimic_retarget *rt, mimic_retarget_info *info);
 
 /* The calibration mesh of a side (0 source, 1 target): nv×3 positions. */
-const double *mimic_retarget_calibration(const mimic_retarget *rt, int side);
+MIMIC_API const double *mimic_retarget_calibration(const mimic_retarget *rt, int side);
 
 /* One frame: src_frame (source nv×3 float, raw order, a frame of src's
  * motion) → tgt_out (target nv×3 float, raw order). fit_out, when not NULL,
  * receives the analysis map evaluated at the source calibration vertices
  * (source nv×3) — the fit error of column (a) of `mimic eval self`.
  * tgt_out may be NULL (and must be, with analysis_only). */
-mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
+MIMIC_API mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src_frame, float *tgt_out,
                                   float *fit_out, mimic_error *err);
 
 /* n frames at once: src_frames (n × source nv×3) → tgt_out (n × target
  * nv×3). The same result as n calls of mimic_retarget_frame, with the target
  * vertices of all n evaluated in one matrix product (faster per frame from a
  * few frames on). */
-mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_frames,
+MIMIC_API mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_frames,
                                    float *tgt_out, mimic_error *err);
 
-void mimic_retarget_destroy(mimic_retarget *rt);
+MIMIC_API void mimic_retarget_destroy(mimic_retarget *rt);
 
 /* ------------------------------------------------------------------ motion libraries */
 
@@ -623,15 +631,15 @@ void mimic_retarget_destroy(mimic_retarget *rt);
  * mimic_retarget_options.source_weights / target_weights. threads <= 0: 2.
  * out: CSR over c->mesh.nv raw vertices. MIMIC_ERR_USAGE when c has a skin
  * or no joints. */
-mimic_result mimic_retarget_auto_weights(const mimic_character *c, int threads, mimic_skin *out,
+MIMIC_API mimic_result mimic_retarget_auto_weights(const mimic_character *c, int threads, mimic_skin *out,
                                          mimic_error *err);
 
 /* A skin as a little-endian binary file ("MIMICSK1", nv, njoints, entries,
  * start[nv+1], joint[], weight[] float), written atomically. Reading checks
  * the magic, the counts against nv and njoints, and every index. */
-mimic_result mimic_skin_write(const char *path, const mimic_skin *s, int njoints,
+MIMIC_API mimic_result mimic_skin_write(const char *path, const mimic_skin *s, int njoints,
                               mimic_error *err);
-mimic_result mimic_skin_read(const char *path, int nv, int njoints, mimic_skin *out,
+MIMIC_API mimic_result mimic_skin_read(const char *path, int nv, int njoints, mimic_skin *out,
                              mimic_error *err);
 
 /* One line of a batch manifest: retarget `source`'s motion (its clip `clip`,
@@ -669,8 +677,8 @@ typedef struct mimic_batch {
  *    calibration=bind|apose|auto threads=N.
  * Two jobs writing one output are refused. err: "line N: what is wrong"
  * (JSON: "job N: …"); the caller names the manifest. */
-mimic_result mimic_batch_read(const char *manifest, mimic_batch *out, mimic_error *err);
-void mimic_batch_free(mimic_batch *b);
+MIMIC_API mimic_result mimic_batch_read(const char *manifest, mimic_batch *out, mimic_error *err);
+MIMIC_API void mimic_batch_free(mimic_batch *b);
 
 typedef enum mimic_batch_status {
     MIMIC_BATCH_PENDING = 0,   /* not run (another shard's, or the run stopped) */
@@ -727,7 +735,7 @@ typedef struct mimic_batch_options {
  * CACHE/batch.log. results: b->njobs entries, PENDING for jobs of other
  * shards. Returns an error only when the run cannot start (cache folder,
  * shard, fork); failed jobs are in results. */
-mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *opt,
+MIMIC_API mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *opt,
                              mimic_batch_result *results, mimic_error *err);
 
 /* A Slurm job array over the shards: writes DIR/batch.sbatch whose task K
@@ -736,14 +744,14 @@ mimic_result mimic_batch_run(const mimic_batch *b, const mimic_batch_options *op
  * default of mimic_batch_run, created), with extra "#SBATCH" lines from
  * sbatch_options (space separated, e.g. "--time=10 --mem=2G"; may be NULL),
  * logs in DIR/slurm-%A_%a.out. path receives the script's path. */
-mimic_result mimic_batch_slurm_script(const mimic_batch *b, const char *mimic_exe,
+MIMIC_API mimic_result mimic_batch_slurm_script(const mimic_batch *b, const char *mimic_exe,
                                       const char *cache_dir, int ntasks,
                                       const char *sbatch_options, char *path, size_t pathsize,
                                       mimic_error *err);
 
 /* Submits the script with `sbatch --parsable`; job_id receives the array's
  * id. MIMIC_ERR_INTERNAL when sbatch is missing or refuses it. */
-mimic_result mimic_batch_slurm_submit(const char *script, char *job_id, size_t n, mimic_error *err);
+MIMIC_API mimic_result mimic_batch_slurm_submit(const char *script, char *job_id, size_t n, mimic_error *err);
 
 #ifdef __cplusplus
 }
