@@ -1,6 +1,9 @@
 /* Minimal test harness: each tests/test_*.c is one program made of TEST()
- * functions listed in RUN(); it prints one line per failed check and closes
- * with "NAME: N passed, N failed". scripts/run-tests.sh sums the programs. */
+ * functions listed in RUN(); it prints one line per failed check, one
+ * "SKIP test: why" line per test that could not run, and closes with
+ * "NAME: N passed, N failed, N skipped" (exit 1 on a failure, 77 when every
+ * test skipped). scripts/run-tests.sh sums the programs and fails on a skip
+ * unless the test runs in full in the plain build (ASAN_SKIP). */
 #ifndef MIMIC_CHECK_H
 #define MIMIC_CHECK_H
 #include <math.h>
@@ -11,7 +14,9 @@
 #include "mimic.h"
 
 static int check_failed_;   /* failures inside the current test */
-static int check_pass_, check_fail_;
+static int check_skipped_;  /* the current test called SKIP or ASAN_SKIP */
+static const char *check_name_;
+static int check_pass_, check_fail_, check_skip_;
 
 #define CHECK(cond) do { if (!(cond)) { check_failed_++; \
     fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); } } while (0)
@@ -24,12 +29,22 @@ static int check_pass_, check_fail_;
     fprintf(stderr, "%s:%d: %s failed (%d): %s\n", __FILE__, __LINE__, #call, r_, e_.msg); } \
     } while (0)
 
+/* A test that cannot run (a tool or data missing) says why and returns: it
+ * counts as skipped, not passed. Only ASAN_SKIP's reason is one the runner
+ * accepts: the test is too slow at -O1 with sanitizers, and the plain build
+ * runs it in full. */
+#define SKIP(why) do { check_skipped_ = 1; printf("SKIP %s: %s\n", check_name_, why); } while (0)
+#define ASAN_SKIP(why) do { if (getenv("MIMIC_ASAN")) { check_skipped_ = 1; \
+    printf("SKIP %s: under ASan: %s (build/tests runs it)\n", check_name_, why); return; } } while (0)
+
 #define TEST(name) static void name(void)
-#define RUN(name) do { check_failed_ = 0; name(); \
+#define RUN(name) do { check_failed_ = 0; check_skipped_ = 0; check_name_ = #name; name(); \
     if (check_failed_) { check_fail_++; fprintf(stderr, "FAIL %s\n", #name); } \
+    else if (check_skipped_) check_skip_++; \
     else { check_pass_++; if (getenv("VERBOSE")) fprintf(stderr, "ok   %s\n", #name); } } while (0)
-#define DONE(prog) do { printf("%s: %d passed, %d failed\n", prog, check_pass_, check_fail_); \
-    return check_fail_ ? 1 : 0; } while (0)
+#define DONE(prog) do { printf("%s: %d passed, %d failed, %d skipped\n", prog, check_pass_, \
+    check_fail_, check_skip_); \
+    return check_fail_ ? 1 : check_skip_ && !check_pass_ ? 77 : 0; } while (0)
 
 /* Paths of package data: assimp-testmodels and cube2-data (fetched by
  * scripts/fetch-data.sh into .cache/). */

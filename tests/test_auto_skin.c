@@ -379,6 +379,8 @@ TEST(glb_skinned) {
         while (p && fgets(line, sizeof line, p)) rows += strchr(line, ',') && strncmp(line, "code,", 5);
         CHECK(p && pclose(p) == 0);
         CHECK(rows == 0);
+    } else {
+        SKIP("the glTF validator is missing from node_modules (run scripts/npm-deps.sh)");
     }
     mimic_character g;
     CHECK_OK(mimic_load(path, NULL, &g, &e_));

@@ -314,7 +314,7 @@ TEST(render_a_retarget)
  * made), and every joint lies inside the body's bounding box. */
 TEST(joints_placed_by_registration)
 {
-    if (getenv("MIMIC_ASAN")) return; /* a 14K-vertex registration: slow at -O1 */
+    ASAN_SKIP("a 14K-vertex registration: slow at -O1");
     char a[2048], js[512];
     snprintf(js, sizeof js, "%s/human.joints.json", test_tmpdir());
     snprintf(a, sizeof a, "joints %s %s -o %s --quiet", assimp_model("X/BCN_Epileptic.X"),
@@ -345,7 +345,7 @@ TEST(joints_placed_by_registration)
  * (measured 0.149% / 0.217%). */
 TEST(eval_self_json)
 {
-    if (getenv("MIMIC_ASAN")) return; /* 100 frames × 15K vertices: too slow at -O1 */
+    ASAN_SKIP("100 frames × 15K vertices: too slow at -O1");
     char a[1024];
     snprintf(a, sizeof a, "eval self %s --json --quiet", assimp_model("X/BCN_Epileptic.X"));
     CHECK(run(a, out, sizeof out, err, sizeof err) == 0);

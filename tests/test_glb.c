@@ -165,6 +165,15 @@ static int validate(const char *path)
     return rc == 0 ? issues : issues + 1;
 }
 
+/* The file is valid glTF: no validator errors or warnings (a missing
+ * validator skips the test). */
+static void check_valid(const char *path)
+{
+    int v = validate(path);
+    if (v < 0) SKIP("the glTF validator is missing from node_modules (run scripts/npm-deps.sh)");
+    else CHECK(v == 0);
+}
+
 /* Decodes every frame of the GLB at path and compares with a: RMS and max
  * vertex distance; also checks the structure (counts, times, weights in
  * [0, 1] with each target's weights spanning exactly [0, 1] under PCA). */
@@ -302,9 +311,12 @@ TEST(pca_baked_clip)
            "  one per frame K=%d: %ld bytes, RMS %.3g·h, max %.3g·h\n",
            a->nv, a->frames, h, d.k, sp, d.rms / h, d.max / h, d1.k, s1, d1.rms / h, d1.max / h);
     int v1 = validate(p), v2 = validate(q);
-    if (v1 < 0) printf("  validator: skipped (run scripts/npm-deps.sh)\n");
-    else printf("  validator: %d and %d errors+warnings\n", v1, v2);
-    CHECK(v1 <= 0 && v2 <= 0);
+    if (v1 < 0 || v2 < 0) {
+        SKIP("the glTF validator is missing from node_modules (run scripts/npm-deps.sh)");
+        return;
+    }
+    printf("  validator: %d and %d errors+warnings\n", v1, v2);
+    CHECK(v1 == 0 && v2 == 0);
 }
 
 /* A tighter tolerance takes more components and meets it; an explicit count
@@ -341,7 +353,7 @@ TEST(pca_md2)
     CHECK(d.max <= sqrt((double)a->frames * a->nv) * d.rms);
     printf("sydney '%s' (%d vertices, %d frames): PCA K=%d, %ld bytes, RMS %.3g·h, max %.3g·h\n",
            a->name, a->nv, a->frames, d.k, file_size(p), d.rms / h, d.max / h);
-    CHECK(validate(p) <= 0);
+    check_valid(p);
 }
 
 /* More frames than coordinates (one triangle of sydney over 40 frames): the
@@ -377,7 +389,7 @@ TEST(pca_more_frames_than_coordinates)
     CHECK(rms <= tol && d.max <= tol);
     printf("sydney triangle (3 vertices, %d frames): K=%d, RMS %.3g·h, max %.3g·h\n",
            a.frames, d.k, d.rms / h, d.max / h);
-    CHECK(validate(p) <= 0);
+    check_valid(p);
     mimic_anim_free(&a);
 }
 
@@ -407,7 +419,7 @@ TEST(z_up_is_turned_upright)
         hi = fmaxf(hi, turned.pos[3 * i + 1]);
     }
     CHECK(hi - lo > 0.9 * extent(turned.pos, turned.nv));
-    CHECK(validate(p) <= 0);
+    check_valid(p);
     mimic_anim_free(&turned);
 }
 
@@ -430,7 +442,7 @@ TEST(static_mesh)
     for (int i = 0; v && i < 3 * cnt; i++) CHECK(v[i] == (float)sydney.mesh.v[i]);
     free(v);
     glb_free(&g);
-    CHECK(validate(p) <= 0);
+    check_valid(p);
 }
 
 TEST(rejects_bad_input)

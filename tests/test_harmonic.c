@@ -1,5 +1,4 @@
 /* Kernels, winding numbers, singularity placement and the MFS analysis. */
-#include <time.h>
 #include "check.h"
 #include "geometry/farthest_point.h"
 #include "geometry/winding_number.h"
@@ -59,12 +58,6 @@ static shape icosphere(int levels, double r, const double c[3])
 
 static void shape_free(shape *s) { free(s->v); free(s->tri); }
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 static const double Q3[4][3] = {{0.7, -0.2, 0.1}, {-0.5, 0.6, 0.3}, {0.2, 0.1, -0.8}, {0.9, 0.9, 0.9}};
 
@@ -378,9 +371,7 @@ TEST(harmonic_field_reproduced_inside)
     }
     double *W = calloc((size_t)b.nb * 3, sizeof *W), *G = calloc((size_t)np * 9, sizeof *G),
            *fp = calloc((size_t)np * 3, sizeof *fp);
-    double t0 = now_ms();
     mimic_analysis_frame(&an, fr, W, G, fp);
-    double ms = now_ms() - t0;
     double emax = 0, esum = 0;
     for (int p = 0; p < np; p++) {
         double f[3];
@@ -396,7 +387,7 @@ TEST(harmonic_field_reproduced_inside)
     CHECK(esum / (3 * np) < 1e-5);
     if (getenv("VERBOSE"))
         fprintf(stderr, "  harmonic field: %d interior points, mean error %.2e, max %.2e; "
-                "analysis frame %.3f ms (nc %d, nb %d)\n", np, esum / (3 * np), emax, ms,
+                "nc %d, nb %d\n", np, esum / (3 * np), emax,
                 b.nc, b.nb);
     free(fr);
     free(W);

@@ -114,9 +114,28 @@ TEST(md2_winding) {
 
 /* ------------------------------------------------------------------ OBJ */
 
+/* Distinct positions among n float triples (what welding frame p gives). */
+static const float *distinct_p_;
+static int cmp_triple(const void *x, const void *y) {
+    const float *a = distinct_p_ + 3 * *(const int *)x, *b = distinct_p_ + 3 * *(const int *)y;
+    for (int k = 0; k < 3; k++)
+        if (a[k] != b[k]) return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+static int distinct_positions(const float *p, int n) {
+    int *id = malloc(sizeof(int) * (size_t)n), d = 0;
+    for (int i = 0; i < n; i++) id[i] = i;
+    distinct_p_ = p;
+    qsort(id, (size_t)n, sizeof *id, cmp_triple);
+    for (int i = 0; i < n; i++) d += i == 0 || cmp_triple(&id[i - 1], &id[i]) != 0;
+    free(id);
+    return d;
+}
+
 TEST(obj_roundtrip_md2) {
     mimic_character c = {0};
     CHECK_OK(mimic_read_md2(assimp_model("MD2/sydney.md2"), &c, &e_));
+    CHECK(c.nanims > 0);
     if (!c.nanims) return;
     /* float positions (frame 5 of "stand") and the double mesh itself */
     const float *pos = c.anims[0].pos + 5 * 3 * (size_t)c.mesh.nv;
@@ -132,7 +151,8 @@ TEST(obj_roundtrip_md2) {
         CHECK(memcmp(back, pos, sizeof(float) * 3 * (size_t)a.nv) == 0);
         free(back);
         CHECK(same_polys(&a, &c.mesh));
-        CHECK(a.nwelded == c.mesh.nwelded || a.nwelded > 0);
+        /* Frame 5 welds its own coincident positions, not the bind mesh's. */
+        CHECK(a.nwelded == distinct_positions(pos, a.nv));
     }
     if (b.nv == c.mesh.nv) {
         CHECK(memcmp(b.v, c.mesh.v, sizeof(double) * 3 * (size_t)b.nv) == 0);

@@ -119,7 +119,7 @@ TEST(every_pose_and_orientation)
  * (automatic weights posing it; measured 1.89%, 6.09%). */
 TEST(other_way_and_unrigged_source)
 {
-    if (asan()) return; /* every_pose_and_orientation runs the same code under ASan */
+    ASAN_SKIP("every_pose_and_orientation runs the same code under ASan");
     mimic_character s = {0}, m = {0}, mu = {0};
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
@@ -178,7 +178,7 @@ static int run(const char *args, char *out, size_t nout, char *err, size_t nerr)
  * kept by --save-target-joints; a spider is refused in one line. */
 TEST(retarget_places_joints)
 {
-    if (asan()) return; /* the library path runs under ASan above */
+    ASAN_SKIP("the library path runs under ASan above");
     static char out[1 << 16], err[1 << 14];
     char a[4096], obj[512], js[512], pc2[512];
     snprintf(obj, sizeof obj, "%s/mrfixit_down.obj", test_tmpdir());

@@ -1,17 +1,11 @@
 /* Non-rigid ICP: exact cases (a character onto a moved copy of itself) and
  * a case with known truth: mrfixit onto snoutx10k re-proportioned through
  * its own rig (legs 20% longer, arms 15% shorter), joints transferred. */
-#include <time.h>
 #include "check.h"
 #include "context/nicp.h"
 #include "context/segment.h"
 #include "util/util.h"
 
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 static double dist3(const double *a, const double *b) {
     return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
@@ -49,10 +43,8 @@ static void self_case(int with_joints) {
     mimic_nicp_options o = { 0 };
     if (asan()) { o.nstages = 2; o.alpha[0] = 50; o.alpha[1] = 5; o.steps = 1; }
     mimic_nicp r = { 0 };
-    double t0 = now();
     CHECK_OK(mimic_nicp_register(&a.mesh, a.up, with_joints ? &a.skel : NULL, &b.mesh, b.up,
                                  with_joints ? &b.skel : NULL, &o, &r, &e_));
-    double secs = now() - t0;
     if (!r.pos) goto done;
     double h = r.height, worst = 0, mean = 0;
     for (int i = 0; i < a.mesh.nv; i++) {
@@ -85,8 +77,8 @@ static void self_case(int with_joints) {
     CHECK(bary[0] >= 0 && bary[1] >= 0 && bary[2] >= 0 && fabs(bary[0] + bary[1] + bary[2] - 1) < 1e-9);
     CHECK(mimic_nicp_map_point(&r, -1, third, &tri, bary, p) == 1);
     if (getenv("VERBOSE"))
-        fprintf(stderr, "self (%s joints): vertex mean %.2e, max %.2e, joints %.2e (fractions of height), %.2f s\n",
-                with_joints ? "with" : "without", mean / h, worst / h, jmean / h, secs);
+        fprintf(stderr, "self (%s joints): vertex mean %.2e, max %.2e, joints %.2e (fractions of height)\n",
+                with_joints ? "with" : "without", mean / h, worst / h, jmean / h);
     mimic_skeleton_free(&out);
 done:
     mimic_nicp_free(&r);
@@ -186,10 +178,8 @@ static void truth_case(int landmarks) {
         if (def[j]) { copy_err += dist3(s.skel.joints[j].pos, truth + 3 * j); ndef++; }
     copy_err /= ndef * h;
     mimic_nicp r = { 0 };
-    double t0 = now();
     CHECK_OK(mimic_nicp_register(&s.mesh, s.up, landmarks ? &s.skel : NULL, &t.mesh, t.up,
                                  landmarks ? &tj : NULL, NULL, &r, &e_));
-    double secs = now() - t0;
     mimic_skeleton out = { 0 };
     if (r.pos) CHECK_OK(mimic_nicp_transfer_joints(&r, &s.mesh, &s.skel, &out, &e_));
     if (out.njoints == n) {
@@ -205,9 +195,9 @@ static void truth_case(int landmarks) {
         if (getenv("VERBOSE"))
             fprintf(stderr, "mrfixit -> snoutx10k re-proportioned (%s landmarks, %d used): "
                     "deforming joints mean %.4f max %.4f (%s), all joints %.4f, copy %.4f, "
-                    "surface rms %.4f (fractions of height), %.2f s\n",
+                    "surface rms %.4f (fractions of height)\n",
                     landmarks ? "with" : "without", r.used_landmarks, mean, worst,
-                    s.skel.joints[wj].name, all, copy_err, r.rms / h, secs);
+                    s.skel.joints[wj].name, all, copy_err, r.rms / h);
         /* Onto the unmodified snoutx10k the transfer is off by 0.0128: the
          * surfaces differ around the same joints, a floor for this pair. */
         CHECK(mean <= (landmarks ? 0.005 : 0.02));

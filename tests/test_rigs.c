@@ -3,14 +3,8 @@
  * the joints JSON file. */
 #include <assimp/cimport.h>
 #include <assimp/scene.h>
-#include <time.h>
 #include "check.h"
 
-static double now_s(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + t.tv_nsec * 1e-9;
-}
 
 /* Parents precede children, pos is bind_global's translation and inv_bind is
  * its inverse. */
@@ -95,10 +89,7 @@ static int node_of_mesh(const struct aiNode *nd, unsigned i, const struct aiMatr
 TEST(bcn_epileptic) {
     const char *path = assimp_model("X/BCN_Epileptic.X");
     mimic_character c = {0};
-    double t0 = now_s();
     CHECK_OK(mimic_read_assimp(path, &c, &e_));
-    double dt = now_s() - t0;
-    if (getenv("VERBOSE")) fprintf(stderr, "  BCN_Epileptic.X read in %.3f s\n", dt);
     CHECK(c.skel.njoints == 54);
     CHECK(c.nclips == 1);
     CHECK(c.mesh.nsub == 3);
@@ -184,9 +175,7 @@ static const char *const deform_bones[] = {
 
 TEST(mrfixit) {
     mimic_character c = {0};
-    double t0 = now_s();
     CHECK_OK(mimic_read_iqm(assimp_model("IQM/mrfixit.iqm"), &c, &e_));
-    if (getenv("VERBOSE")) fprintf(stderr, "  mrfixit.iqm read in %.4f s\n", now_s() - t0);
     CHECK(c.skel.njoints == 75);
     CHECK(c.mesh.nv == 1861 && c.mesh.npoly == 2988 && c.mesh.ntri == 2988);
     CHECK(c.mesh.nwelded == 1504);
@@ -259,14 +248,11 @@ TEST(snoutx10k_and_clips) {
     mimic_clip *cs = NULL, *cf = NULL;
     int ns = 0, nf = 0;
     char rel[128];
-    double t0 = now_s();
     for (int i = 0; i < NSNOUT; i++) {
         snprintf(rel, sizeof rel, "snoutx10k/%s.md5anim.iqm", snout_clips[i]);
         CHECK_OK(mimic_load_iqm_clips(cube2_model(rel), &snout.skel, &cs, &ns, &e_));
         CHECK_OK(mimic_load_iqm_clips(cube2_model(rel), &fix.skel, &cf, &nf, &e_));
     }
-    if (getenv("VERBOSE"))
-        fprintf(stderr, "  66 clip files bound in %.3f s\n", now_s() - t0);
     CHECK(ns == NSNOUT && nf == NSNOUT);
     double *gs = calloc(75 * 16, sizeof *gs), *gf = calloc(75 * 16, sizeof *gf);
     double joint_diff = 0, drift = 0;
@@ -393,9 +379,7 @@ TEST(clip_binding_refuses_mismatch) {
 
 TEST(human_zae) {
     mimic_character c = {0};
-    double t0 = now_s();
     CHECK_OK(mimic_read_assimp(assimp_model("Collada/human.zae"), &c, &e_));
-    if (getenv("VERBOSE")) fprintf(stderr, "  human.zae read in %.3f s\n", now_s() - t0);
     CHECK(c.mesh.nsub == 2);
     if (c.mesh.nsub == 2) {
         CHECK(!strcmp(c.mesh.sub[0].name, "human-baseMesh"));

@@ -1,16 +1,8 @@
 /* Synthesis: the target's harmonic map from the source's Jacobians, and the
  * self-retarget (target = source) on a real rigged clip. */
-#include <time.h>
 #include "check.h"
 #include "harmonic/singularities.h"
 #include "synthesis/synthesis.h"
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 TEST(bone_points_along_segments)
 {
@@ -65,7 +57,6 @@ typedef struct rt_result {
     double mean, max;           /* synthesis error, fraction of the target height */
     double amean, amax;         /* analysis alone, fraction of the source height */
     double rest;                /* max error on the rest pose */
-    double ms_analysis, ms_synthesis, ms_eval;
     int frames;
 } rt_result;
 
@@ -137,13 +128,9 @@ static rt_result retarget_case(const rt_case *rc)
                 for (int d = 0; d < 3; d++)
                     brhs[3 * i + d] = (rc->scale * P[3 * tb.coll[i] + d] + rc->shift[d] -
                                        tb.center[d]) * tb.scale;
-        double t1 = now_ms();
         mimic_analysis_frame(&an, P, W, G, fp);
-        double t2 = now_ms();
         CHECK_OK(mimic_synthesis_frame(&sy, W, fp, rc->block ? rhs_list : NULL, NULL, &e_));
-        double t3 = now_ms();
         mimic_mfs_eval_apply(&sy.eval, sy.Wt, out);
-        double t4 = now_ms();
         mimic_mfs_eval_apply(&ev, W, fit);
         double sum = 0, emax = 0, asum = 0, amax = 0;
         for (int i = 0; i < nv; i++) {
@@ -162,9 +149,6 @@ static rt_result retarget_case(const rt_case *rc)
             continue;
         }
         res.frames++;
-        res.ms_analysis += t2 - t1;
-        res.ms_synthesis += t3 - t2;
-        res.ms_eval += t4 - t3;
         res.mean += sum / nv / tb.height;
         res.amean += asum / nv / h;
         res.max = fmax(res.max, emax / tb.height);
@@ -173,17 +157,12 @@ static rt_result retarget_case(const rt_case *rc)
     if (res.frames) {
         res.mean /= res.frames;
         res.amean /= res.frames;
-        res.ms_analysis /= res.frames;
-        res.ms_synthesis /= res.frames;
-        res.ms_eval /= res.frames;
     }
     fprintf(stderr, "  mrfixit → %s%s: %d frames, %d vertices, %d joints, %d points, na %d, "
             "nc %d, rank %d\n    analysis alone: mean %.3f%% max %.3f%% of height; retarget: "
-            "mean %.3f%% max %.3f%%; rest pose %.1e\n    per frame ms: analysis %.3f, synthesis "
-            "%.3f, evaluation %.3f\n", rc->scale == 1 ? "itself" : "scaled copy",
+            "mean %.3f%% max %.3f%%; rest pose %.1e\n", rc->scale == 1 ? "itself" : "scaled copy",
             rc->block ? " + collocation block" : "", res.frames, nv, m, np, sb.na, sb.nc, an.rank,
-            100 * res.amean, 100 * res.amax, 100 * res.mean, 100 * res.max, res.rest,
-            res.ms_analysis, res.ms_synthesis, res.ms_eval);
+            100 * res.amean, 100 * res.amax, 100 * res.mean, 100 * res.max, res.rest);
     free(fr); free(out); free(fit); free(W); free(G); free(fp); free(R); free(brhs);
     free(pts); free(tpts); free(bones); free(tbones); free(jp); free(tj); free(tv); free(parent);
     mimic_synthesis_free(&sy);
@@ -196,11 +175,11 @@ static rt_result retarget_case(const rt_case *rc)
 
 /* mrfixit with every triangle split into 9 (a soup: each triangle gets its own
  * 7 new vertices, positions and frames interpolated barycentrically), about
- * 22.8K vertices: per-frame times at the size the speed target names. */
-TEST(per_frame_time_at_20k_vertices)
+ * 22.8K vertices, the size the speed target names (its timing: make bench). */
+TEST(retarget_at_20k_vertices)
 {
     if (!load_fixit()) { CHECK(!"mrfixit.iqm loads and bakes"); return; }
-    if (getenv("MIMIC_ASAN")) return;   /* timing under ASan means nothing */
+    ASAN_SKIP("22.8K vertices: slow at -O1");
     const mimic_mesh *ms = &fix.mesh;
     const int nf = 20, n0 = ms->nv;
     int nv = n0 + 7 * ms->ntri, ntri = 9 * ms->ntri;
@@ -242,12 +221,10 @@ TEST(per_frame_time_at_20k_vertices)
             }
     }
     CHECK(nn == nv && nt == ntri);
-    double t0 = now_ms();
     rt_case rc = {.v = v, .nv = nv, .tri = tri, .ntri = ntri, .frames = fr, .nframes = nf,
                   .scale = 1, .stride = 1, .max_frames = nf};
     rt_result r = retarget_case(&rc);
-    fprintf(stderr, "    (%d vertices, %d triangles; setup and %d frames %.0f ms; per frame total "
-            "%.2f ms)\n", nv, ntri, nf, now_ms() - t0, r.ms_analysis + r.ms_synthesis + r.ms_eval);
+    fprintf(stderr, "    (%d vertices, %d triangles, %d frames)\n", nv, ntri, nf);
     CHECK(r.rest <= 1e-6);
     CHECK(r.mean <= 0.008);
     free(v);
@@ -302,7 +279,7 @@ int main(void)
     RUN(self_retarget_mrfixit);
     RUN(retarget_to_scaled_copy);
     RUN(extension_block_rows);
-    RUN(per_frame_time_at_20k_vertices);
+    RUN(retarget_at_20k_vertices);
     mimic_anim_free(&fix_anim);
     mimic_character_free(&fix);
     DONE("test_synthesis");
