@@ -57,6 +57,32 @@ MIMIC_API mimic_result mimic_fail(mimic_error *err, mimic_result code, const cha
 #endif
     ;
 
+/* ------------------------------------------------------------------ defaults */
+
+/* What a zero field of an options struct means where its comment names one
+ * of these; `mimic CMD --help` prints the same values. The measurements that
+ * chose them sit beside the code that applies them (harmonic/singularities.c,
+ * synthesis/synthesis.c, synthesis/retarget.c, synthesis/correction.c). */
+#define MIMIC_DEFAULT_FPS 30               /* a clip or vertex animation whose file
+                                              states no rate */
+#define MIMIC_DEFAULT_THREADS 2            /* threads (OpenBLAS's included) */
+#define MIMIC_DEFAULT_SINGULARITIES 384    /* singularity points per character */
+#define MIMIC_DEFAULT_OFFSET 0.04          /* their offset outside the surface,
+                                              fraction of the height */
+#define MIMIC_DEFAULT_SVD_CUTOFF 1e-6      /* relative singular-value cutoff */
+#define MIMIC_DEFAULT_W_SMOOTH 5e-8        /* synthesis weights (height-1 units) */
+#define MIMIC_DEFAULT_W_POS 100
+#define MIMIC_DEFAULT_W_BONE 0.1
+#define MIMIC_DEFAULT_W_SPATIAL 30         /* Context Graph weights */
+#define MIMIC_DEFAULT_W_VOLUME 1
+#define MIMIC_DEFAULT_W_NEAR 100
+#define MIMIC_DEFAULT_NEAR_EDGE 0.05       /* fraction of the source height */
+#define MIMIC_DEFAULT_W_CONTACT 3000       /* the harmonic method's contact response */
+#define MIMIC_DEFAULT_W_CONTACT_SKINNED 30 /* the skinned method's (contact = 1) */
+#define MIMIC_DEFAULT_GRAPH_MAX_EDGE 1     /* fraction of the height */
+#define MIMIC_DEFAULT_BONE_POINTS 8        /* Jacobian points per bone besides its joints */
+#define MIMIC_DEFAULT_REFINE_ITERATIONS 2
+
 /* ------------------------------------------------------------------ mesh */
 
 /* One mesh of a file (an OBJ group, an assimp aiMesh): a contiguous range of
@@ -255,7 +281,8 @@ MIMIC_API mimic_result mimic_character_unrigged_copy(const mimic_character *c, m
 
 typedef struct mimic_load_options {
     mimic_up up;            /* UNKNOWN (0): from the format or detected */
-    double fps;             /* 0: clips keep their native rate (30 if none) */
+    double fps;             /* 0: clips keep their native rate (MIMIC_DEFAULT_FPS
+                               if none) */
 } mimic_load_options;
 
 /* Reads a character from `path`, chosen by extension: .obj .ply .off (by
@@ -433,7 +460,7 @@ typedef struct mimic_auto_skin_options {
     double heat;          /* c in H = c / d^2 (bone heat); 0: default (2; measured: 1.5..3
                              within 2% on the cube2 rigs) */
     int max_influences;   /* kept per vertex, renormalised; 0: 4 */
-    int threads;          /* 0: 2 */
+    int threads;          /* 0: MIMIC_DEFAULT_THREADS */
 } mimic_auto_skin_options;
 
 /* Automatic skin weights for a mesh from its joints (bone heat,
@@ -513,19 +540,25 @@ typedef enum mimic_calibration {
     MIMIC_CALIB_APOSE = 2   /* A-pose through the rig (an error without one) */
 } mimic_calibration;
 
-/* Options of mimic_retarget_create; zero means "default" for every field. */
+/* Options of mimic_retarget_create; zero means "default" for every field
+ * (MIMIC_DEFAULT_<FIELD> above). */
 typedef struct mimic_retarget_options {
     int singularities;      /* Na per character */
     double offset;          /* singularity offset, fraction of the height */
     double svd_cutoff;      /* relative singular-value cutoff */
-    double w_smooth, w_pos, w_bone;      /* < 0 turns a term off */
+    double w_smooth, w_pos, w_bone;      /* < 0 turns a term off, but w_pos:
+                                            the root is always anchored (< 0:
+                                            the default) */
     double w_spatial, w_volume;          /* Context Graph; < 0 turns a term off */
     int no_context;         /* 1: no Context Graph (spatial, volume, near edges,
                                contact response) */
     double graph_max_edge;  /* longest Context Graph edge, fraction of height */
     int bone_points;        /* Jacobian points per bone besides the joints */
     mimic_calibration calibration;
-    int threads;            /* 0: 2 */
+    int threads;            /* 0: MIMIC_DEFAULT_THREADS; OpenBLAS's thread count
+                               is set to it for the whole process
+                               (openblas_set_num_threads), every handle and
+                               thread of it, not for this handle alone */
     int analysis_only;      /* 1: only the source's analysis (no joints needed;
                                tgt may be NULL; frames give fit_out only) */
     /* Joint correspondence: pairs[2k] a source joint name, pairs[2k+1] the
@@ -534,7 +567,9 @@ typedef struct mimic_retarget_options {
     int joint_map_pairs;
     double w_contact;       /* contact response (part of the Context Graph: target
                                samples found inside a part they may not touch are
-                               pushed out); < 0 turns it off; no_context too */
+                               pushed out); < 0 turns it off; no_context too;
+                               the skinned method's (contact = 1) defaults to
+                               MIMIC_DEFAULT_W_CONTACT_SKINNED */
     double w_near;          /* near edges: source node pairs on parts that may not
                                touch, closer than near_edge in a frame, keep their
                                offset; < 0 off; no_context too */
@@ -547,7 +582,7 @@ typedef struct mimic_retarget_options {
                                unrigged source's automatic weights to them
                                (rig/skin_refine.h); frames of other counts are
                                ignored */
-    int refine_iterations;  /* that refit's iterations; 0: 2; < 0: none */
+    int refine_iterations;  /* that refit's iterations; < 0: none */
     int contact;            /* skinned method: 1 adds the contact response (a harmonic
                                correction field pushing limbs out of the body,
                                synthesis/correction.h; frames in order); off by
@@ -628,7 +663,8 @@ MIMIC_API void mimic_retarget_destroy(mimic_retarget *rt);
 /* The automatic weights the skinned method gives a character without a skin
  * (its mesh and skeleton, e.g. from a joints file): the deterministic, costly
  * part of its calibration, to be stored and passed back as
- * mimic_retarget_options.source_weights / target_weights. threads <= 0: 2.
+ * mimic_retarget_options.source_weights / target_weights. threads <= 0:
+ * MIMIC_DEFAULT_THREADS.
  * out: CSR over c->mesh.nv raw vertices. MIMIC_ERR_USAGE when c has a skin
  * or no joints. */
 MIMIC_API mimic_result mimic_retarget_auto_weights(const mimic_character *c, int threads, mimic_skin *out,

@@ -153,7 +153,7 @@ static int load_motion(mimic_batch_worker *w, const mimic_batch_job *j, mimic_an
             }
             if (!r) {
                 if (j->fps > 0) clips[pick].fps = j->fps;
-                if (!(clips[pick].fps > 0)) clips[pick].fps = 30;
+                if (!(clips[pick].fps > 0)) clips[pick].fps = MIMIC_DEFAULT_FPS;
                 r = mimic_bake_clip(c, &clips[pick], 0, a, &e);
             }
             for (int i = 0; i < n; i++) mimic_clip_free(&clips[i]);

@@ -7,6 +7,11 @@
 
 enum { EXIT_USAGE = 1, EXIT_INPUT = 2, EXIT_INTERNAL = 3 };
 
+/* A macro's value as a string literal, for --help texts that state the
+ * library's defaults (MIMIC_DEFAULT_* in mimic.h). */
+#define CLI_STR(x) CLI_STR_(x)
+#define CLI_STR_(x) #x
+
 /* Prints "mimic: WHAT: MSG" on stderr and returns the exit code for r. */
 int cli_report(const char *what, mimic_result r, const mimic_error *err);
 /* Prints "mimic: MSG" and a pointer to `mimic CMD --help`; returns 1. */

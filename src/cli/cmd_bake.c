@@ -13,7 +13,7 @@ static const char *help =
     "  --clip NAME   the clip to bake (default: the first; 'mimic info' lists them)\n"
     "  --anim FILE   an animation-only .iqm on the same rig (matched by joint\n"
     "                index and parents), or a vertex cache to re-encode\n"
-    "  --fps R       sampling rate (default: the clip's own; 30 for glTF, which\n"
+    "  --fps R       sampling rate (default: the clip's own; " CLI_STR(MIMIC_DEFAULT_FPS) " for glTF, which\n"
     "                stores none)\n"
     "  --up UP       the input's up axis: x, y, z, -x, -y or -z (default: from the\n"
     "                format, else detected)\n"

@@ -96,7 +96,7 @@ static int eval_self(int argc, char **argv)
     }
     for (int k = 0; k < c.nclips; k++) {
         if (p.motion.fps > 0) c.clips[k].fps = p.motion.fps;
-        if (!(c.clips[k].fps > 0)) c.clips[k].fps = 30;
+        if (!(c.clips[k].fps > 0)) c.clips[k].fps = MIMIC_DEFAULT_FPS;
         /* as mimic_load does: a count no int holds is refused, not cast */
         double frames = floor(c.clips[k].duration * c.clips[k].fps + 0.5) + 1;
         if (!(frames >= 1 && frames <= (1 << 26))) {

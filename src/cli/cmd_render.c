@@ -273,7 +273,7 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
     close(fd);
     char size[32], rate[32];
     snprintf(size, sizeof size, "%dx%d", W, H);
-    snprintf(rate, sizeof rate, "%g", fps > 0 && fps <= 1000 ? fps : 30.0);
+    snprintf(rate, sizeof rate, "%g", fps > 0 && fps <= 1000 ? fps : (double)MIMIC_DEFAULT_FPS);
     char *args[] = {ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
                     "-s", size, "-r", rate, "-i", "pipe:0", "-c:v", "libx264", "-pix_fmt", "yuv420p",
                     "-f", "mp4", tmp, NULL};

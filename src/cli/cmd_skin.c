@@ -26,7 +26,7 @@ static const char *help =
     "  -o PATH             output .glb (written atomically)\n"
     "  --heat C            bone heat c in H = c/d^2 (default 2)\n"
     "  --max-influences K  joints kept per vertex (default 4; the GLB holds 4)\n"
-    "  --threads N         threads for the visibility tests (default 2)\n"
+    "  --threads N         threads for the visibility tests (default " CLI_STR(MIMIC_DEFAULT_THREADS) ")\n"
     "  --up UP             override the up axis: x, y, z, -x, -y or -z\n"
     "  --json              print {\"output\",\"vertices_raw\",\"vertices_welded\",\"joints\",\n"
     "                      \"deforming\",\"from\",\"max_influences\",\"seconds\"}\n";

@@ -308,7 +308,7 @@ static int write_data(const char *dir, const render_inputs *in, const mimic_scen
     outbuf o = {0};
     char maxlabel[64];
     render_max_label(in, maxlabel, sizeof maxlabel);
-    double fps = in->tgt_a.fps > 0 && in->tgt_a.fps <= 1000 ? in->tgt_a.fps : 30;
+    double fps = in->tgt_a.fps > 0 && in->tgt_a.fps <= 1000 ? in->tgt_a.fps : MIMIC_DEFAULT_FPS;
     ob_printf(&o, "window.MIMIC_DATA = {\"version\":1,\"fps\":%g,\"frames\":%d,\"panel\":[%d,%d],"
                   "\"color\":\"%s\",\"scaleMax\":", fps, sc->nframes, sc->opt.panel_w, sc->opt.panel_h,
               (const char *[]){"plain", "parts", "error", "penetration"}[in->mode]);

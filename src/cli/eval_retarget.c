@@ -280,7 +280,7 @@ int eval_retarget(int argc, char **argv)
     mimic_skeleton orig_skel = {0};     /* the target's rig before re-proportioning */
     cJSON *report = NULL;
     const char *what = paths[1];
-    int threads = p.ro.threads > 0 ? p.ro.threads : 2;
+    int threads = p.ro.threads > 0 ? p.ro.threads : MIMIC_DEFAULT_THREADS;
     if (!tgt.skel.njoints) {
         r = mimic_fail(&err, MIMIC_ERR_INPUT, "the target needs joints (a rig or --target-joints)");
         goto done;

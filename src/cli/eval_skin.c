@@ -68,7 +68,7 @@ int eval_skin(int argc, char **argv)
         c.clips[kept] = c.clips[k];
         mimic_clip *cl = &c.clips[kept++];
         if (fps > 0) cl->fps = fps;
-        if (!(cl->fps > 0)) cl->fps = 30;
+        if (!(cl->fps > 0)) cl->fps = MIMIC_DEFAULT_FPS;
         cl->frames = (int)floor(cl->duration * cl->fps + 0.5) + 1;
     }
     c.nclips = kept;

@@ -71,7 +71,7 @@ int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, m
             }
             if (!r) {
                 if (m->fps > 0) clips[pick].fps = m->fps;
-                if (!(clips[pick].fps > 0)) clips[pick].fps = 30;
+                if (!(clips[pick].fps > 0)) clips[pick].fps = MIMIC_DEFAULT_FPS;
                 r = mimic_bake_clip(c, &clips[pick], 0, a, &err);
             }
             for (int i = 0; i < n; i++) mimic_clip_free(&clips[i]);
@@ -93,7 +93,7 @@ int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, m
             return cli_report(path, r, &err);
         }
         for (size_t i = 0; i < 3 * (size_t)c->mesh.nv; i++) a->pos[i] = (float)c->mesh.v[i];
-        a->fps = m->fps > 0 ? m->fps : 30;
+        a->fps = m->fps > 0 ? m->fps : MIMIC_DEFAULT_FPS;
         strcpy(a->name, "rest");
         return 0;
     }

@@ -19,7 +19,7 @@ const char *cli_pair_help =
     "                         cache (.pc2 .mdd .md2, folder of .obj) of the source mesh\n"
     "  --source-joints J      joints file for an unrigged source\n"
     "  --refine N             skinned: iterations refitting an unrigged source's\n"
-    "                         automatic weights to its own motion (2; 0: none)\n"
+    "                         automatic weights to its own motion (" CLI_STR(MIMIC_DEFAULT_REFINE_ITERATIONS) "; 0: none)\n"
     "  --target-joints J      joints file for an unrigged target (without one, the\n"
     "                         source's joints are placed in it: mimic joints)\n"
     "  --save-target-joints F  write the joints placed to F (a joints file)\n"
@@ -28,28 +28,28 @@ const char *cli_pair_help =
     "  --fps R                sampling rate of a skeletal clip (default: native)\n"
     "  --frames A:B           source frames A (inclusive) to B (exclusive), 0-based\n"
     "  --up UP, --target-up UP    override detected up axes (x, y, z, -x, -y, -z)\n"
-    "  --singularities N      singularity points per character (default 384)\n"
-    "  --offset D             their offset from the surface, fraction of height (0.04)\n"
-    "  --svd-cutoff R         relative singular-value cutoff of the analysis (1e-6)\n"
-    "  --w-smooth W --w-pos W --w-bone W     synthesis weights (height-1 units;\n"
-    "                         a negative weight turns the term off)\n"
-    "  --w-spatial W --w-volume W            Context Graph weights (30, 1)\n"
+    "  --singularities N      singularity points per character (default " CLI_STR(MIMIC_DEFAULT_SINGULARITIES) ")\n"
+    "  --offset D             their offset from the surface, fraction of height (" CLI_STR(MIMIC_DEFAULT_OFFSET) ")\n"
+    "  --svd-cutoff R         relative singular-value cutoff of the analysis (" CLI_STR(MIMIC_DEFAULT_SVD_CUTOFF) ")\n"
+    "  --w-smooth W --w-pos W --w-bone W     synthesis weights (height-1 units; " CLI_STR(MIMIC_DEFAULT_W_SMOOTH) ",\n"
+    "                         " CLI_STR(MIMIC_DEFAULT_W_POS) ", " CLI_STR(MIMIC_DEFAULT_W_BONE) "; a negative weight turns smooth or bone off)\n"
+    "  --w-spatial W --w-volume W            Context Graph weights (" CLI_STR(MIMIC_DEFAULT_W_SPATIAL) ", " CLI_STR(MIMIC_DEFAULT_W_VOLUME) ")\n"
     "  --w-near W             Context Graph near edges: pairs of source points on\n"
     "                         parts that may not touch, closer than --near-edge in a\n"
-    "                         frame, keep their offset on the target (100)\n"
-    "  --near-edge L          their longest length, fraction of height (0.05)\n"
+    "                         frame, keep their offset on the target (" CLI_STR(MIMIC_DEFAULT_W_NEAR) ")\n"
+    "  --near-edge L          their longest length, fraction of height (" CLI_STR(MIMIC_DEFAULT_NEAR_EDGE) ")\n"
     "  --w-contact W          contact response: target points found inside a part\n"
-    "                         they may not touch are pushed out (3000)\n"
+    "                         they may not touch are pushed out (" CLI_STR(MIMIC_DEFAULT_W_CONTACT) ")\n"
     "  --contact              skinned: add the contact response (a harmonic field\n"
     "                         that pushes limbs out of the body; --w-contact W its\n"
-    "                         weight, 30)\n"
+    "                         weight, " CLI_STR(MIMIC_DEFAULT_W_CONTACT_SKINNED) ")\n"
     "  --no-context           without the Context Graph (spatial, volume, near\n"
     "                         edges, contacts)\n"
-    "  --graph-max-edge L     longest Context Graph edge, fraction of height (1)\n"
-    "  --bone-points N        Jacobian points inside each bone besides its joints (8)\n"
+    "  --graph-max-edge L     longest Context Graph edge, fraction of height (" CLI_STR(MIMIC_DEFAULT_GRAPH_MAX_EDGE) ")\n"
+    "  --bone-points N        Jacobian points inside each bone besides its joints (" CLI_STR(MIMIC_DEFAULT_BONE_POINTS) ")\n"
     "  --calibration bind|apose|auto   calibration pose (default auto: rigged\n"
     "                         characters are re-posed into an A-pose through the rig)\n"
-    "  --threads N            threads (default 2)\n"
+    "  --threads N            threads, OpenBLAS's too (default " CLI_STR(MIMIC_DEFAULT_THREADS) ")\n"
     "  --json                 print a JSON summary of what was done and measured\n"
     "  --quiet                no progress on stderr\n";
 
@@ -222,7 +222,7 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
     }
     if (p->target_joints && (rc = apply_joints(p->target_joints, tgt))) goto fail;
     if (!tgt->skel.njoints && src->skel.njoints && (rc = cli_place_joints(p, target, src, tgt))) goto fail;
-    double offset = p->ro.offset > 0 ? p->ro.offset : 0.04;
+    double offset = p->ro.offset > 0 ? p->ro.offset : MIMIC_DEFAULT_OFFSET;
     warn_touching(source, src, offset);
     warn_touching(target, tgt, offset);
     int a = p->frame_a, b = p->frame_b < 0 || p->frame_b > anim->frames ? anim->frames : p->frame_b;

@@ -6,6 +6,16 @@
 #include <string.h>
 #include "util/util.h"
 
+/* Defaults of mimic_contact_options and the base's ramp (fractions of the
+ * target height: the basis's normalized units). No sweep of these is
+ * recorded: they are the values the contact responses were measured with
+ * (the tables in synthesis/retarget.c and synthesis/correction.c), not
+ * values those measurements chose. */
+#define CONTACT_RADIUS 0.05
+#define CONTACT_MARGIN 0.005
+#define CONTACT_TOLERANCE 0.002
+#define CONTACT_RAMP 0.02
+
 void mimic_contact_free(mimic_contact *c)
 {
     if (!c) return;
@@ -35,9 +45,9 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
 {
     memset(c, 0, sizeof *c);
     mimic_contact_options o = opt ? *opt : (mimic_contact_options){0};
-    c->radius = o.radius > 0 ? o.radius : 0.05;
-    c->margin = o.margin > 0 ? o.margin : 0.005;
-    c->tolerance = o.tolerance > 0 ? o.tolerance : 0.002;
+    c->radius = o.radius > 0 ? o.radius : CONTACT_RADIUS;
+    c->margin = o.margin > 0 ? o.margin : CONTACT_MARGIN;
+    c->tolerance = o.tolerance > 0 ? o.tolerance : CONTACT_TOLERANCE;
     int ns = tb->nc, nb = tb->nb;
     if (ns < 1 || nb < 1 || tb->nv != tm->nv || !tm->ntri)
         return mimic_fail(err, MIMIC_ERR_USAGE, "contact: the basis does not match the mesh");
@@ -63,7 +73,7 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     c->y = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->row_pair = mimic_calloc(2 * (size_t)ns, sizeof(int));
     c->row_w = mimic_calloc((size_t)ns, sizeof(double));
-    c->ramp = 0.02;
+    c->ramp = CONTACT_RAMP;
     if (!c->row_w || !c->row_pair || !wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
         !c->bucket_start || !c->bucket_item || !c->row_of || !c->at_rest || !c->Kx || !c->y) {
         free(wn);

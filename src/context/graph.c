@@ -13,8 +13,8 @@
 
 /* No length pruning in practice (1 h): on the evidence (docs/evidence.md,
  * weights 30–200) the long edges lowered both penetration and reference error,
- * see add_context in src/synthesis/retarget.c for the measurements. */
-#define GRAPH_DEFAULT_MAX_EDGE 1.0
+ * see add_context in src/synthesis/retarget.c for the measurements:
+ * MIMIC_DEFAULT_GRAPH_MAX_EDGE. */
 #define GRAPH_DEFAULT_VOLUME_SAMPLES 256
 
 void mimic_context_graph_free(mimic_context_graph *g)
@@ -221,7 +221,7 @@ static mimic_result spatial_graph(mimic_context_graph *g, const mimic_context_in
         double tbary[3];
         mimic_nicp_map_point(reg, t, bary, &tt, tbary, g->tnode_pos + 3 * i);
     }
-    double hs = sb->height, maxlen = (opt->max_edge > 0 ? opt->max_edge : GRAPH_DEFAULT_MAX_EDGE) * hs;
+    double hs = sb->height, maxlen = (opt->max_edge > 0 ? opt->max_edge : MIMIC_DEFAULT_GRAPH_MAX_EDGE) * hs;
     for (int i = 0; i < n; i++)
         for (int j = i + 1; j < n; j++) {
             if (g->node_part[i] == g->node_part[j]) continue;
@@ -353,11 +353,11 @@ mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_conte
         (r = posed_skeleton(in->tgt_skel, in->tgt_joints, &ts, err)))
         goto done;
     if ((r = mimic_segment(&sm, &ss, in->src_deforming, in->src_up, &sp, err)) ||
-        (r = mimic_parts_adjacency(&sp, &sm, &ss, 0.02, g->src_adj, err)))
+        (r = mimic_parts_adjacency(&sp, &sm, &ss, MIMIC_PARTS_TOUCH, g->src_adj, err)))
         goto done;
     int samples = opt->volume_samples ? opt->volume_samples : GRAPH_DEFAULT_VOLUME_SAMPLES;
     if ((r = mimic_segment(&tm, &ts, in->tgt_deforming, in->tgt_up, &tp, err)) ||
-        (r = mimic_parts_adjacency(&tp, &tm, &ts, 0.02, g->tgt_adj, err)))
+        (r = mimic_parts_adjacency(&tp, &tm, &ts, MIMIC_PARTS_TOUCH, g->tgt_adj, err)))
         goto done;
     if (!(g->tgt_part = mimic_calloc((size_t)tm.nv, sizeof(int)))) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");

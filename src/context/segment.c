@@ -682,7 +682,7 @@ mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
         int a = p->joint_part[q], b = p->joint_part[j];
         adj[a * P + b] = adj[b * P + a] = 1;
     }
-    double h = p->height > 0 ? p->height : 1, r = (frac > 0 ? frac : 0.02) * h;
+    double h = p->height > 0 ? p->height : 1, r = (frac > 0 ? frac : MIMIC_PARTS_TOUCH) * h;
     double lo[3] = { DBL_MAX, DBL_MAX, DBL_MAX };
     for (int i = 0; i < m->nv; i++)
         for (int k = 0; k < 3; k++) lo[k] = fmin(lo[k], m->v[3 * (size_t)i + k]);

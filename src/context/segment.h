@@ -83,9 +83,19 @@ mimic_result mimic_segment(const mimic_mesh *m, const mimic_skeleton *s,
                            const unsigned char *deforming, mimic_up up,
                            mimic_parts *out, mimic_error *err);
 
+/* Parts closer than this fraction of the height in the rest (calibration)
+ * pose may touch: the Context Graph and the contact responses leave such
+ * pairs alone. Measured: pairs beyond parent/child links in the A-pose, at
+ * 0.005 / 0.01 / 0.02 / 0.03 / 0.04 of the height: mrfixit 0 0 4 4 5,
+ * snoutx10k 2 4 5 5 5, BCN_Epileptic 1 1 1 1 1. 0.02–0.03 is the plateau
+ * where every character keeps the same pairs (forearms and hands against the
+ * torso; the thighs of snoutx10k and BCN_Epileptic); 0.04 adds mrfixit's
+ * thighs, 0.01 loses its arms resting on the torso. */
+#define MIMIC_PARTS_TOUCH 0.02
+
 /* Adjacent parts: a part holding a joint and the part holding its child, or
- * two parts with vertices closer than `frac`·height (0: 0.02) in the rest
- * pose m. Fills adj (MIMIC_PART_COUNT×MIMIC_PART_COUNT, row-major, symmetric,
+ * two parts with vertices closer than `frac`·height (0: MIMIC_PARTS_TOUCH)
+ * in the rest pose m. Fills adj (MIMIC_PART_COUNT×MIMIC_PART_COUNT, row-major, symmetric,
  * 1 = adjacent, diagonal 1). p must come from mimic_segment(m, s, …). */
 mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
                                    const mimic_skeleton *s, double frac,

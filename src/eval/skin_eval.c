@@ -28,7 +28,7 @@ mimic_result mimic_skin_distance(const mimic_character *c, const mimic_skin *w, 
             if (!seen[c->mesh.weld[i]]) first[i] = seen[c->mesh.weld[i]] = 1;
         mimic_character auto_c = *c;
         auto_c.skin = *w;
-        double fps = clip->fps > 0 ? clip->fps : 30;
+        double fps = clip->fps > 0 ? clip->fps : MIMIC_DEFAULT_FPS;
         for (int k = 0; k < clip->frames; k++) {
             mimic_pose_globals(&c->skel, clip, k / fps, g);
             mimic_skin_positions(c, g, a);

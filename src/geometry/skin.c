@@ -177,7 +177,7 @@ void mimic_skin_positions(const mimic_character *c, const double *globals, float
 mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, double fps,
                              mimic_anim *out, mimic_error *err)
 {
-    if (fps <= 0) fps = clip->fps > 0 ? clip->fps : 30;
+    if (fps <= 0) fps = clip->fps > 0 ? clip->fps : MIMIC_DEFAULT_FPS;
     if (!(clip->duration >= 0) || clip->duration * fps > MIMIC_MAX_COUNT)
         return mimic_fail(err, MIMIC_ERR_INPUT, "clip '%s' has a bad duration", clip->name);
     int frames = (int)floor(clip->duration * fps + 0.5) + 1;

@@ -61,7 +61,7 @@ mimic_result mimic_analysis_prepare(mimic_analysis *an, const mimic_harmonic_bas
                                     mimic_error *err)
 {
     memset(an, 0, sizeof *an);
-    if (svd_cutoff <= 0.0) svd_cutoff = 1e-6;
+    if (svd_cutoff <= 0.0) svd_cutoff = MIMIC_DEFAULT_SVD_CUTOFF;
     if (b->nc < 1 || b->na < 1 || b->nb != b->na + 4 || np < 0 || np > MIMIC_MAX_COUNT)
         return mimic_fail(err, MIMIC_ERR_USAGE, "analysis: empty basis or bad point count");
     if (!mimic_all_finite_d(points, (size_t)np * 3))

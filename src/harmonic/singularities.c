@@ -67,16 +67,22 @@ static int near_surface(const double *v, const int *tri, int ntri, const double 
     return 0;
 }
 
+/* Collocation points per singularity point. Measured (singularities.h,
+ * mrfixit idle self-retarget, analysis / retarget mean % of the height):
+ * 2: 0.52 / 0.74, 3: 0.43 / 0.66, 5: 0.43 / 0.68; 3 and 5 tie, and the
+ * other defaults (na, d, the synthesis weights) were measured at 5. */
+#define NC_FACTOR 5.0
+
 mimic_result mimic_harmonic_basis_build(mimic_harmonic_basis *b, const double *v, int nv,
                                         const int *tri, int ntri,
                                         const mimic_basis_options *opt, mimic_error *err)
 {
     memset(b, 0, sizeof *b);
     mimic_basis_options o = opt ? *opt : (mimic_basis_options){0};
-    if (o.na <= 0) o.na = 384;
-    if (o.offset <= 0.0) o.offset = 0.04;
-    if (o.nc_factor <= 0.0) o.nc_factor = 5.0;
-    if (o.threads <= 0) o.threads = 2;
+    if (o.na <= 0) o.na = MIMIC_DEFAULT_SINGULARITIES;
+    if (o.offset <= 0.0) o.offset = MIMIC_DEFAULT_OFFSET;
+    if (o.nc_factor <= 0.0) o.nc_factor = NC_FACTOR;
+    if (o.threads <= 0) o.threads = MIMIC_DEFAULT_THREADS;
     if (nv < 4 || nv > MIMIC_MAX_COUNT || ntri < 1 || ntri > MIMIC_MAX_COUNT ||
         o.na > MIMIC_MAX_COUNT / 64 || o.nc_factor > 1000.0)
         return mimic_fail(err, MIMIC_ERR_USAGE,

@@ -22,7 +22,7 @@ typedef struct mimic_basis_options {
     int na;             /* singularity points wanted; 0: 384 */
     double offset;      /* offset distance d as a fraction of the height; 0: 0.04 */
     double nc_factor;   /* collocation points = nc_factor·na (capped at the vertex
-                           count); 0: 5 */
+                           count); 0: 5 (NC_FACTOR) */
     double height;      /* model-unit height used to normalize; 0: the largest
                            bounding-box extent */
     int threads;        /* threads for the winding numbers; 0: 2 */

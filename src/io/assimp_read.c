@@ -638,13 +638,13 @@ static mimic_result build_clips(const struct aiScene *sc, bone_name *names, size
         /* Native rate: glTF stores none (0: the caller's, by default 30, so
          * that motion between sparse keys is kept); otherwise the densest
          * key spacing, when it is a plausible frame rate, else 30. */
-        double fps = isfinite(dt_min) ? round(1.0 / dt_min) : 30;
-        cl->fps = gltf ? 0 : fps >= 1 && fps <= 240 ? fps : 30;
+        double fps = isfinite(dt_min) ? round(1.0 / dt_min) : MIMIC_DEFAULT_FPS;
+        cl->fps = gltf ? 0 : fps >= 1 && fps <= 240 ? fps : MIMIC_DEFAULT_FPS;
         /* glTF asks for slerp; Blender 3.4 blends quaternion components
          * (1.1e-3 of the height apart on simple_skin, whose keys are 0.5 s
          * apart): we play it as Blender does. */
         cl->nlerp = gltf;
-        double fr = round(cl->duration * (cl->fps > 0 ? cl->fps : 30)) + 1;
+        double fr = round(cl->duration * (cl->fps > 0 ? cl->fps : MIMIC_DEFAULT_FPS)) + 1;
         if (fr > MIMIC_MAX_COUNT)
             return mimic_fail(err, MIMIC_ERR_INPUT, "animation '%s' is too long", cl->name);
         cl->frames = (int)fr;

@@ -487,7 +487,7 @@ mimic_result mimic_write_glb(const char *path, const mimic_mesh *m, const mimic_
         mimic_reorient_f(normals, (size_t)m->nv, opt->up, MIMIC_UP_Y);
     }
     for (size_t i = 0; i < (size_t)m->ntri * 3; i++) idx[i] = (uint32_t)m->tri[i];
-    double fps = animated && a->fps > 0 ? a->fps : 30;
+    double fps = animated && a->fps > 0 ? a->fps : MIMIC_DEFAULT_FPS;
     for (int f = 0; f < F; f++) times[f] = (float)(f / fps);
 
     size_t nbin = 4 * (2 * n + (size_t)m->ntri * 3 + (size_t)e.k * n +

@@ -180,7 +180,7 @@ static mimic_result iqm_clips(const iqm_file *f, mimic_clip **out, int *nout, mi
             goto done;
         }
         /* A zero rate is "unspecified" in IQM files; take the library default. */
-        if (rate == 0) rate = 30;
+        if (rate == 0) rate = MIMIC_DEFAULT_FPS;
         if (!(rate > 0) || !isfinite(rate)) {
             r = mimic_fail(err, MIMIC_ERR_INPUT, "IQM anim '%s' has frame rate %g", name, rate);
             goto done;

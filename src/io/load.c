@@ -39,7 +39,7 @@ mimic_result mimic_load(const char *path, const mimic_load_options *opt, mimic_c
     for (int i = 0; i < out->nclips; i++) {
         mimic_clip *c = &out->clips[i];
         if (fps > 0) c->fps = fps;
-        if (!(c->fps > 0)) c->fps = 30;
+        if (!(c->fps > 0)) c->fps = MIMIC_DEFAULT_FPS;
         /* A duration read at another rate can be any size (an IQM clip at
          * 1e-30 fps lasts 1e30 s): count the frames before making an int. */
         double frames = floor(c->duration * c->fps + 0.5) + 1;
@@ -99,7 +99,7 @@ mimic_result mimic_load_anim(const char *path, int nv, double fps, mimic_anim *o
                           "another mesh?", got, nv);
     }
     if (fps > 0) out->fps = fps;
-    if (!(out->fps > 0)) out->fps = 30;
+    if (!(out->fps > 0)) out->fps = MIMIC_DEFAULT_FPS;
     return MIMIC_OK;
 }
 

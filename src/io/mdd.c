@@ -78,7 +78,7 @@ mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mimic_error 
         return mimic_fail(err, MIMIC_ERR_USAGE, "write_mdd: empty animation");
     if (!(a->fps >= 0) || !isfinite(a->fps))
         return mimic_fail(err, MIMIC_ERR_USAGE, "write_mdd: bad fps");
-    double fps = a->fps > 0 ? a->fps : 30;
+    double fps = a->fps > 0 ? a->fps : MIMIC_DEFAULT_FPS;
     /* Header: frames, points, then one time (seconds) per frame. */
     unsigned char *h = mimic_calloc(8 + 4 * (size_t)a->frames, 1);
     if (!h) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");

@@ -8,7 +8,6 @@
 #include <unistd.h>
 #include "util/util.h"
 
-#define OBJ_DIR_FPS 30.0
 #define PATH_CAP 4096
 
 static int cmp_names(const void *a, const void *b) {
@@ -108,7 +107,7 @@ mimic_result mimic_read_obj_dir(const char *dir, mimic_character *out, mimic_err
     size_t start = end;
     while (start > 0 && dir[start - 1] != '/') start--;
     mimic_set_name(c.anims[0].name, dir + start, end - start);
-    c.anims[0].fps = OBJ_DIR_FPS;
+    c.anims[0].fps = MIMIC_DEFAULT_FPS;
 done:
     free_names(names, n);
     if (rc) mimic_character_free(&c);

@@ -289,7 +289,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     if (!s || s->njoints <= 0) return mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: no joints");
     double heat = opt && opt->heat > 0 ? opt->heat : DEFAULT_HEAT;
     int kmax = opt && opt->max_influences > 0 ? opt->max_influences : 4;
-    int threads = opt && opt->threads > 0 ? opt->threads : 2;
+    int threads = opt && opt->threads > 0 ? opt->threads : MIMIC_DEFAULT_THREADS;
     if (threads > 64) threads = 64;
     const double *P = verts ? verts : m->v;
     int n = s->njoints, nw = m->nwelded;

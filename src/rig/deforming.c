@@ -20,7 +20,7 @@ mimic_result mimic_inside_joints(const mimic_mesh *m, const mimic_skeleton *s, i
         for (int t = 0; t < 4; t++)
             for (int k = 0; k < 3; k++) q[12 * j + 3 * t + k] = a[k] + (t + 1) * 0.25 * (b[k] - a[k]);
     }
-    mimic_result r = mimic_winding_numbers(m->v, m->tri, m->ntri, q, 4 * n, threads > 0 ? threads : 2, wn, err);
+    mimic_result r = mimic_winding_numbers(m->v, m->tri, m->ntri, q, 4 * n, threads > 0 ? threads : MIMIC_DEFAULT_THREADS, wn, err);
     int any = 0;
     for (int j = 0; j < n && !r; j++) {
         def[j] = 1;

@@ -64,7 +64,7 @@ mimic_result mimic_retarget_auto_weights(const mimic_character *c, int threads, 
     mimic_skeleton bones = {0};
     unsigned char *def = mimic_calloc((size_t)c->skel.njoints, 1);
     if (!def) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    if (threads <= 0) threads = 2;
+    if (threads <= 0) threads = MIMIC_DEFAULT_THREADS;
     mimic_result r = mimic_skin_bones(&c->mesh, NULL, &c->skel, threads, &bones, def, err);
     mimic_auto_skin_options ao = {.threads = threads};
     if (!r) r = mimic_auto_skin(&c->mesh, NULL, &bones, NULL, def, &ao, out, err);
@@ -127,7 +127,7 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
                                   const mimic_retarget_options *o, mimic_retarget_info *info,
                                   mimic_error *err)
 {
-    int threads = o->threads > 0 ? o->threads : 2;
+    int threads = o->threads > 0 ? o->threads : MIMIC_DEFAULT_THREADS;
     memset(sk, 0, sizeof *sk);
     sk->src = src;
     sk->tgt = tgt;
@@ -144,7 +144,7 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     if (!r && info->source_auto_skin && mo && mo->nv == src->mesh.nv && mo->frames >= 2 &&
         o->refine_iterations >= 0) {
         r = mimic_skin_refine(&sk->own[0], &src->mesh, &src->skel, mo->pos, mo->frames,
-                              o->refine_iterations ? o->refine_iterations : 2, err);
+                              o->refine_iterations ? o->refine_iterations : MIMIC_DEFAULT_REFINE_ITERATIONS, err);
         info->source_refined = !r;
     }
     if (!r) r = mimic_skin_fit_prepare(&sk->fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);

@@ -11,8 +11,8 @@
 #include "harmonic/singularities.h"
 #include "util/util.h"
 
-/* Weight of a contact row against the field's mean square (both in the
- * basis's normalized units), the share of the last frame's field kept, the
+/* Weight of a contact row (MIMIC_DEFAULT_W_CONTACT_SKINNED) against the
+ * field's mean square (both in the basis's normalized units), the share of the last frame's field kept, the
  * detection passes, and the two output smoothers' share of the last value.
  * Measured on taunt, the clip that brings a fist to the face (penetration
  * beyond the target's rest, points of %, and jerk ratio; s = snoutx10k,
@@ -27,7 +27,6 @@
  * The response keeps the penetration bar (half of skinning's) but a limb
  * stopped at a body still jolts: no setting here keeps both the bar and a
  * jerk ratio of 1.15. */
-#define ROW_WEIGHT 30.0
 #define KEEP 0.8
 #define PASSES 4
 #define SMOOTH 0.3
@@ -71,7 +70,7 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
         mimic_deforming_joints(tgt, def);
         r = mimic_segment(m, &tgt->skel, def, tgt->up, &parts, err);
     }
-    if (!r) r = mimic_parts_adjacency(&parts, m, &tgt->skel, 0.02, adj, err);
+    if (!r) r = mimic_parts_adjacency(&parts, m, &tgt->skel, MIMIC_PARTS_TOUCH, adj, err);
     if (!r) r = mimic_contact_build(&c->contact, &c->basis, m, m->v, parts.vertex_part, adj, NULL, err);
     free(def);
     mimic_parts_free(&parts);
@@ -81,7 +80,7 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
         return r;
     }
     int nb = c->nb = c->basis.nb, ns = c->ns = c->contact.ns;
-    c->w_row = (w_contact > 0 ? w_contact : ROW_WEIGHT) / ns;
+    c->w_row = (w_contact > 0 ? w_contact : MIMIC_DEFAULT_W_CONTACT_SKINNED) / ns;
     c->NK = mimic_calloc((size_t)nb * nb, sizeof(double));
     c->N = mimic_calloc((size_t)nb * nb, sizeof(double));
     c->W = mimic_calloc((size_t)nb * 3, sizeof(double));

@@ -48,12 +48,13 @@ struct mimic_retarget {
  *   bone points only          10.2 / 11.4 / 22.5;  0.428
  *   surface (1.0), weight 3    2.10 / 2.95 / 3.58;  0.427
  *   0.85, weight 3             1.56 / 2.36 / 3.44;  0.438
- *   0.9 0.8 0.7, weight 1      1.46 / 2.31 / 3.46;  0.430
+ *   0.9 0.8 0.7, weight 1      1.46 / 2.31 / 3.46;  0.430  (chosen)
  *   0.8 alone 1.48 / 2.33; 0.7 alone 1.59 / 2.49 (max 20–27%) — deeper
  * points leave the surface freer; at the surface itself the harmonic map's
  * Jacobian is noisy (median Frobenius error 0.7 against the target's own
  * fitted map). */
 #define NDEPTH 3
+static const double SURFACE_DEPTHS[NDEPTH] = {0.9, 0.8, 0.7};
 
 /* Per-frame Context Graph rows: near edges (weight, longest edge as a
  * fraction of the source height) and the contact response (weight, detection
@@ -86,11 +87,12 @@ struct mimic_retarget {
  * exact answer 2.23% (win 2.12, 1.61 without near edges); at 0.05 h win
  * 1.65, forward 1.97 (2.00 without). Samples inside at rest: the inflated
  * snoutx10k's shoulder pads overlap its head as modelled; pushing them cost
- * bar (2) on pain (+0.12 points over no Context Graph, +0.08 when left). */
-#define CONTACT_WEIGHT 3000.0
+ * bar (2) on pain (+0.12 points over no Context Graph, +0.08 when left).
+ * Chosen: MIMIC_DEFAULT_W_NEAR, MIMIC_DEFAULT_NEAR_EDGE,
+ * MIMIC_DEFAULT_W_CONTACT (include/mimic.h) and CONTACT_PASSES, the detection
+ * passes of a frame (the rows "4 passes" / "6 passes" above: at contact
+ * 1000, 6 passes took m→s from 1.42 to 0.52). */
 #define CONTACT_PASSES 6
-#define NEAR_WEIGHT 100.0
-#define NEAR_EDGE 0.05
 
 static double now_s(void)
 {
@@ -202,7 +204,7 @@ static void basis_options(const mimic_character *c, const double *calib,
 {
     *bo = (mimic_basis_options){.na = o->singularities, .offset = o->offset,
                                 .height = mimic_height(calib, c->mesh.nv, c->up),
-                                .threads = o->threads > 0 ? o->threads : 2};
+                                .threads = o->threads > 0 ? o->threads : MIMIC_DEFAULT_THREADS};
 }
 
 /* The source side alone: calibration, basis, analysis without points. */
@@ -220,7 +222,7 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
     double *js = mimic_calloc(3 * (size_t)(m ? m : 1), sizeof(double));
     rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
     mimic_result r = !js || !rt->calib[0] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
-                                          : calibrate(src, o->calibration, o->threads > 0 ? o->threads : 2,
+                                          : calibrate(src, o->calibration, o->threads > 0 ? o->threads : MIMIC_DEFAULT_THREADS,
                                                       rt->calib[0], js, &rt->info.source_limbs_reposed, err);
     free(js);
     mimic_basis_options bo;
@@ -304,7 +306,8 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
      * error by < 0.1.
      * Self-retarget (mimic eval self, retarget mean % of height): BCN
      * 0.192 → 0.185, mrfixit 0.405 → 0.362 (w 100: 0.185, 0.335). */
-    double w[2] = {o->w_spatial ? o->w_spatial : 30, o->w_volume ? o->w_volume : 1};
+    double w[2] = {o->w_spatial ? o->w_spatial : MIMIC_DEFAULT_W_SPATIAL,
+                   o->w_volume ? o->w_volume : MIMIC_DEFAULT_W_VOLUME};
     int nr[2] = {rt->cg.nr_spatial, rt->cg.nr_volume};
     const double *R[2] = {rt->cg.R_spatial, rt->cg.R_volume};
     for (int b = 0; b < 2 && !r; b++) {
@@ -313,16 +316,16 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
             r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         else r = mimic_synthesis_add_rows(&rt->syn, R[b], nr[b], w[b], &rt->blk[b], err);
     }
-    double wc = o->w_contact ? o->w_contact : CONTACT_WEIGHT;
+    double wc = o->w_contact ? o->w_contact : MIMIC_DEFAULT_W_CONTACT;
     if (!r && wc > 0) {
         r = mimic_contact_build(&rt->contact, &rt->basis[1], &tgt->mesh, rt->calib[1],
                                 rt->cg.tgt_part, rt->cg.tgt_adj, NULL, err);
         if (!r) rt->w_contact = wc;
     }
-    double wn = o->w_near ? o->w_near : NEAR_WEIGHT;
+    double wn = o->w_near ? o->w_near : MIMIC_DEFAULT_W_NEAR;
     if (!r && wn > 0 && rt->cg.nnear > 1) {
         rt->w_near = wn;
-        rt->near_len = o->near_edge > 0 ? o->near_edge : NEAR_EDGE;
+        rt->near_len = o->near_edge > 0 ? o->near_edge : MIMIC_DEFAULT_NEAR_EDGE;
         rt->near_cap = 4 * rt->cg.nnear;
     }
     if (!r && (rt->w_near > 0 || rt->w_contact > 0)) {
@@ -402,7 +405,7 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
     rt->info.matched = m;
     /* Joints outside their mesh are fine here (IK goals skin nothing), but
      * most of them outside means another unit or frame. */
-    int threads = o->threads > 0 ? o->threads : 2, out_side[2] = {0, 0};
+    int threads = o->threads > 0 ? o->threads : MIMIC_DEFAULT_THREADS, out_side[2] = {0, 0};
     double *wn[2] = {mimic_calloc((size_t)ms, sizeof(double)), mimic_calloc((size_t)mt, sizeof(double))};
     double *pos[2] = {mimic_calloc(3 * (size_t)ms, sizeof(double)), mimic_calloc(3 * (size_t)mt, sizeof(double))};
     mimic_result r = !wn[0] || !wn[1] || !pos[0] || !pos[1] ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
@@ -476,7 +479,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    int nthreads = o->threads > 0 ? o->threads : 2;
+    int nthreads = o->threads > 0 ? o->threads : MIMIC_DEFAULT_THREADS;
     if ((r = calibrate(src, o->calibration, nthreads, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
         (r = calibrate(tgt, o->calibration, nthreads, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
         goto done;
@@ -495,7 +498,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    int threads = o->threads > 0 ? o->threads : 2;
+    int threads = o->threads > 0 ? o->threads : MIMIC_DEFAULT_THREADS;
     r = mimic_winding_numbers(rt->calib[0], src->mesh.tri, src->mesh.ntri, js, ms, threads, wn, err);
     if (!r) r = mimic_winding_numbers(rt->calib[1], tgt->mesh.tri, tgt->mesh.ntri, jt, mt, threads, wt, err);
     if (r) {
@@ -549,7 +552,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
         if (r) goto done;
     }
     mimic_harmonic_set_threads(threads);
-    int per_bone = o->bone_points < 0 ? 0 : o->bone_points > 0 ? o->bone_points : 8;
+    int per_bone = o->bone_points < 0 ? 0 : o->bone_points > 0 ? o->bone_points : MIMIC_DEFAULT_BONE_POINTS;
     int np, nbones, np2, nb2;
     if ((r = mimic_bone_points(ps, parent, m, per_bone, &points_s, &np, &bones, &nbones, err)) ||
         (r = mimic_bone_points(pt, parent, m, per_bone, &points_t, &np2, &bones_t, &nb2, err)))
@@ -577,9 +580,8 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
                 memcpy(xs + 3 * i, rt->calib[1] + 3 * (size_t)bt->coll[i], 3 * sizeof(double));
             mimic_body bs = {rt->calib[0], src->mesh.nv, src->mesh.tri, src->mesh.ntri, ps, parent};
             mimic_body bd = {rt->calib[1], tgt->mesh.nv, tgt->mesh.tri, tgt->mesh.ntri, pt, parent};
-            static const double depth[NDEPTH] = {0.9, 0.8, 0.7};
-            r = mimic_surface_correspondence(&bd, &bs, m, xs, bt->nc, depth, NDEPTH, xt, ys, &ns,
-                                             err);
+            r = mimic_surface_correspondence(&bd, &bs, m, xs, bt->nc, SURFACE_DEPTHS, NDEPTH, xt,
+                                             ys, &ns, err);
         }
         if (!r) {
             memcpy(points_s + 3 * (size_t)np, ys, 3 * (size_t)ns * sizeof(double));

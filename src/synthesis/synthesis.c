@@ -19,7 +19,8 @@
  * proportions differ, so it stays on at a weight that costs nothing here. */
 mimic_synthesis_weights mimic_synthesis_default_weights(void)
 {
-    return (mimic_synthesis_weights){.smooth = 5e-8, .pos = 100.0, .bone = 0.1, .ridge = 1e-12,
+    return (mimic_synthesis_weights){.smooth = MIMIC_DEFAULT_W_SMOOTH, .pos = MIMIC_DEFAULT_W_POS,
+                                     .bone = MIMIC_DEFAULT_W_BONE, .ridge = 1e-12,
                                      .bone_iters = 3};
 }
 
