@@ -555,10 +555,11 @@ typedef struct mimic_retarget_options {
     double graph_max_edge;  /* longest Context Graph edge, fraction of height */
     int bone_points;        /* Jacobian points per bone besides the joints */
     mimic_calibration calibration;
-    int threads;            /* 0: MIMIC_DEFAULT_THREADS; OpenBLAS's thread count
-                               is set to it for the whole process
-                               (openblas_set_num_threads), every handle and
-                               thread of it, not for this handle alone */
+    int threads;            /* 0: MIMIC_DEFAULT_THREADS: worker threads of the
+                               calibration (winding numbers, automatic weights);
+                               the harmonic method also sets OpenBLAS's thread
+                               count to it (openblas_set_num_threads), for the
+                               whole process, not for this handle alone */
     int analysis_only;      /* 1: only the source's analysis (no joints needed;
                                tgt may be NULL; frames give fit_out only) */
     /* Joint correspondence: pairs[2k] a source joint name, pairs[2k+1] the
@@ -631,7 +632,24 @@ typedef struct mimic_retarget_info {
  * side has no mesh or no joints, when fewer than 4 joint names match (the
  * target's side: map them), or when fewer than 4 matched joints lie inside
  * both meshes or most of them lie outside one mesh (that side: joints in
- * another unit or frame than the mesh). Both characters must outlive *rt. */
+ * another unit or frame than the mesh). Both characters must outlive *rt.
+ *
+ * The roots need not match. The harmonic method anchors the target's
+ * position (w_pos) at the first source joint, in skeleton order, that is
+ * matched and lies inside both meshes (the root when it is). The skinned
+ * method moves a matched target root with its source joint; an unmatched
+ * target root turns and moves (by the roots' height ratio) with the source
+ * joint of the first matched target root, or with source joint 0 when no
+ * target root is matched; other unmatched target joints follow their parents
+ * rigidly.
+ *
+ * Threads: a handle is used by one thread at a time (each frame writes its
+ * scratch buffers and info counters); handles share nothing but their
+ * characters (read only) and OpenBLAS's process-wide thread count, which
+ * the harmonic method's creation sets from opt->threads. State between frames: each frame's result
+ * depends on that frame alone, in any order, except with the skinned
+ * method's contact response (contact = 1), which carries and smooths its
+ * correction from frame to frame (give the frames in order). */
 MIMIC_API mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);

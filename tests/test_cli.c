@@ -364,6 +364,41 @@ TEST(eval_self_json)
     cJSON_Delete(o);
 }
 
+/* An unrigged mesh cannot be re-posed: --calibration apose is refused in one
+ * line naming the file (the source's calibration once left the basis
+ * options unset on this path). */
+TEST(apose_calibration_needs_joints)
+{
+    char a[1024];
+    const char *m = assimp_model("MD2/sydney.md2");
+    snprintf(a, sizeof a, "eval self %s --calibration apose --quiet", m);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(lines(err) == 1);
+    char want[1024];
+    snprintf(want, sizeof want, "mimic: %s: --calibration apose needs joints", m);
+    CHECK(strncmp(err, want, strlen(want)) == 0);
+    CHECK(out[0] == 0);
+}
+
+/* The help prints the header's defaults (one table: MIMIC_DEFAULT_*). */
+TEST(help_states_the_header_defaults)
+{
+    CHECK(run("retarget --help", out, sizeof out, err, sizeof err) == 0);
+    char want[6][128];
+    snprintf(want[0], sizeof want[0], "per character (default %d)", MIMIC_DEFAULT_SINGULARITIES);
+    snprintf(want[1], sizeof want[1], "fraction of height (%g)", MIMIC_DEFAULT_OFFSET);
+    snprintf(want[2], sizeof want[2], "Context Graph weights (%d, %d)", MIMIC_DEFAULT_W_SPATIAL,
+             MIMIC_DEFAULT_W_VOLUME);
+    snprintf(want[3], sizeof want[3], "pushed out (%d)", MIMIC_DEFAULT_W_CONTACT);
+    snprintf(want[4], sizeof want[4], "besides its joints (%d)", MIMIC_DEFAULT_BONE_POINTS);
+    snprintf(want[5], sizeof want[5], "(default %d)", MIMIC_DEFAULT_THREADS);
+    for (int i = 0; i < 6; i++) {
+        if (strstr(out, want[i])) continue;
+        CHECK(strstr(out, want[i]) != NULL);
+        fprintf(stderr, "  missing from retarget --help: %s\n", want[i]);
+    }
+}
+
 int main(void)
 {
     RUN(help_for_every_command);
@@ -375,5 +410,7 @@ int main(void)
     RUN(render_a_retarget);
     RUN(joints_placed_by_registration);
     RUN(eval_self_json);
+    RUN(apose_calibration_needs_joints);
+    RUN(help_states_the_header_defaults);
     DONE("cli");
 }
