@@ -342,7 +342,7 @@ TEST(joints_placed_by_registration)
 }
 
 /* eval self --json: the Table 1 keys, and a bound on BCN_Epileptic
- * (measured 0.149% / 0.217%). */
+ * (measured 0.149% / 0.164%). */
 TEST(eval_self_json)
 {
     ASAN_SKIP("100 frames × 15K vertices: too slow at -O1");
@@ -357,8 +357,8 @@ TEST(eval_self_json)
         CHECK(cJSON_GetObjectItem(c, "vertices")->valueint == 2632);
         double ma = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "analysis"), "mean")->valuedouble;
         double mb = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "retarget"), "mean")->valuedouble;
-        CHECK(ma > 0 && ma < 0.005);
-        CHECK(mb > 0 && mb < 0.010);
+        CHECK(ma > 0 && ma < 0.0022);
+        CHECK(mb > 0 && mb < 0.0025);
         CHECK(cJSON_GetObjectItem(cJSON_GetObjectItem(c, "analysis"), "max")->valuedouble >= ma);
     }
     cJSON_Delete(o);

@@ -383,8 +383,8 @@ TEST(harmonic_field_reproduced_inside)
         }
     }
     /* Field values are O(0.3); measured mean 2.3e-6, max 3.8e-5. */
-    CHECK(emax < 1e-4);
-    CHECK(esum / (3 * np) < 1e-5);
+    CHECK(emax < 6e-5);
+    CHECK(esum / (3 * np) < 4e-6);
     if (getenv("VERBOSE"))
         fprintf(stderr, "  harmonic field: %d interior points, mean error %.2e, max %.2e; "
                 "nc %d, nb %d\n", np, esum / (3 * np), emax,

@@ -200,9 +200,11 @@ static void truth_case(int landmarks) {
                     s.skel.joints[wj].name, all, copy_err, r.rms / h);
         /* Onto the unmodified snoutx10k the transfer is off by 0.0128: the
          * surfaces differ around the same joints, a floor for this pair. */
-        CHECK(mean <= (landmarks ? 0.005 : 0.02));
+        /* measured: mean 0.0147 without landmarks, 0.0007 with; rms 0.0053,
+         * 0.0064 (fractions of the height) */
+        CHECK(mean <= (landmarks ? 0.0012 : 0.02));
         CHECK(mean < copy_err);
-        CHECK(r.rms / h < 0.02);
+        CHECK(r.rms / h < 0.009);
         if (landmarks) CHECK(r.used_landmarks > 20);
     }
     mimic_skeleton_free(&out);

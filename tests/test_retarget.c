@@ -21,8 +21,8 @@ static double mean_error(const mimic_character *c, const float *a, const float *
     return s / c->mesh.nv / h;
 }
 
-/* BCN_Epileptic onto itself: measured 0.15% (analysis) and 0.23% (full
- * retarget) of the height over the clip; bars 0.5% and 1.0%. Every 10th
+/* BCN_Epileptic onto itself: measured 0.146% (analysis) and 0.162% (full
+ * retarget) of the height over these frames; bars 0.22% and 0.24%. Every 10th
  * frame keeps the test short (and under ASan). */
 TEST(self_retarget_bcn)
 {
@@ -50,8 +50,8 @@ TEST(self_retarget_bcn)
     ea /= n;
     eb /= n;
     fprintf(stderr, "BCN self: analysis %.4f%%, retarget %.4f%% of height\n", 100 * ea, 100 * eb);
-    CHECK(ea < 0.005);
-    CHECK(eb < 0.010);
+    CHECK(ea < 0.0022);
+    CHECK(eb < 0.0024);
     /* Doing nothing would score the clip's own motion: far above the bar. */
     CHECK(mean_error(&c, a.pos, a.pos + (size_t)(a.frames / 2) * 3 * a.nv, h) > 0.02);
     free(out);
@@ -85,11 +85,12 @@ TEST(rigid_motion_is_exact)
     CHECK_OK(mimic_retarget_frame(rt, f, out, fit, &e_));
     double emax = 0;
     for (int i = 0; i < 3 * c.mesh.nv; i++) emax = fmax(emax, fabs(fit[i] - f[i]));
-    /* float output: a few ulps of the coordinates */
-    CHECK(emax < 1e-5 * h);
+    /* float output: measured 6.0e-8 of the height, one ulp of the
+     * coordinates; bar 4 ulps */
+    CHECK(emax < 2.5e-7 * h);
     fprintf(stderr, "rigid: analysis max %.3g of height, retarget mean %.3g\n", emax / h,
             mean_error(&c, out, f, h));
-    CHECK(mean_error(&c, out, f, h) < 0.01);
+    CHECK(mean_error(&c, out, f, h) < 1e-7);   /* measured 1.3e-9 */
     free(f);
     free(fit);
     free(out);
@@ -184,7 +185,7 @@ TEST(context_terms_alone)
         CHECK_OK(mimic_retarget_frame(rt, f, out, NULL, &e_));
         double e = mean_error(&c, out, f, h);
         fprintf(stderr, "%s term alone: self-retarget %.3f%% of height\n", t ? "spatial" : "volume", 100 * e);
-        CHECK(e < 0.01);
+        CHECK(e < 0.003);   /* measured 0.200% (volume), 0.203% (spatial) */
         mimic_retarget_destroy(rt);
     }
     free(out);
@@ -197,8 +198,8 @@ TEST(context_terms_alone)
  * Measured over the whole clip (mimic eval retarget): 0.70 points of
  * penetration beyond the rest pose with them, 4.87 without the Context
  * Graph, 3.36 for skinning. Here three frames around the contact (measured
- * 12.4% of the vertices without, 2.5% with): the share of vertices inside
- * parts they may not touch must at least halve. */
+ * 12.4% of the vertices without, 2.46% with): the share of vertices inside
+ * parts they may not touch must fall below 3.5%. */
 TEST(contact_keeps_the_fist_out)
 {
     mimic_character s, t;
@@ -209,6 +210,7 @@ TEST(contact_keeps_the_fist_out)
     CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
     mimic_anim a = {0};
     CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
+    CHECK(a.frames >= 20);
     if (a.frames < 20) return;
     mimic_parts parts = {0};
     unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
@@ -241,7 +243,7 @@ TEST(contact_keeps_the_fist_out)
     fprintf(stderr, "inflated taunt: penetration beyond rest %.2f%% without, %.2f%% with contacts and near edges\n",
             100 * pen[0], 100 * pen[1]);
     CHECK(pen[0] > 0.02);   /* the frames do penetrate without them */
-    CHECK(pen[1] < 0.5 * pen[0]);
+    CHECK(pen[1] < 0.035);
     free(out);
     free(def);
     mimic_eval_body_free(&body);
@@ -268,7 +270,7 @@ TEST(refuses_without_joints)
 /* Another frame and size: mrfixit onto a copy of itself scaled by 1.3 and
  * moved (mesh + joints, no rig; bind calibration on both sides). The output
  * must be the source's motion scaled by 1.3 about the root's path:
- * measured 0.89% of the height on snoutx10k's punch, bound 1.5%. */
+ * measured 0.541% of the height, bound 0.8%. */
 TEST(scaled_copy_target)
 {
     mimic_character s, t;
@@ -317,7 +319,7 @@ TEST(scaled_copy_target)
     }
     e /= frames;
     fprintf(stderr, "scaled copy: %.3f%% of height\n", 100 * e);
-    CHECK(e < 0.015);
+    CHECK(e < 0.008);
     free(out);
     mimic_retarget_destroy(rt);
     mimic_anim_free(&a);
@@ -325,6 +327,104 @@ TEST(scaled_copy_target)
     free(clips);
     mimic_character_free(&s);
     mimic_character_free(&t);
+}
+
+/* Mean error over frames 0, 10, … 40 of mrfixit's clip onto itself, with
+ * its root "Root" left unmatched (mapped to a name the target lacks) or not,
+ * by method. Returns -1 when creation fails. */
+static double self_error_root(const mimic_character *c, const mimic_anim *a, mimic_method method,
+                              int unmatch_root, mimic_retarget_info *info)
+{
+    static const char *const map[] = {"Root", "no such joint"};
+    mimic_retarget_options o = {.method = method};
+    if (unmatch_root) o.joint_map = map, o.joint_map_pairs = 1;
+    mimic_retarget *rt = NULL;
+    mimic_error err = {{0}};
+    if (mimic_retarget_create(&rt, c, c, &o, &err)) {
+        fprintf(stderr, "  create: %s\n", err.msg);
+        return -1;
+    }
+    double h = mimic_height(c->mesh.v, c->mesh.nv, c->up), e = 0;
+    float *out = malloc(sizeof(float) * 3 * c->mesh.nv);
+    int n = 0;
+    for (int k = 0; k <= 40 && k < a->frames; k += 10, n++) {
+        const float *f = a->pos + (size_t)k * 3 * a->nv;
+        CHECK_OK(mimic_retarget_frame(rt, f, out, NULL, &e_));
+        e += mean_error(c, out, f, h);
+    }
+    mimic_retarget_get_info(rt, info);
+    free(out);
+    mimic_retarget_destroy(rt);
+    return e / n;
+}
+
+/* The root rule (mimic_retarget_create): an unmatched root is no error; the
+ * harmonic method anchors the first matched joint inside both meshes, the
+ * skinned method moves the unmatched target root with source joint 0.
+ * Measured on mrfixit onto itself (mean, % of the height): harmonic 0.2156
+ * matched, 0.2159 root unmatched; skinned 0.0000 and 2.28 (SpineTwist and
+ * Torso, the joints under the root, then have no matched ancestor and are
+ * placed rigidly from it). */
+TEST(unmatched_root_is_no_error)
+{
+    mimic_character c;
+    mimic_anim a;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
+    CHECK(mimic_skeleton_find(&c.skel, "Root") == 0);
+    for (int m = 0; m < 2; m++) {
+        mimic_method method = m ? MIMIC_METHOD_HARMONIC : MIMIC_METHOD_SKINNED;
+        mimic_retarget_info all, cut;
+        double e_all = self_error_root(&c, &a, method, 0, &all);
+        double e_cut = self_error_root(&c, &a, method, 1, &cut);
+        fprintf(stderr, "%s self, root matched %.4f%%, unmatched %.4f%% of height\n",
+                m ? "harmonic" : "skinned", 100 * e_all, 100 * e_cut);
+        CHECK(e_all >= 0 && e_cut >= 0);
+        if (m) {
+            CHECK(e_all < 0.003 && e_cut < 0.003);
+            CHECK(fabs(e_cut - e_all) < 1e-4);   /* moving the anchor costs nothing */
+        } else {
+            CHECK(e_all < 1e-5);
+            CHECK(e_cut > 0.01 && e_cut < 0.035);
+        }
+        CHECK(cut.source_unmatched == 1 && cut.target_unmatched == 1);
+        CHECK(strstr(cut.unmatched, "source:Root") != NULL);
+        /* The harmonic method counts only joints inside both meshes. */
+        CHECK(m ? cut.matched <= all.matched : cut.matched == all.matched - 1);
+    }
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
+}
+
+/* A frame's output depends on that frame alone (mimic_retarget_frame's
+ * contract): frame 30 retargeted first and after frames 0..29 is the same,
+ * bit for bit, by both methods (the skinned method without its contact
+ * response, which carries state between frames). */
+TEST(frames_do_not_depend_on_earlier_ones)
+{
+    mimic_character c;
+    mimic_anim a;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &c, &e_));
+    CHECK_OK(mimic_bake_clip(&c, &c.clips[0], 0, &a, &e_));
+    size_t fs = 3 * (size_t)c.mesh.nv;
+    float *first = malloc(sizeof(float) * fs), *later = malloc(sizeof(float) * fs);
+    for (int m = 0; m < 2; m++) {
+        mimic_retarget_options o = {.method = m ? MIMIC_METHOD_HARMONIC : MIMIC_METHOD_SKINNED};
+        mimic_retarget *rt = NULL;
+        CHECK_OK(mimic_retarget_create(&rt, &c, &c, &o, &e_));
+        if (!rt) continue;
+        CHECK_OK(mimic_retarget_frame(rt, a.pos + 30 * fs, first, NULL, &e_));
+        for (int k = 0; k < 30; k += 3) CHECK_OK(mimic_retarget_frame(rt, a.pos + k * fs, later, NULL, &e_));
+        CHECK_OK(mimic_retarget_frame(rt, a.pos + 30 * fs, later, NULL, &e_));
+        CHECK(memcmp(first, later, sizeof(float) * fs) == 0);
+        /* Not vacuous: the frames in between move the body. */
+        CHECK(mean_error(&c, a.pos + 30 * fs, a.pos, mimic_height(c.mesh.v, c.mesh.nv, c.up)) > 0.005);
+        mimic_retarget_destroy(rt);
+    }
+    free(first);
+    free(later);
+    mimic_anim_free(&a);
+    mimic_character_free(&c);
 }
 
 int main(void)
@@ -337,5 +437,7 @@ int main(void)
     RUN(contact_keeps_the_fist_out);
     RUN(refuses_without_joints);
     RUN(scaled_copy_target);
+    RUN(unmatched_root_is_no_error);
+    RUN(frames_do_not_depend_on_earlier_ones);
     DONE("retarget");
 }

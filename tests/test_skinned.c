@@ -59,10 +59,12 @@ TEST(fit_reads_the_rig_back)
     }
     mimic_lbs(c.mesh.v, c.mesh.nv, &c.skin, M, re);
     for (int i = 0; i < 3 * c.mesh.nv; i++) refit = fmax(refit, fabs(re[i] - fr[i]) / h);
+    if (getenv("VERBOSE"))
+        fprintf(stderr, "skin fit: rotation %.3g, position %.3g, refit %.3g\n", worst_rot, worst_pos, refit);
     /* measured: 1.7e-4 (a finger's rotation, 8 sweeps), 7e-5, 2.3e-6 */
-    CHECK(worst_rot < 5e-4);
-    CHECK(worst_pos < 2e-4);
-    CHECK(refit < 1e-5);
+    CHECK(worst_rot < 3e-4);
+    CHECK(worst_pos < 1.2e-4);
+    CHECK(refit < 4e-6);
     mimic_skin_fit_free(&f);
     free(S), free(M), free(g), free(fr), free(re);
     mimic_character_free(&c);
@@ -136,8 +138,8 @@ TEST(snout_onto_mrfixit_is_exact)
     if (getenv("VERBOSE")) fprintf(stderr, "snout->mrfixit taunt: mean %.3g max %.3g\n", mean, mx / h);
     /* measured 1.4e-4 mean; max 2.3e-2 at the vertices mrfixit skins to a
      * joint no snoutx10k vertex moves (Finger.R.003) */
-    CHECK(mean < 3e-4);
-    CHECK(mx / h < 5e-2);
+    CHECK(mean < 2.5e-4);
+    CHECK(mx / h < 3.5e-2);
     free(out);
     mimic_retarget_destroy(rt);
     mimic_anim_free(&a);
@@ -269,7 +271,7 @@ TEST(contact_response_keeps_limbs_out)
         fprintf(stderr, "inflated taunt, skinned: penetration beyond rest %.3f%% without, %.3f%% with\n",
                 100 * pen[0], 100 * pen[1]);
     CHECK(pen[0] > 0.015);          /* measured 2.5%: the frames do penetrate */
-    CHECK(pen[1] < 0.16 * pen[0]);  /* measured 0.199%, 0.08 of it */
+    CHECK(pen[1] < 0.12 * pen[0]);  /* measured 0.199%, 0.08 of it */
     free(out);
     free(def);
     mimic_eval_body_free(&body);

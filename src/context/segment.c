@@ -220,6 +220,17 @@ static int parts_from_names(const mimic_skeleton *s, int lat, double left_sign, 
 
 /* ------------------------------------------------------------ geometric fallback */
 
+/* A leg's ankle: the first joint of its chain below this fraction of the
+ * hip's height above the floor (the lowest joint). A limb hangs on one side
+ * when its lateral offset from the root passes SIDE_TOL of the skeleton's
+ * height. Measured: BCN_Epileptic's joints whose fallback part equals the
+ * named one, 52 of 54 for ANKLE_HEIGHT 0.10 to 0.30 (0.05: 50) and SIDE_TOL
+ * 0.01 to 0.05 (0.08: 35); both sit inside those plateaus. (mrfixit and
+ * snoutx10k: 17 of 75 for every value tried: their IK and helper joints
+ * defeat the fallback, and their names make it unneeded.) */
+#define ANKLE_HEIGHT 0.15
+#define SIDE_TOL 0.03
+
 static double jdist(const mimic_skeleton *s, int a, int b) {
     const double *p = s->joints[a].pos, *q = s->joints[b].pos;
     return sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
@@ -264,7 +275,7 @@ static void paint_limb(const mimic_skeleton *s, int base, int is_leg, int side, 
     if (is_leg) {
         double hb = ups * s->joints[base].pos[upax] - floor_h;
         for (int i = 1; i < len; i++)
-            if (ups * s->joints[chain[i]].pos[upax] - floor_h < 0.15 * hb) { distal = i; break; }
+            if (ups * s->joints[chain[i]].pos[upax] - floor_h < ANKLE_HEIGHT * hb) { distal = i; break; }
     } else {
         int found = 0;
         for (int i = 1; i < len && !found; i++) {
@@ -313,7 +324,7 @@ static void parts_from_topology(const mimic_skeleton *s, int upax, double ups, i
      * extent (arms). */
     double hmax = -DBL_MAX;
     for (int j = 0; j < n; j++) hmax = fmax(hmax, ups * s->joints[j].pos[upax]);
-    double side_tol = 0.03 * (hmax - floor_h);
+    double side_tol = SIDE_TOL * (hmax - floor_h);
     int limb[64], nl = 0, stack[64], ns = 0;
     double low[64], reach[64], offs[64];
     for (int c = 0; c < n && ns < 64; c++) {
