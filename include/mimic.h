@@ -65,7 +65,7 @@ MIMIC_API mimic_result mimic_fail(mimic_error *err, mimic_result code, const cha
  * synthesis/synthesis.c, synthesis/retarget.c, synthesis/correction.c). */
 #define MIMIC_DEFAULT_FPS 30               /* a clip or vertex animation whose file
                                               states no rate */
-#define MIMIC_DEFAULT_THREADS 2            /* threads (OpenBLAS's included) */
+#define MIMIC_DEFAULT_THREADS 2            /* every `threads` option left 0 */
 #define MIMIC_DEFAULT_SINGULARITIES 384    /* singularity points per character */
 #define MIMIC_DEFAULT_OFFSET 0.04          /* their offset outside the surface,
                                               fraction of the height */
@@ -641,15 +641,17 @@ typedef struct mimic_retarget_info {
  * target root turns and moves (by the roots' height ratio) with the source
  * joint of the first matched target root, or with source joint 0 when no
  * target root is matched; other unmatched target joints follow their parents
- * rigidly.
+ * rigidly, and so does the position of a matched joint without a matched
+ * ancestor (its rotation follows its source joint).
  *
  * Threads: a handle is used by one thread at a time (each frame writes its
  * scratch buffers and info counters); handles share nothing but their
  * characters (read only) and OpenBLAS's process-wide thread count, which
- * the harmonic method's creation sets from opt->threads. State between frames: each frame's result
- * depends on that frame alone, in any order, except with the skinned
- * method's contact response (contact = 1), which carries and smooths its
- * correction from frame to frame (give the frames in order). */
+ * the harmonic method's creation sets from opt->threads.
+ * State between frames: each frame's result depends on that frame alone, in
+ * any order, except with the skinned method's contact response (contact =
+ * 1), which carries and smooths its correction from frame to frame (give the
+ * frames in order). */
 MIMIC_API mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);

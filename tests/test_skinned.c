@@ -61,10 +61,10 @@ TEST(fit_reads_the_rig_back)
     for (int i = 0; i < 3 * c.mesh.nv; i++) refit = fmax(refit, fabs(re[i] - fr[i]) / h);
     if (getenv("VERBOSE"))
         fprintf(stderr, "skin fit: rotation %.3g, position %.3g, refit %.3g\n", worst_rot, worst_pos, refit);
-    /* measured: 1.7e-4 (a finger's rotation, 8 sweeps), 7e-5, 2.3e-6 */
-    CHECK(worst_rot < 3e-4);
-    CHECK(worst_pos < 1.2e-4);
-    CHECK(refit < 4e-6);
+    /* measured: 2.5e-5, 2.2e-5, 3.6e-7 */
+    CHECK(worst_rot < 4.5e-5);
+    CHECK(worst_pos < 4e-5);
+    CHECK(refit < 7e-7);
     mimic_skin_fit_free(&f);
     free(S), free(M), free(g), free(fr), free(re);
     mimic_character_free(&c);

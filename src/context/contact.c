@@ -7,10 +7,20 @@
 #include "util/util.h"
 
 /* Defaults of mimic_contact_options and the base's ramp (fractions of the
- * target height: the basis's normalized units). No sweep of these is
- * recorded: they are the values the contact responses were measured with
- * (the tables in synthesis/retarget.c and synthesis/correction.c), not
- * values those measurements chose. */
+ * target height: the basis's normalized units): the values the tables in
+ * synthesis/retarget.c and synthesis/correction.c were measured with, not
+ * chosen by them. A sweep afterwards (harmonic method, snoutx10k's taunt on
+ * mrfixit onto mrfixit inflated by 3%, frames 8–24 step 2; penetration
+ * beyond the target's rest / distance to the target skinned by the clip,
+ * % of the height):
+ *   as below (0.05, 0.005, 0.002)   1.20 / 2.24
+ *   radius 0.03 / 0.08              1.54 / 2.19    1.30 / 2.35
+ *   margin 0.0025 / 0.01            1.36 / 2.22    1.01 / 2.25
+ *   tolerance 0.001 / 0.004         1.09 / 2.23    1.27 / 2.24
+ * The radius is the best of the three; a wider margin or a smaller
+ * tolerance would lower penetration further at about the same distance,
+ * which a sweep over more clips and pairs should confirm before a change.
+ * The ramp (the skinned method's correction only) was not swept. */
 #define CONTACT_RADIUS 0.05
 #define CONTACT_MARGIN 0.005
 #define CONTACT_TOLERANCE 0.002
