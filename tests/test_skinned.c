@@ -152,7 +152,7 @@ TEST(snout_onto_mrfixit_is_exact)
 /* The four combinations on one clip: what a user without the rigs gives
  * (bind meshes, joint positions with helpers marked, the clip as a vertex
  * cache), against the exact answer. */
-static double combo_error(int src_seq, int tgt_unrigged, int refine, double *max)
+static double combo_error_clip(const char *clip, int src_seq, int tgt_unrigged, int refine, double *max)
 {
     mimic_character s, t, su = {0}, tu = {0};
     mimic_clip *cs = NULL, *ct = NULL;
@@ -161,8 +161,8 @@ static double combo_error(int src_seq, int tgt_unrigged, int refine, double *max
     double mean = INFINITY;
     CHECK_OK(mimic_load(snout(), NULL, &s, &e_));
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
-    CHECK_OK(mimic_load_iqm_clips(taunt(), &s.skel, &cs, &ns, &e_));
-    CHECK_OK(mimic_load_iqm_clips(taunt(), &t.skel, &ct, &nt, &e_));
+    CHECK_OK(mimic_load_iqm_clips(clip, &s.skel, &cs, &ns, &e_));
+    CHECK_OK(mimic_load_iqm_clips(clip, &t.skel, &ct, &nt, &e_));
     if (ns < 1 || nt < 1) return mean;
     CHECK_OK(mimic_bake_clip(&s, &cs[0], 0, &a, &e_));
     CHECK_OK(mimic_bake_clip(&t, &ct[0], 0, &ref, &e_));
@@ -199,6 +199,11 @@ static double combo_error(int src_seq, int tgt_unrigged, int refine, double *max
     return mean;
 }
 
+static double combo_error(int src_seq, int tgt_unrigged, int refine, double *max)
+{
+    return combo_error_clip(taunt(), src_seq, tgt_unrigged, refine, max);
+}
+
 TEST(four_combinations)
 {
     double mx[4], e[4];
@@ -217,6 +222,21 @@ TEST(four_combinations)
     CHECK(e[1] < 0.0031 && mx[1] < 0.065);
     CHECK(e[2] < 0.0047 && mx[2] < 0.085);
     CHECK(e[3] < 0.0031 && fabs(e[3] - e[1]) > 1e-5);   /* the refit changes the weights */
+}
+
+/* snoutx10k's swim as a mesh sequence: its refitted weights once gave the
+ * Neck (empty in its automatic weights) a thin share of the head, whose
+ * transform read from the frames turned half a turn (161% of the height
+ * from the exact answer); a joint is fitted only when its weights add up
+ * to 3 vertices (skin_fit.c, MIN_SUPPORT). */
+TEST(sequence_with_a_thin_joint)
+{
+    double mx[2], e[2];
+    e[0] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 0, 0, &mx[0]);
+    e[1] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 1, 0, &mx[1]);
+    if (getenv("VERBOSE")) fprintf(stderr, "swim: %.4g / %.4g, %.4g / %.4g\n", e[0], mx[0], e[1], mx[1]);
+    CHECK(e[0] < 0.0055 && mx[0] < 0.05);
+    CHECK(e[1] < 0.0085 && mx[1] < 0.09);
 }
 
 /* The skinned method's contact response (--contact): mrfixit's taunt onto
@@ -285,6 +305,7 @@ int main(void)
     RUN(transfer_onto_the_same_skeleton);
     RUN(snout_onto_mrfixit_is_exact);
     RUN(four_combinations);
+    RUN(sequence_with_a_thin_joint);
     RUN(contact_response_keeps_limbs_out);
     DONE("test_skinned");
 }

@@ -26,6 +26,17 @@
  * twist of a joint whose vertices lie on a line). 1e-3 biased an upper arm
  * by 1.2e-2 (matrix entries); 1e-6 leaves rigged frames exact. */
 #define PRIOR 1e-6
+/* A joint is fitted to its vertices when their weights add up to this many
+ * vertices fully bound, else placed by its neighbours. Counting vertices
+ * with any weight let refitted weights (skin_refine.c) hand the Neck of
+ * snoutx10k, which its automatic weights leave empty, 1.5 vertices' worth
+ * spread thin over the head: its transform, read from them in the swim
+ * clip, turned 180° (mrfixit from snoutx10k's swim as a mesh sequence: 161%
+ * of the height from the exact answer; 3.4% with the rule). 3 was chosen
+ * on snoutx10k → mrfixit over the 22 clips (mean 0.645% → 0.544% as both
+ * unrigged, taunt as a sequence onto the rig unchanged; 2: 0.549%, 4: 0.559%
+ * and taunt's largest error 4.7% → 9.5%, the fingers). */
+#define MIN_SUPPORT 3.0
 
 void mimic_skin_fit_free(mimic_skin_fit *f)
 {
@@ -89,7 +100,7 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
     /* One row per welded vertex: duplicates along seams would count twice. */
     size_t e = 0;
     int n = 0;
-    int *count = mimic_calloc((size_t)nj, sizeof(int));
+    double *count = mimic_calloc((size_t)nj, sizeof(double));   /* summed weights */
     if (!count) {
         free(seen);
         mimic_skin_fit_free(f);
@@ -108,7 +119,7 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
             if (j < 0 || j >= nj || !(wt > 0)) continue;
             f->vjoint[e] = j;
             for (int k = 0; k < 4; k++) f->vcoef[4 * e + k] = wt * p[k];
-            if (wt > 0.05) count[j]++;
+            count[j] += wt;
             e++;
         }
         f->vstart[++n] = (int)e;
@@ -175,7 +186,7 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
     /* Coupling to the parent: λ‖M_j − M_p‖², and roots λ‖M_j − I‖² (on the
      * right-hand side), so every joint is determined. */
     for (int j = 0; j < nj; j++) {
-        f->supported[j] = count[j] >= 4;
+        f->supported[j] = count[j] >= MIN_SUPPORT;
         int p = s->joints[j].parent;
         f->parent[j] = p >= 0 && p < nj ? p : -1;
         for (int k = 0; k < 4; k++) {

@@ -2,8 +2,9 @@
  * best explain the frame under linear blend skinning with known weights
  * ("inverse skinning"). For a frame that a rig with these weights produced,
  * the fit returns the rig's own skinning matrices (exactly, for every joint
- * that moves at least four non-coplanar vertices); for a mesh sequence with
- * estimated weights, the least-squares transforms. */
+ * whose vertices, four or more and not coplanar, have weights summing to 3
+ * or more); for a mesh sequence with estimated weights, the least-squares
+ * transforms. */
 #ifndef MIMIC_RIG_SKIN_FIT_H
 #define MIMIC_RIG_SKIN_FIT_H
 #include "mimic.h"
@@ -18,7 +19,7 @@ typedef struct mimic_skin_fit {
     double *N;          /* 4nj × 4nj Cholesky factor of the normal matrix */
     double *rhs;        /* 4nj × 3 scratch */
     double c[3], h;     /* normalisation: p' = (p - c) / h */
-    unsigned char *supported;   /* nj: 1 if the joint moves four vertices or more */
+    unsigned char *supported;   /* nj: 1 if the joint's weights sum to 3 or more */
     int *parent;        /* nj parents (roots -1) */
     double lam;         /* coupling weight */
     /* the rigid refinement (model space) */
