@@ -423,6 +423,10 @@ static const char *write_text(const char *name, const char *text) {
 TEST(joints_json_round_trip) {
     mimic_character c = {0};
     CHECK_OK(mimic_read_iqm(assimp_model("IQM/mrfixit.iqm"), &c, &e_));
+    mimic_mark_helper_joints(&c);   /* "deform": false on the 27 without weight */
+    int helpers = 0;
+    for (int j = 0; j < c.skel.njoints; j++) helpers += c.skel.joints[j].no_deform;
+    CHECK(helpers == 27);
     char path[512];
     snprintf(path, sizeof path, "%s/mrfixit.joints.json", test_tmpdir());
     CHECK_OK(mimic_write_joints(path, &c.skel, MIMIC_UP_Z, &e_));
@@ -434,6 +438,7 @@ TEST(joints_json_round_trip) {
     for (int j = 0; j < s.njoints && j < c.skel.njoints; j++) {
         CHECK(!strcmp(s.joints[j].name, c.skel.joints[j].name));
         CHECK(s.joints[j].parent == c.skel.joints[j].parent);
+        CHECK(s.joints[j].no_deform == c.skel.joints[j].no_deform);
         for (int a = 0; a < 3; a++) {
             /* %.9g keeps 9 significant digits. */
             double p = c.skel.joints[j].pos[a];

@@ -249,6 +249,7 @@ mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic
                 j->pos[2]);
         if (j->parent < 0) fputs("null", f);
         else put_string(f, s->joints[j->parent].name);
+        if (j->no_deform) fputs(", \"deform\": false", f);
         fputs(i + 1 < s->njoints ? "},\n" : "}\n", f);
     }
     fputs("  ]\n}\n", f);
