@@ -213,8 +213,8 @@ TEST(four_combinations)
     e[3] = combo_error(1, 0, -1, &mx[3]);   /* sequence -> rigged, weights not refitted */
     if (getenv("VERBOSE"))
         for (int k = 0; k < 4; k++) fprintf(stderr, "combination %d: mean %.4g max %.4g\n", k, e[k], mx[k]);
-    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.225% / 4.7%,
-     * 0.342% / 6.1%, and without the refit 0.219% / 4.6% (the refit pays on
+    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.209% / 3.2%,
+     * 0.341% / 6.1%, and without the refit 0.202% / 3.1% (the refit pays on
      * other clips: snoutx10k's punch and forward as caches onto mrfixit
      * 0.278% -> 0.241%, 0.514% -> 0.427%; mrfixit's forward onto snoutx10k
      * 0.320% -> 0.349%) */

@@ -231,7 +231,6 @@ void mimic_pose_transfer_apply(mimic_pose_transfer *pt, const double *Ms, double
         } else {
             memcpy(Q, pt->Q + 9 * p, 9 * sizeof(double));
         }
-        double *M = Mt + 16 * t;
         if (s >= 0 && pt->len_ratio[t] != 0) {
             double f = fabs(pt->len_ratio[t]);
             for (int k = 0; k < 3; k++)
@@ -246,6 +245,32 @@ void mimic_pose_transfer_apply(mimic_pose_transfer *pt, const double *Ms, double
             for (int k = 0; k < 3; k++)
                 x[k] = pt->tj0[3 * t + k] + pt->root_scale * (pt->sx[3 * sr + k] - pt->sj0[3 * sr + k]);
         }
+        memcpy(X + 3 * t, x, sizeof x);
+    }
+    /* A bone with one matched child is swung to point at it: rotations
+     * read from a mesh sequence are biased where few vertices follow one
+     * bone rigidly (snoutx10k's thighs 7.8° on average), the joints' places
+     * less so. snoutx10k → mrfixit and back, a sequence onto the rig, 22
+     * clips: 0.344% → 0.325% and 0.325% → 0.301%; rigs' own frames and
+     * automatic target weights unchanged. Swinging joints with several
+     * children (hips, chest, hands) towards all of them cost 0.3 point.
+     * A rig's own transforms are exact and an IK goal may leave its link,
+     * so they are kept as they are. */
+    for (int t = 0; t < pt->mt && pt->swing; t++) {
+        int c = -1, n = 0;
+        for (int k = t + 1; k < pt->mt; k++)
+            if (pt->tanc[k] == t && pt->src_of[k] >= 0 && pt->len_ratio[k] > 0) c = k, n++;
+        if (n != 1) continue;
+        double d0[3], d[3], qd[3], S[9], Q2[9];
+        for (int k = 0; k < 3; k++) d0[k] = pt->tj0[3 * c + k] - pt->tj0[3 * t + k], d[k] = X[3 * c + k] - X[3 * t + k];
+        mat3_apply(pt->Q + 9 * t, d0, qd);
+        if (!(norm3(qd) > 0 && norm3(d) > 0)) continue;
+        min_rotation(qd, d, S);
+        mat3_mul(S, pt->Q + 9 * t, Q2);
+        memcpy(pt->Q + 9 * t, Q2, sizeof Q2);
+    }
+    for (int t = 0; t < pt->mt; t++) {
+        double *Q = pt->Q + 9 * t, *x = X + 3 * t, *M = Mt + 16 * t;
         double Qx[3];
         mat3_apply(Q, pt->tj0 + 3 * t, Qx);
         for (int r = 0; r < 3; r++) {
@@ -253,7 +278,6 @@ void mimic_pose_transfer_apply(mimic_pose_transfer *pt, const double *Ms, double
             M[4 * r + 3] = x[r] - Qx[r];
         }
         M[12] = M[13] = M[14] = 0, M[15] = 1;
-        memcpy(X + 3 * t, x, sizeof x);
     }
 }
 

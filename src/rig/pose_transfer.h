@@ -26,6 +26,9 @@ typedef struct mimic_pose_transfer {
     int src_root;           /* source joint that drives unmatched target roots */
     double max_disagreement_deg;    /* rest bone directions, before alignment */
     double aligned_disagreement_deg;/* after alignment */
+    int swing;              /* 1: bones with one matched child are swung to point at it
+                               (set by the caller when the source transforms are estimates:
+                               a mesh sequence with automatic weights) */
     double *sx, *R;         /* scratch: a frame's source joints (ms×3), rotations (ms×9) */
     double *tx, *Q;         /* scratch: its target joints (mt×3), rotations (mt×9) */
 } mimic_pose_transfer;
@@ -44,7 +47,9 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
 
 /* Source transforms Ms (ms×16, model space, relative to the source rest
  * pose, as mimic_skin_fit_frame gives) → target skinning transforms Mt
- * (mt×16, relative to the target's rest pose). */
+ * (mt×16, relative to the target's rest pose). With pt->swing set, each
+ * target bone with exactly one matched child turns by the smallest rotation
+ * that points it at that child's transferred position. */
 void mimic_pose_transfer_apply(mimic_pose_transfer *pt, const double *Ms, double *Mt);
 
 void mimic_pose_transfer_free(mimic_pose_transfer *pt);

@@ -176,6 +176,7 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     double scale = hs > 0 && ht > 0 ? ht / hs : 1;
     if ((r = mimic_pose_transfer_prepare(&sk->pt, &src->skel, sj, &tgt->skel, tj, match, C, scale, err)))
         goto done;
+    sk->pt.swing = info->source_auto_skin;
     info->pose_disagreement_deg = sk->pt.max_disagreement_deg;
     info->pose_aligned_deg = sk->pt.aligned_disagreement_deg;
     /* The target's calibration pose: its rest re-posed onto the source's
