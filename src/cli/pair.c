@@ -223,8 +223,10 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
     if (p->target_joints && (rc = apply_joints(p->target_joints, tgt))) goto fail;
     if (!tgt->skel.njoints && src->skel.njoints && (rc = cli_place_joints(p, target, src, tgt))) goto fail;
     double offset = p->ro.offset > 0 ? p->ro.offset : MIMIC_DEFAULT_OFFSET;
-    warn_touching(source, src, offset);
-    warn_touching(target, tgt, offset);
+    if (p->ro.method == MIMIC_METHOD_HARMONIC) {   /* the skinned method has no map to glue parts */
+        warn_touching(source, src, offset);
+        warn_touching(target, tgt, offset);
+    }
     int a = p->frame_a, b = p->frame_b < 0 || p->frame_b > anim->frames ? anim->frames : p->frame_b;
     if (a >= b) {
         char msg[128];
