@@ -72,7 +72,15 @@ static int bench(const char *name, const mimic_character *src, const mimic_chara
     return 0;
 }
 
-int main(void)
+/* No arguments: every configuration; else those whose name starts with one. */
+static int wanted(int argc, char **argv, const char *name)
+{
+    for (int i = 1; i < argc; i++)
+        if (!strncmp(name, argv[i], strlen(argv[i]))) return 1;
+    return argc < 2;
+}
+
+int main(int argc, char **argv)
 {
     const char *models = getenv("MIMIC_ASSIMP_MODELS");
     char bcn[1024], human[1024];
@@ -96,12 +104,15 @@ int main(void)
            "calib_s", "analysis_ms", "synthesis_ms", "total_ms");
     /* The skinned method (the default) reads and skins each frame: it has
      * no analysis step, its whole frame is in synthesis_ms. */
-    int rc = bench("skinned_stream", &src, &tgt, &a, MIMIC_METHOD_SKINNED, 0, 0) ||
-             bench("skinned_batch16", &src, &tgt, &a, MIMIC_METHOD_SKINNED, 0, 1) ||
-             bench("harmonic_stream", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 1, 0) ||
-             bench("harmonic_batch16", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 1, 1) ||
-             bench("context_stream", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 0, 0) ||
-             bench("context_batch16", &src, &tgt, &a, MIMIC_METHOD_HARMONIC, 0, 1);
+    static const struct { const char *name; mimic_method method; int no_context, batch; } cfg[] = {
+        {"skinned_stream", MIMIC_METHOD_SKINNED, 0, 0},   {"skinned_batch16", MIMIC_METHOD_SKINNED, 0, 1},
+        {"harmonic_stream", MIMIC_METHOD_HARMONIC, 1, 0}, {"harmonic_batch16", MIMIC_METHOD_HARMONIC, 1, 1},
+        {"context_stream", MIMIC_METHOD_HARMONIC, 0, 0},  {"context_batch16", MIMIC_METHOD_HARMONIC, 0, 1},
+    };
+    int rc = 0;
+    for (size_t i = 0; i < sizeof cfg / sizeof cfg[0] && !rc; i++)
+        if (wanted(argc, argv, cfg[i].name))
+            rc = bench(cfg[i].name, &src, &tgt, &a, cfg[i].method, cfg[i].no_context, cfg[i].batch);
     mimic_anim_free(&a);
     mimic_character_free(&src);
     mimic_character_free(&tgt);

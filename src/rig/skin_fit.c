@@ -1,6 +1,7 @@
 /* Inverse linear blend skinning; see skin_fit.h. */
 #include "rig/skin_fit.h"
 
+#include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
@@ -15,35 +16,68 @@
  * the height), large enough to define the joints with none. */
 #define COUPLING 1e-6
 
-/* Sweeps of the rigid refinement: each joint in turn is the rigid transform
- * that best explains what the other joints leave of its vertices. On
- * snoutx10k's taunt (rigged frames) the largest matrix error of a supported
- * joint is 2.8e-4 after 0 sweeps, 1.0e-6 after 3, 2e-7 after 20 (but 1.3e-3
- * for a finger after 3, 2e-6 after 20). */
-#define RIGID_SWEEPS 8
+/* The rigid refinement: block Gauss-Seidel sweeps, each joint in turn the
+ * rigid transform that best explains what the other joints leave of its
+ * vertices, until no normalised matrix entry moves by more than RIGID_TOL
+ * in a sweep (at most RIGID_SWEEPS). On snoutx10k's taunt (rigged frames)
+ * the largest matrix error of a supported joint was 2.8e-4 after 0 sweeps,
+ * 1.0e-6 after 3, 2e-7 after 20 (but 1.3e-3 for a finger after 3, 2e-6
+ * after 20). A sweep costs per pair of joints sharing vertices (moments),
+ * not per vertex, so running to convergence is cheap. */
+#define RIGID_TOL 1e-9
+#define RIGID_SWEEPS 200
 /* Pull of a joint's rotation towards its parent's, relative to the trace of
  * its vertices' covariance: decides only what they leave undetermined (the
  * twist of a joint whose vertices lie on a line). 1e-3 biased an upper arm
  * by 1.2e-2 (matrix entries); 1e-6 leaves rigged frames exact. */
 #define PRIOR 1e-6
 
+/* The per-frame scratch, for a fit or a shared copy. */
+static int alloc_scratch(mimic_skin_fit *f)
+{
+    f->rhs = mimic_calloc(24 * (size_t)f->nj, sizeof(double));
+    f->A = mimic_calloc(12 * (size_t)f->nj, sizeof(double));
+    f->Rfixed = mimic_calloc(9 * (size_t)f->nj, sizeof(double));
+    f->stale = mimic_calloc((size_t)f->nj, 1);
+    return f->rhs && f->A && f->Rfixed && f->stale;
+}
+
+static void free_scratch(mimic_skin_fit *f)
+{
+    free(f->rhs);
+    free(f->A);
+    free(f->Rfixed);
+    free(f->stale);
+}
+
+mimic_result mimic_skin_fit_share(mimic_skin_fit *copy, const mimic_skin_fit *f, mimic_error *err)
+{
+    *copy = *f;
+    copy->shared = 1;
+    if (alloc_scratch(copy)) return MIMIC_OK;
+    free_scratch(copy);
+    memset(copy, 0, sizeof *copy);
+    return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+}
+
 void mimic_skin_fit_free(mimic_skin_fit *f)
 {
+    free_scratch(f);
+    if (f->shared) {
+        memset(f, 0, sizeof *f);
+        return;
+    }
     free(f->vstart);
     free(f->vjoint);
     free(f->vcoef);
     free(f->raw);
     free(f->N);
-    free(f->rhs);
     free(f->supported);
     free(f->parent);
-    free(f->rest);
-    free(f->pred);
-    free(f->vweight);
-    free(f->jstart);
-    free(f->jrow);
-    free(f->jentry);
-    free(f->q);
+    free(f->gstart);
+    free(f->gjoint);
+    free(f->G);
+    free(f->sw);
     free(f->centre);
     free(f->joint0);
     memset(f, 0, sizeof *f);
@@ -65,11 +99,10 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
     f->vcoef = mimic_calloc(4 * nnz + 1, sizeof(double));
     f->raw = mimic_calloc((size_t)nw + 1, sizeof(int));
     f->N = mimic_calloc(dim * dim, sizeof(double));
-    f->rhs = mimic_calloc(dim * 3, sizeof(double));
     f->supported = mimic_calloc((size_t)nj, 1);
     f->parent = mimic_calloc((size_t)nj, sizeof(int));
     unsigned char *seen = mimic_calloc((size_t)nw + 1, 1);
-    if (!f->vstart || !f->vjoint || !f->vcoef || !f->raw || !f->N || !f->rhs || !f->supported || !f->parent || !seen) {
+    if (!f->vstart || !f->vjoint || !f->vcoef || !f->raw || !f->N || !alloc_scratch(f) || !f->supported || !f->parent || !seen) {
         free(seen);
         mimic_skin_fit_free(f);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -115,52 +148,60 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
     }
     f->n = n;
     free(seen);
-    f->rest = mimic_calloc(3 * (size_t)n + 3, sizeof(double));
-    f->pred = mimic_calloc(3 * (size_t)n + 3, sizeof(double));
-    f->vweight = mimic_calloc(e + 1, sizeof(double));
-    f->jstart = mimic_calloc((size_t)nj + 1, sizeof(int));
-    f->jrow = mimic_calloc(e + 1, sizeof(int));
-    f->jentry = mimic_calloc(e + 1, sizeof(int));
-    f->q = mimic_calloc(3 * e + 3, sizeof(double));
+    f->gstart = mimic_calloc((size_t)nj + 1, sizeof(int));
+    f->sw = mimic_calloc((size_t)nj, sizeof(double));
     f->centre = mimic_calloc(3 * (size_t)nj, sizeof(double));
     f->joint0 = mimic_calloc(3 * (size_t)nj, sizeof(double));
-    if (!f->rest || !f->pred || !f->vweight || !f->jstart || !f->jrow || !f->jentry || !f->q ||
-        !f->centre || !f->joint0) {
-        free(count);
+    unsigned char *adj = mimic_calloc((size_t)nj * nj, 1);
+    if (!f->gstart || !f->sw || !f->centre || !f->joint0 || !adj) {
+        free(count), free(adj);
         mimic_skin_fit_free(f);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     for (int j = 0; j < nj; j++) memcpy(f->joint0 + 3 * j, s->joints[j].pos, 3 * sizeof(double));
-    for (int r = 0; r < n; r++) {
-        memcpy(f->rest + 3 * (size_t)r, rest + 3 * (size_t)f->raw[r], 3 * sizeof(double));
-        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
-            f->vweight[a] = f->vcoef[4 * a + 3];   /* weight · 1 */
-            f->jstart[f->vjoint[a] + 1]++;
-        }
+    /* The pairs of joints that share a vertex, and their moments. */
+    for (int r = 0; r < n; r++)
+        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++)
+            for (int b = f->vstart[r]; b < f->vstart[r + 1]; b++)
+                if (f->vjoint[a] != f->vjoint[b]) adj[(size_t)f->vjoint[a] * nj + f->vjoint[b]] = 1;
+    int *slot = mimic_calloc((size_t)nj * nj, sizeof(int));
+    size_t npair = 0;
+    for (size_t k = 0; k < (size_t)nj * nj; k++) npair += adj[k];
+    f->gjoint = mimic_calloc(npair + 1, sizeof(int));
+    f->G = mimic_calloc(16 * npair + 1, sizeof(double));
+    if (!slot || !f->gjoint || !f->G) {
+        free(count), free(adj), free(slot);
+        mimic_skin_fit_free(f);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    for (int j = 0; j < nj; j++) f->jstart[j + 1] += f->jstart[j];
-    {
-        int *fill = mimic_calloc((size_t)nj, sizeof(int));
-        double *sw = mimic_calloc((size_t)nj, sizeof(double));
-        if (!fill || !sw) {
-            free(fill), free(sw), free(count);
-            mimic_skin_fit_free(f);
-            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        }
-        for (int r = 0; r < n; r++)
-            for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
-                int j = f->vjoint[a], k = f->jstart[j] + fill[j]++;
-                f->jrow[k] = r;
-                f->jentry[k] = a;
-                double ww = f->vweight[a] * f->vweight[a];
-                sw[j] += ww;
-                for (int q = 0; q < 3; q++) f->centre[3 * j + q] += ww * f->rest[3 * (size_t)r + q];
+    for (int j = 0; j < nj; j++) {
+        f->gstart[j + 1] = f->gstart[j];
+        for (int a = 0; a < nj; a++)
+            if (adj[(size_t)j * nj + a]) {
+                slot[(size_t)j * nj + a] = f->gstart[j + 1];
+                f->gjoint[f->gstart[j + 1]++] = a;
             }
-        for (int j = 0; j < nj; j++)
-            for (int q = 0; q < 3; q++) f->centre[3 * j + q] = sw[j] > 0 ? f->centre[3 * j + q] / sw[j] : s->joints[j].pos[q];
-        free(fill);
-        free(sw);
     }
+    free(adj);
+    for (int r = 0; r < n; r++)
+        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
+            int j = f->vjoint[a];
+            const double *ca = f->vcoef + 4 * (size_t)a;   /* w_j (p', 1) */
+            f->sw[j] += ca[3] * ca[3];
+            for (int k = 0; k < 3; k++) f->centre[3 * j + k] += ca[3] * ca[k];
+            for (int b = f->vstart[r]; b < f->vstart[r + 1]; b++) {
+                if (f->vjoint[b] == j) continue;
+                double *G = f->G + 16 * (size_t)slot[(size_t)j * nj + f->vjoint[b]];
+                const double *cb = f->vcoef + 4 * (size_t)b;
+                for (int p = 0; p < 4; p++)
+                    for (int q = 0; q < 4; q++) G[4 * p + q] += ca[p] * cb[q];
+            }
+        }
+    free(slot);
+    for (int j = 0; j < nj; j++)
+        for (int k = 0; k < 3; k++)
+            f->centre[3 * j + k] = f->sw[j] > 0 ? f->centre[3 * j + k] / f->sw[j]
+                                                : (s->joints[j].pos[k] - f->c[k]) / f->h;
     /* Normal matrix AᵀA (upper triangle is all dpotrf reads; fill both). */
     for (int r = 0; r < n; r++)
         for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++)
@@ -190,7 +231,9 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
         }
     }
     free(count);
-    lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', (lapack_int)dim, f->N, (lapack_int)dim);
+    /* N is symmetric: its row-major upper triangle is the column-major
+     * lower one, which the per-frame triangular solves read in place. */
+    lapack_int info = LAPACKE_dpotrf(LAPACK_COL_MAJOR, 'L', (lapack_int)dim, f->N, (lapack_int)dim);
     if (info != 0) {
         mimic_skin_fit_free(f);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "skin fit: normal matrix not positive definite");
@@ -204,14 +247,25 @@ static void apply34(const double *M, const double p[3], double o[3])
     for (int r = 0; r < 3; r++) o[r] = M[4 * r] * p[0] + M[4 * r + 1] * p[1] + M[4 * r + 2] * p[2] + M[4 * r + 3];
 }
 
-/* Sets M to the rotation R about its own placement: M = [R | x − R x0]. */
-static void set_rigid(double *M, const double R[9], const double x0[3], const double x[3])
+/* Sets the 3×4 M to the rotation R about its own placement: [R | x − R x0]. */
+static void set_rigid34(double *M, const double R[9], const double x0[3], const double x[3])
 {
     for (int r = 0; r < 3; r++) {
         for (int c = 0; c < 3; c++) M[4 * r + c] = R[3 * r + c];
         M[4 * r + 3] = x[r] - (R[3 * r] * x0[0] + R[3 * r + 1] * x0[1] + R[3 * r + 2] * x0[2]);
     }
+}
+
+static void set_rigid(double *M, const double R[9], const double x0[3], const double x[3])
+{
+    set_rigid34(M, R, x0, x);
     M[12] = M[13] = M[14] = 0, M[15] = 1;
+}
+
+static double det3(const double a[9])
+{
+    return a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+           a[2] * (a[3] * a[7] - a[4] * a[6]);
 }
 
 static void rot_of(const double *M, double R[9])
@@ -224,74 +278,98 @@ static void rot_of(const double *M, double R[9])
  * each against the frame minus the other joints' share, with a weak pull
  * towards the parent's rotation for joints whose vertices leave a twist
  * undetermined; then every unsupported joint placed by its parent and
- * turned so that its bones point at its supported children. */
-static void rigid_refine(mimic_skin_fit *f, const float *frame, double *M)
+ * turned so that its bones point at its supported children.
+ * In normalised coordinates with A_a (3×4) the transforms, joint j's
+ * weighted residual moments are B = Y_j − Σ_{a≠j} A_a G_ja (Y_j: the
+ * frame's moments f->rhs): B's last column is Σ w² q = sw·q̄ and
+ * H = B[:, 0:3] − B[:, 3] p̄ᵀ the cross-covariance about the centroids. */
+static void rigid_refine(mimic_skin_fit *f, const double *Y, double *M)
 {
     int nj = f->nj;
-    double *pred = f->pred;
+    double *A = f->A;
     for (int j = 0; j < nj; j++) {
-        if (!f->supported[j]) continue;
-        double R[9];
-        rot_of(M + 16 * j, R);
-        double c[3] = {0, 0, 0};
-        apply34(M + 16 * j, f->centre + 3 * j, c);
-        set_rigid(M + 16 * j, R, f->centre + 3 * j, c);
-    }
-    for (int sweep = 0; sweep < RIGID_SWEEPS; sweep++) {
-        /* pred: every vertex as the current transforms skin it */
-        for (int r = 0; r < f->n; r++) {
-            double acc[3] = {0, 0, 0};
-            for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
-                double q[3];
-                apply34(M + 16 * f->vjoint[a], f->rest + 3 * (size_t)r, q);
-                for (int k = 0; k < 3; k++) acc[k] += f->vweight[a] * q[k];
-            }
-            memcpy(pred + 3 * (size_t)r, acc, sizeof acc);
+        /* unsupported joints keep their affine fit through the sweeps */
+        if (!f->supported[j]) {
+            rot_of(A + 12 * j, f->Rfixed + 9 * j);
+            continue;
         }
+        double *Aj = A + 12 * j, R[9], x[3];
+        rot_of(Aj, R);
+        apply34(Aj, f->centre + 3 * j, x);
+        set_rigid34(Aj, R, f->centre + 3 * j, x);
+    }
+    /* A joint is solved again only while a joint it depends on (one that
+     * shares its vertices, or its parent) moved by more than the tolerance. */
+    unsigned char *stale = f->stale;
+    for (int j = 0; j < nj; j++) stale[j] = f->supported[j] && f->sw[j] > 0;
+    f->sweeps = 0;
+    for (int sweep = 0; sweep < RIGID_SWEEPS; sweep++) {
+        int moved = 0;
+        f->sweeps++;
         for (int j = 0; j < nj; j++) {
-            if (!f->supported[j]) continue;
-            /* weighted centroids, then the cross-covariance */
-            double sw = 0, pc[3] = {0, 0, 0}, qc[3] = {0, 0, 0};
-            for (int e = f->jstart[j]; e < f->jstart[j + 1]; e++) {
-                int r = f->jrow[e], a = f->jentry[e];
-                double w = f->vweight[a], q[3], mine[3];
-                apply34(M + 16 * j, f->rest + 3 * (size_t)r, mine);
-                const float *y = frame + 3 * (size_t)f->raw[r];
-                for (int k = 0; k < 3; k++) q[k] = (y[k] - pred[3 * (size_t)r + k] + w * mine[k]) / w;
-                double ww = w * w;
-                sw += ww;
-                for (int k = 0; k < 3; k++) pc[k] += ww * f->rest[3 * (size_t)r + k], qc[k] += ww * q[k];
-                memcpy(f->q + 3 * (size_t)e, q, sizeof q);
+            if (!stale[j]) continue;
+            stale[j] = 0;
+            double B[12];
+            for (int k = 0; k < 3; k++)
+                for (int p = 0; p < 4; p++) B[4 * k + p] = Y[(4 * (size_t)j + p) * 3 + k];
+            for (int g = f->gstart[j]; g < f->gstart[j + 1]; g++) {
+                const double *Aa = A + 12 * (size_t)f->gjoint[g], *G = f->G + 16 * (size_t)g;
+                for (int k = 0; k < 3; k++)
+                    for (int p = 0; p < 4; p++)
+                        B[4 * k + p] -= Aa[4 * k] * G[p] + Aa[4 * k + 1] * G[4 + p] + Aa[4 * k + 2] * G[8 + p] +
+                                        Aa[4 * k + 3] * G[12 + p];
             }
-            if (!(sw > 0)) continue;
-            for (int k = 0; k < 3; k++) pc[k] /= sw, qc[k] /= sw;
-            double H[9] = {0};
-            for (int e = f->jstart[j]; e < f->jstart[j + 1]; e++) {
-                int r = f->jrow[e];
-                double ww = f->vweight[f->jentry[e]] * f->vweight[f->jentry[e]];
-                for (int a = 0; a < 3; a++)
-                    for (int b = 0; b < 3; b++)
-                        H[3 * a + b] += ww * (f->q[3 * (size_t)e + a] - qc[a]) * (f->rest[3 * (size_t)r + b] - pc[b]);
+            const double *pc = f->centre + 3 * j;
+            double H[9], qc[3], tr = 0;
+            for (int k = 0; k < 3; k++) {
+                qc[k] = B[4 * k + 3] / f->sw[j];
+                for (int b = 0; b < 3; b++) H[3 * k + b] = B[4 * k + b] - B[4 * k + 3] * pc[b];
             }
-            double Rp[9], R[9], tr = 0;
+            double Rp[9], R[9];
             int p = f->parent[j];
-            if (p >= 0) rot_of(M + 16 * p, Rp);
-            else for (int k = 0; k < 9; k++) Rp[k] = k % 4 == 0;
+            if (p >= 0 && f->supported[p]) {   /* already rigid */
+                for (int k = 0; k < 9; k++) Rp[k] = A[12 * p + 4 * (k / 3) + k % 3];
+            } else if (p >= 0) {
+                memcpy(Rp, f->Rfixed + 9 * p, sizeof Rp);
+            } else {
+                for (int k = 0; k < 9; k++) Rp[k] = k % 4 == 0;
+            }
             for (int k = 0; k < 9; k += 4) tr += fabs(H[k]);
             for (int k = 0; k < 9; k++) H[k] += PRIOR * tr * Rp[k];
+            /* Scaled to unit determinant (the rotation is the same), the
+             * polar iteration starts near its fixed point: H's scale is
+             * that of the normalised moments, ~1e-4 for a hand. */
+            double d = cbrt(fabs(det3(H)));
+            if (d > 0)
+                for (int k = 0; k < 9; k++) H[k] /= d;
             mimic_polar_rotation(H, R);
             /* the placement: the rotation about the centroids */
-            set_rigid(M + 16 * j, R, pc, qc);
-            /* keep pred current for the next joints of this sweep: what the
-             * others predict (y − w q) plus this joint's new share */
-            for (int e = f->jstart[j]; e < f->jstart[j + 1]; e++) {
-                int r = f->jrow[e];
-                double w = f->vweight[f->jentry[e]], mine[3];
-                const float *y = frame + 3 * (size_t)f->raw[r];
-                apply34(M + 16 * j, f->rest + 3 * (size_t)r, mine);
-                for (int k = 0; k < 3; k++) pred[3 * (size_t)r + k] = y[k] - w * f->q[3 * (size_t)e + k] + w * mine[k];
-            }
+            double old[12], change = 0;
+            memcpy(old, A + 12 * j, sizeof old);
+            set_rigid34(A + 12 * j, R, pc, qc);
+            for (int k = 0; k < 12; k++) change = fmax(change, fabs(A[12 * j + k] - old[k]));
+            if (!(change >= RIGID_TOL)) continue;
+            moved = 1;
+            for (int g = f->gstart[j]; g < f->gstart[j + 1]; g++) stale[f->gjoint[g]] = f->supported[f->gjoint[g]] && f->sw[f->gjoint[g]] > 0;
+            for (int c = j + 1; c < nj; c++)
+                if (f->parent[c] == j) stale[c] = f->supported[c] && f->sw[c] > 0;
         }
+        if (!moved) break;
+    }
+    /* Back to model space: x = c + h A ((p − c)/h, 1) = L p + (c − L c + h t). */
+    for (int j = 0; j < nj; j++) {
+        double *o = M + 16 * (size_t)j;
+        const double *Aj = A + 12 * (size_t)j;
+        for (int k = 0; k < 3; k++) {
+            double t = f->c[k] + f->h * Aj[4 * k + 3];
+            for (int q = 0; q < 3; q++) {
+                o[4 * k + q] = Aj[4 * k + q];
+                t -= Aj[4 * k + q] * f->c[q];
+            }
+            o[4 * k + 3] = t;
+        }
+        o[12] = o[13] = o[14] = 0;
+        o[15] = 1;
     }
     /* Unsupported joints, parents first. */
     for (int j = 0; j < nj; j++) {
@@ -347,35 +425,33 @@ static void rigid_refine(mimic_skin_fit *f, const float *frame, double *M)
 void mimic_skin_fit_frame(mimic_skin_fit *f, const float *frame, double *M)
 {
     size_t dim = 4 * (size_t)f->nj;
-    memset(f->rhs, 0, dim * 3 * sizeof(double));
+    double *Y = f->rhs, *X = f->rhs + dim * 3;
+    memset(Y, 0, dim * 3 * sizeof(double));
     for (int r = 0; r < f->n; r++) {
         const float *v = frame + 3 * (size_t)f->raw[r];
         double y[3];
         for (int k = 0; k < 3; k++) y[k] = (v[k] - f->c[k]) / f->h;
-        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++)
+        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
+            double *o = Y + 12 * (size_t)f->vjoint[a];
+            const double *cf = f->vcoef + 4 * (size_t)a;
             for (int p = 0; p < 4; p++)
-                for (int k = 0; k < 3; k++) f->rhs[(4 * (size_t)f->vjoint[a] + p) * 3 + k] += f->vcoef[4 * a + p] * y[k];
+                for (int k = 0; k < 3; k++) o[3 * p + k] += cf[p] * y[k];
+        }
     }
-    /* Roots: λ‖M_j − I‖² puts λ·I's columns on the right-hand side. */
+    /* X (column-major, dim × 3) = Y + λ·I's columns at the roots (their
+     * λ‖M_j − I‖²), then N⁻¹ X by the two triangular solves. */
+    for (size_t i = 0; i < dim; i++)
+        for (int k = 0; k < 3; k++) X[k * dim + i] = Y[3 * i + k];
     for (int j = 0; j < f->nj; j++)
         if (f->parent[j] < 0)
-            for (int k = 0; k < 3; k++) f->rhs[(4 * (size_t)j + k) * 3 + k] += f->lam;
-    LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', (lapack_int)dim, 3, f->N, (lapack_int)dim, f->rhs, 3);
-    /* Normalised M' (rows k: x'_k = Σ_p M'[p][k] p'_p) back to model space:
-     * x = c + h M'ᵀ((p − c)/h, 1). */
-    for (int j = 0; j < f->nj; j++) {
-        double *o = M + 16 * (size_t)j;
-        const double *x = f->rhs + 12 * (size_t)j;   /* 4 rows (p) × 3 cols (k) */
-        for (int k = 0; k < 3; k++) {
-            double t = f->c[k] + f->h * x[3 * 3 + k];
-            for (int p = 0; p < 3; p++) {
-                o[4 * k + p] = x[3 * p + k];
-                t -= x[3 * p + k] * f->c[p];
-            }
-            o[4 * k + 3] = t;
-        }
-        o[12] = o[13] = o[14] = 0;
-        o[15] = 1;
+            for (int k = 0; k < 3; k++) X[k * dim + 4 * (size_t)j + k] += f->lam;
+    for (int k = 0; k < 3; k++) {
+        cblas_dtrsv(CblasColMajor, CblasLower, CblasNoTrans, CblasNonUnit, (int)dim, f->N, (int)dim, X + k * dim, 1);
+        cblas_dtrsv(CblasColMajor, CblasLower, CblasTrans, CblasNonUnit, (int)dim, f->N, (int)dim, X + k * dim, 1);
     }
-    rigid_refine(f, frame, M);
+    /* Normalised A_j (rows k: x'_k = Σ_p X[4j + p][k] p'_p). */
+    for (int j = 0; j < f->nj; j++)
+        for (int k = 0; k < 3; k++)
+            for (int p = 0; p < 4; p++) f->A[12 * j + 4 * k + p] = X[k * dim + 4 * (size_t)j + p];
+    rigid_refine(f, Y, M);
 }

@@ -16,19 +16,24 @@ typedef struct mimic_skin_fit {
     double *vcoef;      /* weight · (normalised rest position, 1): 4 per entry */
     int *raw;           /* n: the raw vertex each row reads */
     double *N;          /* 4nj × 4nj Cholesky factor of the normal matrix */
-    double *rhs;        /* 4nj × 3 scratch */
+    double *rhs;        /* a frame's moments Σ w (p', 1) y'ᵀ (4nj × 3), then the
+                           affine solve (column-major 4nj × 3) */
     double c[3], h;     /* normalisation: p' = (p - c) / h */
     unsigned char *supported;   /* nj: 1 if the joint moves four vertices or more */
     int *parent;        /* nj parents (roots -1) */
     double lam;         /* coupling weight */
-    /* the rigid refinement (model space) */
-    double *rest;       /* n×3 rest positions of the rows */
-    double *pred;       /* n×3 scratch: the rows as the transforms skin them */
-    double *vweight;    /* the weight of each entry */
-    int *jstart, *jrow, *jentry;   /* per joint (CSC): its rows and entries */
-    double *q;          /* per entry ×3 scratch */
-    double *centre;     /* nj×3 weighted centroid of each joint's rows */
+    /* The rigid refinement works on moments (normalised coordinates), so a
+     * sweep costs per pair of joints that share vertices, not per vertex. */
+    int *gstart, *gjoint;   /* per joint (CSR): the other joints sharing its vertices */
+    double *G;          /* 16 per pair (j, a): Σ w_j w_a (p', 1)(p', 1)ᵀ */
+    double *sw;         /* nj: Σ w_j² */
+    double *centre;     /* nj×3: Σ w_j² p' / Σ w_j² */
+    double *A;          /* nj×12 scratch: normalised 3×4 transforms */
+    double *Rfixed;     /* nj×9 scratch: rotations of the unsupported joints' fits */
+    unsigned char *stale;   /* nj scratch: joints to solve again */
     double *joint0;     /* nj×3 rest joint positions */
+    int sweeps;         /* rigid sweeps the last frame took */
+    int shared;         /* 1: a copy sharing another fit's data (own scratch) */
 } mimic_skin_fit;
 
 /* Prepares the fit for one mesh and skin.
@@ -46,6 +51,11 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
 /* One frame (nv×3 float, raw order) → M (nj×16 row-major 4×4, model space:
  * frame ≈ Σ w M_j rest). */
 void mimic_skin_fit_frame(mimic_skin_fit *f, const float *frame, double *M);
+
+/* A second fit over f's prepared data with scratch of its own, so that two
+ * threads can read frames at once; f must outlive it. Free both with
+ * mimic_skin_fit_free (the copy frees only its scratch). */
+mimic_result mimic_skin_fit_share(mimic_skin_fit *copy, const mimic_skin_fit *f, mimic_error *err);
 
 void mimic_skin_fit_free(mimic_skin_fit *f);
 #endif

@@ -2,6 +2,7 @@
 #include "rig/skinned.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -44,10 +45,14 @@ void mimic_skinned_free(mimic_skinned *sk)
 {
     mimic_skin_free(&sk->own[0]);
     mimic_skin_free(&sk->own[1]);
-    mimic_skin_fit_free(&sk->fit);
-    mimic_pose_transfer_free(&sk->pt);
-    free(sk->Ms);
-    free(sk->Mt);
+    for (int l = 1; l >= 0; l--) {   /* lane 1 shares lane 0's fit */
+        mimic_skin_fit_free(&sk->lane[l].fit);
+        mimic_pose_transfer_free(&sk->lane[l].pt);
+        free(sk->lane[l].Ms);
+        free(sk->lane[l].Mt);
+    }
+    free(sk->row);
+    free(sk->copy);
     free(sk->calib_t);
     if (sk->corr) mimic_correction_free(sk->corr);
     free(sk->corr);
@@ -119,6 +124,96 @@ static mimic_result side_skin(mimic_skinned *sk, int s, const mimic_character *c
     return MIMIC_OK;
 }
 
+/* The target's rows: one per welded vertex, unless its raw copies carry
+ * different weights (each distinct list gets a row of its own). */
+static mimic_result target_rows(mimic_skinned *sk, mimic_error *err)
+{
+    const mimic_mesh *m = &sk->tgt->mesh;
+    const mimic_skin *w = sk->skin[1];
+    int *first = mimic_calloc((size_t)m->nwelded + 1, sizeof(int));
+    sk->row = mimic_calloc((size_t)m->nv + 1, sizeof(int));
+    sk->copy = mimic_calloc(2 * (size_t)m->nv + 1, sizeof(int));
+    if (!first || !sk->row || !sk->copy) {
+        free(first);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (int i = 0; i < m->nwelded; i++) first[i] = -1;
+    for (int i = 0; i < m->nv; i++) {
+        int f = first[m->weld[i]], same = f >= 0;
+        if (same) {
+            int a = w->start[f], b = w->start[i], n = w->start[f + 1] - a;
+            same = n == w->start[i + 1] - b;
+            for (int e = 0; same && e < n; e++)
+                same = w->joint[a + e] == w->joint[b + e] && w->weight[a + e] == w->weight[b + e];
+        }
+        if (same) {
+            sk->copy[2 * sk->ncopy] = i;
+            sk->copy[2 * sk->ncopy++ + 1] = f;
+        } else {
+            if (f < 0) first[m->weld[i]] = i;
+            sk->row[sk->nrow++] = i;
+        }
+    }
+    free(first);
+    return MIMIC_OK;
+}
+
+/* Linear blend skinning of the target's rows [lo, hi) (mimic_lbs's
+ * arithmetic, so the same floats). */
+static void skin_rows(const mimic_skinned *sk, const double *M, float *out, int lo, int hi)
+{
+    const double *v = sk->tgt->mesh.v;
+    const mimic_skin *skin = sk->skin[1];
+    for (int r = lo; r < hi; r++) {
+        int i = sk->row[r];
+        const double *p = v + 3 * (size_t)i;
+        double acc[3] = {0, 0, 0}, ws = 0;
+        for (int e = skin->start[i]; e < skin->start[i + 1]; e++) {
+            const double *T = M + 16 * (size_t)skin->joint[e];
+            double w = skin->weight[e];
+            ws += w;
+            for (int k = 0; k < 3; k++) acc[k] += w * (T[4 * k] * p[0] + T[4 * k + 1] * p[1] + T[4 * k + 2] * p[2] + T[4 * k + 3]);
+        }
+        for (int k = 0; k < 3; k++) out[3 * (size_t)i + k] = (float)(ws > 0 ? acc[k] + (1 - ws) * p[k] : p[k]);
+    }
+}
+
+typedef struct rows_job {
+    const mimic_skinned *sk;
+    const double *M;
+    float *out;
+    int lo, hi;
+} rows_job;
+
+static void *rows_run(void *arg)
+{
+    rows_job *j = arg;
+    skin_rows(j->sk, j->M, j->out, j->lo, j->hi);
+    return NULL;
+}
+
+/* Below this many rows a second thread costs more than it saves. */
+#define SPLIT_ROWS 32768
+
+/* The target skinned by M (target joints ×16) into out (raw nv×3); split:
+ * over two threads when it has rows enough. */
+static void skin_target(const mimic_skinned *sk, const double *M, float *out, int split)
+{
+    if (split && sk->nrow >= SPLIT_ROWS) {
+        int h = sk->nrow / 2;
+        rows_job job = {sk, M, out, h, sk->nrow};
+        pthread_t tid;
+        int started = pthread_create(&tid, NULL, rows_run, &job) == 0;
+        skin_rows(sk, M, out, 0, h);
+        if (started) pthread_join(tid, NULL);
+        else skin_rows(sk, M, out, h, sk->nrow);
+    } else {
+        skin_rows(sk, M, out, 0, sk->nrow);
+    }
+    for (int c = 0; c < sk->ncopy; c++)
+        memcpy(out + 3 * (size_t)sk->copy[2 * c], out + 3 * (size_t)sk->copy[2 * c + 1], 3 * sizeof(float));
+}
+
 /* Height of p along the character's up direction (its sign included). */
 static double up_coord(const double *p, mimic_up up) { return mimic_up_sign(up) * p[mimic_up_axis(up)]; }
 
@@ -133,11 +228,16 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     sk->tgt = tgt;
     int ms = src->skel.njoints, mt = tgt->skel.njoints;
     double *sj = mimic_calloc(3 * (size_t)ms, sizeof(double)), *tj = mimic_calloc(3 * (size_t)mt, sizeof(double));
-    sk->Ms = mimic_calloc(16 * (size_t)ms, sizeof(double));
-    sk->Mt = mimic_calloc(16 * (size_t)mt, sizeof(double));
+    sk->nlanes = threads >= 2 ? 2 : 1;
+    int lanes_ok = 1;
+    for (int l = 0; l < sk->nlanes; l++) {
+        sk->lane[l].Ms = mimic_calloc(16 * (size_t)ms, sizeof(double));
+        sk->lane[l].Mt = mimic_calloc(16 * (size_t)mt, sizeof(double));
+        lanes_ok = lanes_ok && sk->lane[l].Ms && sk->lane[l].Mt;
+    }
     sk->calib_t = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(double));
     mimic_result r = MIMIC_OK;
-    if (!sj || !tj || !sk->Ms || !sk->Mt || !sk->calib_t) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (!sj || !tj || !lanes_ok || !sk->calib_t) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     if (!r) r = side_skin(sk, 0, src, o->source_weights, threads, &info->source_auto_skin, err);
     if (!r) r = side_skin(sk, 1, tgt, o->target_weights, threads, &info->target_auto_skin, err);
     const mimic_anim *mo = o->source_motion;
@@ -147,7 +247,9 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
                               o->refine_iterations ? o->refine_iterations : 2, err);
         info->source_refined = !r;
     }
-    if (!r) r = mimic_skin_fit_prepare(&sk->fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);
+    if (!r) r = mimic_skin_fit_prepare(&sk->lane[0].fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);
+    if (!r && sk->nlanes > 1) r = mimic_skin_fit_share(&sk->lane[1].fit, &sk->lane[0].fit, err);
+    if (!r) r = target_rows(sk, err);
     if (r) goto done;
     for (int j = 0; j < ms; j++) memcpy(sj + 3 * j, src->skel.joints[j].pos, 3 * sizeof(double));
     for (int j = 0; j < mt; j++) memcpy(tj + 3 * j, tgt->skel.joints[j].pos, 3 * sizeof(double));
@@ -174,21 +276,24 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
     double hs = sr >= 0 ? up_coord(sj + 3 * sr, src->up) - sfl : 0;
     double ht = tr >= 0 ? up_coord(tj + 3 * tr, tgt->up) - tfl : 0;
     double scale = hs > 0 && ht > 0 ? ht / hs : 1;
-    if ((r = mimic_pose_transfer_prepare(&sk->pt, &src->skel, sj, &tgt->skel, tj, match, C, scale, err)))
-        goto done;
-    info->pose_disagreement_deg = sk->pt.max_disagreement_deg;
-    info->pose_aligned_deg = sk->pt.aligned_disagreement_deg;
+    /* One transfer per lane: it keeps a frame's scratch. */
+    for (int l = 0; l < sk->nlanes; l++)
+        if ((r = mimic_pose_transfer_prepare(&sk->lane[l].pt, &src->skel, sj, &tgt->skel, tj, match, C, scale, err)))
+            goto done;
+    mimic_skinned_lane *L = &sk->lane[0];
+    info->pose_disagreement_deg = L->pt.max_disagreement_deg;
+    info->pose_aligned_deg = L->pt.aligned_disagreement_deg;
     /* The target's calibration pose: its rest re-posed onto the source's
      * (the transfer of the source's rest). */
     for (int j = 0; j < ms; j++)
-        for (int q = 0; q < 16; q++) sk->Ms[16 * j + q] = q % 5 == 0;
-    mimic_pose_transfer_apply(&sk->pt, sk->Ms, sk->Mt);
+        for (int q = 0; q < 16; q++) L->Ms[16 * j + q] = q % 5 == 0;
+    mimic_pose_transfer_apply(&L->pt, L->Ms, L->Mt);
     float *tmp = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(float));
     if (!tmp) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    mimic_lbs(tgt->mesh.v, tgt->mesh.nv, sk->skin[1], sk->Mt, tmp);
+    skin_target(sk, L->Mt, tmp, 1);
     for (size_t i = 0; i < 3 * (size_t)tgt->mesh.nv; i++) sk->calib_t[i] = tmp[i];
     free(tmp);
     if (o->contact && !o->no_context && !(o->w_contact < 0)) {
@@ -205,13 +310,60 @@ done:
     return r;
 }
 
+/* One source frame on one lane (fit, transfer, skinning; no contact). */
+static void lane_frame(mimic_skinned *sk, mimic_skinned_lane *L, const float *src_frame, float *tgt_out,
+                       float *fit_out, int split)
+{
+    mimic_skin_fit_frame(&L->fit, src_frame, L->Ms);
+    if (fit_out) mimic_lbs(sk->src->mesh.v, sk->src->mesh.nv, sk->skin[0], L->Ms, fit_out);
+    if (!tgt_out) return;
+    mimic_pose_transfer_apply(&L->pt, L->Ms, L->Mt);
+    skin_target(sk, L->Mt, tgt_out, split);
+}
+
 mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out,
                                  float *fit_out, mimic_error *err)
 {
-    mimic_skin_fit_frame(&sk->fit, src_frame, sk->Ms);
-    if (fit_out) mimic_lbs(sk->src->mesh.v, sk->src->mesh.nv, sk->skin[0], sk->Ms, fit_out);
-    if (!tgt_out) return MIMIC_OK;
-    mimic_pose_transfer_apply(&sk->pt, sk->Ms, sk->Mt);
-    mimic_lbs(sk->tgt->mesh.v, sk->tgt->mesh.nv, sk->skin[1], sk->Mt, tgt_out);
-    return sk->corr ? mimic_correction_frame(sk->corr, tgt_out, err) : MIMIC_OK;
+    lane_frame(sk, &sk->lane[0], src_frame, tgt_out, fit_out, sk->nlanes > 1);
+    return tgt_out && sk->corr ? mimic_correction_frame(sk->corr, tgt_out, err) : MIMIC_OK;
+}
+
+typedef struct frames_job {
+    mimic_skinned *sk;
+    mimic_skinned_lane *lane;
+    int n;
+    const float *src;
+    float *out;
+} frames_job;
+
+static void *frames_run(void *arg)
+{
+    frames_job *j = arg;
+    size_t ns = 3 * (size_t)j->sk->src->mesh.nv, nt = 3 * (size_t)j->sk->tgt->mesh.nv;
+    for (int f = 0; f < j->n; f++) lane_frame(j->sk, j->lane, j->src + (size_t)f * ns, j->out + (size_t)f * nt, NULL, 0);
+    return NULL;
+}
+
+mimic_result mimic_skinned_frames(mimic_skinned *sk, int n, const float *src_frames, float *tgt_out,
+                                  mimic_error *err)
+{
+    size_t ns = 3 * (size_t)sk->src->mesh.nv, nt = 3 * (size_t)sk->tgt->mesh.nv;
+    /* The contact response carries state from frame to frame: in order. */
+    if (sk->corr || sk->nlanes < 2 || n < 2) {
+        for (int f = 0; f < n; f++) {
+            mimic_result r = mimic_skinned_frame(sk, src_frames + (size_t)f * ns, tgt_out + (size_t)f * nt, NULL, err);
+            if (r) return r;
+        }
+        return MIMIC_OK;
+    }
+    /* Frames are independent: the second half on a second thread. */
+    int h = n / 2;
+    frames_job jobs[2] = {{sk, &sk->lane[0], h, src_frames, tgt_out},
+                          {sk, &sk->lane[1], n - h, src_frames + (size_t)h * ns, tgt_out + (size_t)h * nt}};
+    pthread_t tid;
+    int started = pthread_create(&tid, NULL, frames_run, &jobs[1]) == 0;
+    frames_run(&jobs[0]);
+    if (started) pthread_join(tid, NULL);
+    else frames_run(&jobs[1]);
+    return MIMIC_OK;
 }

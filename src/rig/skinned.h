@@ -12,13 +12,22 @@
 #include "rig/skin_fit.h"
 #include "synthesis/correction.h"
 
+/* What one thread needs to turn a source frame into a target frame. */
+typedef struct mimic_skinned_lane {
+    mimic_skin_fit fit;
+    mimic_pose_transfer pt;
+    double *Ms, *Mt;            /* a frame's source and target transforms */
+} mimic_skinned_lane;
+
 typedef struct mimic_skinned {
     const mimic_character *src, *tgt;
     mimic_skin own[2];          /* automatic weights of a side without a rig */
     const mimic_skin *skin[2];  /* the weights used: the rig's or own[] */
-    mimic_skin_fit fit;
-    mimic_pose_transfer pt;
-    double *Ms, *Mt;            /* a frame's source and target transforms */
+    mimic_skinned_lane lane[2]; /* lane[1]: the second thread's (batches) */
+    int nlanes;
+    /* The target is skinned once per distinct (welded position, weights):
+     * row r is raw vertex row[r]; raw vertex copy[2i] takes copy[2i+1]'s. */
+    int nrow, ncopy, *row, *copy;
     double *calib_t;            /* target rest re-posed to the source's rest (nv×3) */
     mimic_correction *corr;     /* the contact response (NULL: off) */
 } mimic_skinned;
@@ -38,6 +47,12 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
  * come in order (synthesis/correction.h). */
 mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out,
                                  float *fit_out, mimic_error *err);
+
+/* n source frames (n × source nv×3) → n target frames (n × target nv×3),
+ * as n calls of mimic_skinned_frame would give them (bit for bit), over two
+ * threads when the skinned method was created with two or more. */
+mimic_result mimic_skinned_frames(mimic_skinned *sk, int n, const float *src_frames, float *tgt_out,
+                                  mimic_error *err);
 
 void mimic_skinned_free(mimic_skinned *sk);
 

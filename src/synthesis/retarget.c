@@ -735,13 +735,18 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
 {
     if (rt->analysis_only) return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: analysis only");
     if (n <= 0) return MIMIC_OK;
-    if (rt->sk) {
+    if (rt->sk) {   /* the skinned method: frames over two threads */
         size_t ns = 3 * (size_t)rt->src->mesh.nv, nt = 3 * (size_t)rt->tgt->mesh.nv;
-        for (int f = 0; f < n; f++) {
-            mimic_result r = mimic_retarget_frame(rt, src_frames + (size_t)f * ns, tgt_out + (size_t)f * nt,
-                                                  NULL, err);
-            if (r) return r;
-        }
+        if (!mimic_all_finite_f(src_frames, (size_t)n * ns))
+            return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
+        double t0 = now_s();
+        mimic_result r = mimic_skinned_frames(rt->sk, n, src_frames, tgt_out, err);
+        rt->info.frames += n;
+        rt->info.synthesis_s += now_s() - t0;
+        if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+        if (r) return r;
+        if (!mimic_all_finite_f(tgt_out, (size_t)n * nt))
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");
         return MIMIC_OK;
     }
     size_t nw = (size_t)rt->syn.nb * 3;
