@@ -102,10 +102,20 @@ demo:
 	@$(MAKE) --no-print-directory all
 	@scripts/demo.sh
 
+# bench_mimic, then Blender's deformers on the same meshes (bench/peers.py)
+# beside its numbers; the peers are skipped, saying why, without Blender.
 bench:
 	@scripts/deps.sh demo && scripts/fetch-data.sh
 	@$(MAKE) --no-print-directory $(BUILD)/bench_mimic
-	@$(BUILD)/bench_mimic
+	@rm -rf $(BUILD)/bench && mkdir -p $(BUILD)/bench
+	@$(BUILD)/bench_mimic --export $(BUILD)/bench
+	@if ! command -v blender >/dev/null; then \
+	  echo "bench peers: skipped, blender is not installed (scripts/deps.sh interop installs it)"; \
+	else \
+	  out=$$(blender -b --factory-startup --python-exit-code 1 -P bench/peers.py -- $(BUILD)/bench 2>&1); rc=$$?; \
+	  printf '%s\n' "$$out" | grep -E '^(bench |peer|surface_deform|armature_auto)'; \
+	  [ $$rc -eq 0 ] || { printf '%s\n' "$$out" | tail -n 20; exit 1; }; \
+	fi
 $(BUILD)/bench_mimic: bench/bench.c bench/refine.c bench/refine.h $(BUILD)/libmimic.a
 	@echo "  LD  $@"
 	@$(CC) $(CFLAGS) -o $@ bench/bench.c bench/refine.c $(BUILD)/libmimic.a $(LDLIBS)
