@@ -19,12 +19,12 @@
 /* The rigid refinement: block Gauss-Seidel sweeps, each joint in turn the
  * rigid transform that best explains what the other joints leave of its
  * vertices, until no normalised matrix entry moves by more than RIGID_TOL
- * in a sweep (at most RIGID_SWEEPS). On snoutx10k's taunt (rigged frames)
- * the largest matrix error of a supported joint was 2.8e-4 after 0 sweeps,
- * 1.0e-6 after 3, 2e-7 after 20 (but 1.3e-3 for a finger after 3, 2e-6
- * after 20). A sweep costs per pair of joints sharing vertices (moments),
- * not per vertex, so running to convergence is cheap. */
-#define RIGID_TOL 1e-9
+ * in a sweep (at most RIGID_SWEEPS). A sweep costs per pair of joints
+ * sharing vertices (moments), not per vertex. On snoutx10k's rigged frames
+ * (taunt, forward; 20 frames each) the largest matrix error of a supported
+ * joint is 4.7e-6 with 1e-7 (16 sweeps) as with 1e-9 (24), against 1.7e-4
+ * for 8 fixed sweeps; 1e-7 of the height is far below a float's frame. */
+#define RIGID_TOL 1e-7
 #define RIGID_SWEEPS 200
 /* Pull of a joint's rotation towards its parent's, relative to the trace of
  * its vertices' covariance: decides only what they leave undetermined (the
@@ -71,6 +71,10 @@ void mimic_skin_fit_free(mimic_skin_fit *f)
     free(f->vjoint);
     free(f->vcoef);
     free(f->raw);
+    free(f->jstart);
+    free(f->jraw);
+    free(f->jcoef);
+    free(f->jsum);
     free(f->N);
     free(f->supported);
     free(f->parent);
@@ -159,6 +163,28 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     for (int j = 0; j < nj; j++) memcpy(f->joint0 + 3 * j, s->joints[j].pos, 3 * sizeof(double));
+    f->jstart = mimic_calloc((size_t)nj + 1, sizeof(int));
+    f->jraw = mimic_calloc(e + 1, sizeof(int));
+    f->jcoef = mimic_calloc(4 * e + 1, sizeof(double));
+    f->jsum = mimic_calloc(4 * (size_t)nj, sizeof(double));
+    int *fill = mimic_calloc((size_t)nj, sizeof(int));
+    if (!f->jstart || !f->jraw || !f->jcoef || !f->jsum || !fill) {
+        free(count), free(adj), free(fill);
+        mimic_skin_fit_free(f);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (size_t a = 0; a < e; a++) f->jstart[f->vjoint[a] + 1]++;
+    for (int j = 0; j < nj; j++) f->jstart[j + 1] += f->jstart[j];
+    for (int r = 0; r < n; r++)
+        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
+            int j = f->vjoint[a], k = f->jstart[j] + fill[j]++;
+            f->jraw[k] = 3 * f->raw[r];
+            for (int p = 0; p < 4; p++) {
+                f->jcoef[4 * (size_t)k + p] = f->vcoef[4 * (size_t)a + p];
+                f->jsum[4 * j + p] += f->vcoef[4 * (size_t)a + p];
+            }
+        }
+    free(fill);
     /* The pairs of joints that share a vertex, and their moments. */
     for (int r = 0; r < n; r++)
         for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++)
@@ -426,17 +452,23 @@ void mimic_skin_fit_frame(mimic_skin_fit *f, const float *frame, double *M)
 {
     size_t dim = 4 * (size_t)f->nj;
     double *Y = f->rhs, *X = f->rhs + dim * 3;
-    memset(Y, 0, dim * 3 * sizeof(double));
-    for (int r = 0; r < f->n; r++) {
-        const float *v = frame + 3 * (size_t)f->raw[r];
-        double y[3];
-        for (int k = 0; k < 3; k++) y[k] = (v[k] - f->c[k]) / f->h;
-        for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
-            double *o = Y + 12 * (size_t)f->vjoint[a];
-            const double *cf = f->vcoef + 4 * (size_t)a;
-            for (int p = 0; p < 4; p++)
-                for (int k = 0; k < 3; k++) o[3 * p + k] += cf[p] * y[k];
+    /* Y_j[p][k] = Σ c_p (y_k − c_k)/h over joint j's entries, accumulated
+     * on the raw floats and centred after. */
+    for (int j = 0; j < f->nj; j++) {
+        /* twelve named sums, so that they stay in registers */
+        double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0, a6 = 0, a7 = 0, a8 = 0, a9 = 0, a10 = 0, a11 = 0;
+        for (int e = f->jstart[j]; e < f->jstart[j + 1]; e++) {
+            const float *v = frame + f->jraw[e];
+            const double *cf = f->jcoef + 4 * (size_t)e, y0 = v[0], y1 = v[1], y2 = v[2];
+            a0 += cf[0] * y0, a1 += cf[0] * y1, a2 += cf[0] * y2;
+            a3 += cf[1] * y0, a4 += cf[1] * y1, a5 += cf[1] * y2;
+            a6 += cf[2] * y0, a7 += cf[2] * y1, a8 += cf[2] * y2;
+            a9 += cf[3] * y0, a10 += cf[3] * y1, a11 += cf[3] * y2;
         }
+        const double acc[12] = {a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11};
+        for (int p = 0; p < 4; p++)
+            for (int k = 0; k < 3; k++)
+                Y[12 * (size_t)j + 3 * p + k] = (acc[3 * p + k] - f->jsum[4 * j + p] * f->c[k]) / f->h;
     }
     /* X (column-major, dim × 3) = Y + λ·I's columns at the roots (their
      * λ‖M_j − I‖²), then N⁻¹ X by the two triangular solves. */

@@ -15,6 +15,11 @@ typedef struct mimic_skin_fit {
     int *vjoint;        /* joint of each entry */
     double *vcoef;      /* weight · (normalised rest position, 1): 4 per entry */
     int *raw;           /* n: the raw vertex each row reads */
+    /* the same entries by joint, for a frame's moments */
+    int *jstart;        /* nj+1 */
+    int *jraw;          /* per entry: 3 × the raw vertex it reads */
+    double *jcoef;      /* per entry: 4 coefficients, as vcoef */
+    double *jsum;       /* nj×4: Σ of each joint's coefficients */
     double *N;          /* 4nj × 4nj Cholesky factor of the normal matrix */
     double *rhs;        /* a frame's moments Σ w (p', 1) y'ᵀ (4nj × 3), then the
                            affine solve (column-major 4nj × 3) */

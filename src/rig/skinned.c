@@ -53,6 +53,10 @@ void mimic_skinned_free(mimic_skinned *sk)
     }
     free(sk->row);
     free(sk->copy);
+    free(sk->rstart);
+    free(sk->rjoint);
+    free(sk->rpos);
+    free(sk->rweight);
     free(sk->calib_t);
     if (sk->corr) mimic_correction_free(sk->corr);
     free(sk->corr);
@@ -155,26 +159,47 @@ static mimic_result target_rows(mimic_skinned *sk, mimic_error *err)
         }
     }
     free(first);
+    /* The rows packed in their order, read straight through per frame. */
+    size_t ne = 0;
+    for (int r = 0; r < sk->nrow; r++) ne += (size_t)(w->start[sk->row[r] + 1] - w->start[sk->row[r]]);
+    sk->rstart = mimic_calloc((size_t)sk->nrow + 1, sizeof(int));
+    sk->rjoint = mimic_calloc(ne + 1, sizeof(int));
+    sk->rpos = mimic_calloc(3 * (size_t)sk->nrow + 1, sizeof(double));
+    sk->rweight = mimic_calloc(ne + 1, sizeof(double));
+    if (!sk->rstart || !sk->rjoint || !sk->rpos || !sk->rweight)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    for (int r = 0, e = 0; r < sk->nrow; r++) {
+        int i = sk->row[r];
+        memcpy(sk->rpos + 3 * (size_t)r, m->v + 3 * (size_t)i, 3 * sizeof(double));
+        for (int q = w->start[i]; q < w->start[i + 1]; q++, e++) {
+            sk->rjoint[e] = w->joint[q];
+            sk->rweight[e] = w->weight[q];
+        }
+        sk->rstart[r + 1] = e;
+    }
     return MIMIC_OK;
 }
 
-/* Linear blend skinning of the target's rows [lo, hi) (mimic_lbs's
- * arithmetic, so the same floats). */
+/* Linear blend skinning of the target's rows [lo, hi), as mimic_lbs
+ * (vertices with weights summing below 1 keep the rest of their position). */
 static void skin_rows(const mimic_skinned *sk, const double *M, float *out, int lo, int hi)
 {
-    const double *v = sk->tgt->mesh.v;
-    const mimic_skin *skin = sk->skin[1];
     for (int r = lo; r < hi; r++) {
-        int i = sk->row[r];
-        const double *p = v + 3 * (size_t)i;
-        double acc[3] = {0, 0, 0}, ws = 0;
-        for (int e = skin->start[i]; e < skin->start[i + 1]; e++) {
-            const double *T = M + 16 * (size_t)skin->joint[e];
-            double w = skin->weight[e];
+        const double *p = sk->rpos + 3 * (size_t)r;
+        double x = 0, y = 0, z = 0, ws = 0;   /* per influence: 12 products, in registers */
+        for (int e = sk->rstart[r]; e < sk->rstart[r + 1]; e++) {
+            const double *T = M + 16 * (size_t)sk->rjoint[e];
+            double w = sk->rweight[e];
             ws += w;
-            for (int k = 0; k < 3; k++) acc[k] += w * (T[4 * k] * p[0] + T[4 * k + 1] * p[1] + T[4 * k + 2] * p[2] + T[4 * k + 3]);
+            x += w * (T[0] * p[0] + T[1] * p[1] + T[2] * p[2] + T[3]);
+            y += w * (T[4] * p[0] + T[5] * p[1] + T[6] * p[2] + T[7]);
+            z += w * (T[8] * p[0] + T[9] * p[1] + T[10] * p[2] + T[11]);
         }
-        for (int k = 0; k < 3; k++) out[3 * (size_t)i + k] = (float)(ws > 0 ? acc[k] + (1 - ws) * p[k] : p[k]);
+        float *o = out + 3 * (size_t)sk->row[r];
+        double rest = ws > 0 ? 1 - ws : 1;
+        o[0] = (float)(x + rest * p[0]);
+        o[1] = (float)(y + rest * p[1]);
+        o[2] = (float)(z + rest * p[2]);
     }
 }
 

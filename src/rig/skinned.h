@@ -26,8 +26,10 @@ typedef struct mimic_skinned {
     mimic_skinned_lane lane[2]; /* lane[1]: the second thread's (batches) */
     int nlanes;
     /* The target is skinned once per distinct (welded position, weights):
-     * row r is raw vertex row[r]; raw vertex copy[2i] takes copy[2i+1]'s. */
-    int nrow, ncopy, *row, *copy;
+     * row r is raw vertex row[r], at rest rpos[3r…], weights rjoint/rweight
+     * [rstart[r], rstart[r+1]); raw vertex copy[2i] takes copy[2i+1]'s. */
+    int nrow, ncopy, *row, *copy, *rstart, *rjoint;
+    double *rpos, *rweight;
     double *calib_t;            /* target rest re-posed to the source's rest (nv×3) */
     mimic_correction *corr;     /* the contact response (NULL: off) */
 } mimic_skinned;
