@@ -1,0 +1,143 @@
+/* The skinned method's per-frame path (rig/skin_fit.c, rig/skinned.c): the
+ * rigid sweeps run to convergence on joint moments, the target is skinned
+ * once per welded vertex and copied to its raw copies, and batches run over
+ * two threads. snoutx10k and mrfixit share one rig, so a rigged frame has
+ * an exact answer. */
+#include "check.h"
+#include "rig/pose_transfer.h"
+#include "rig/skin_fit.h"
+#include "rig/skinned.h"
+
+static const char *snout(void) { return cube2_model("snoutx10k/snoutx10k.iqm"); }
+static const char *taunt(void) { return cube2_model("snoutx10k/taunt.md5anim.iqm"); }
+
+/* snoutx10k with taunt as its clips; 0 if the clip did not load. */
+static int load_snout_taunt(mimic_character *c)
+{
+    CHECK_OK(mimic_load(snout(), NULL, c, &e_));
+    CHECK_OK(mimic_load_iqm_clips(taunt(), &c->skel, &c->clips, &c->nclips, &e_));
+    return c->nclips > 0;
+}
+
+/* Rigged frames over the clip: the converged sweeps give the rig's own
+ * matrices back far closer than the 8 fixed sweeps did (1.7e-4), in a
+ * bounded number of sweeps; a shared copy of the fit reads the same. */
+TEST(sweeps_converge_to_the_rig)
+{
+    mimic_character c;
+    if (!load_snout_taunt(&c)) return;
+    int n = c.skel.njoints;
+    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
+    double *S = malloc(sizeof(double) * 16 * n), *M = malloc(sizeof(double) * 16 * n);
+    double *M2 = malloc(sizeof(double) * 16 * n), *g = malloc(sizeof(double) * 16 * n);
+    float *fr = malloc(sizeof(float) * 3 * c.mesh.nv);
+    mimic_skin_fit f, copy;
+    CHECK_OK(mimic_skin_fit_prepare(&f, &c.mesh, NULL, &c.skin, &c.skel, &e_));
+    CHECK_OK(mimic_skin_fit_share(&copy, &f, &e_));
+    double worst_rot = 0, worst_pos = 0;
+    int most = 0, same = 1;
+    for (int q = 0; q < 10; q++) {
+        double t = (q + 0.5) / 10 * c.clips[0].duration;
+        mimic_pose_globals(&c.skel, &c.clips[0], t, g);
+        for (int j = 0; j < n; j++) mimic_mat4_mul(S + 16 * j, g + 16 * j, c.skel.joints[j].inv_bind);
+        mimic_skin_positions(&c, g, fr);
+        mimic_skin_fit_frame(&f, fr, M);
+        mimic_skin_fit_frame(&copy, fr, M2);
+        same = same && !memcmp(M, M2, sizeof(double) * 16 * n);
+        most = f.sweeps > most ? f.sweeps : most;
+        for (int j = 0; j < n; j++) {
+            if (!f.supported[j]) continue;
+            for (int r = 0; r < 3; r++) {
+                for (int k = 0; k < 3; k++) worst_rot = fmax(worst_rot, fabs(S[16 * j + 4 * r + k] - M[16 * j + 4 * r + k]));
+                worst_pos = fmax(worst_pos, fabs(S[16 * j + 4 * r + 3] - M[16 * j + 4 * r + 3]) / h);
+            }
+        }
+    }
+    /* measured: 3.6e-6, 3.4e-6, at most 18 sweeps */
+    CHECK(worst_rot < 7e-6);
+    CHECK(worst_pos < 7e-6);
+    CHECK(most > 1 && most <= 30);
+    CHECK(same);
+    mimic_skin_fit_free(&copy);
+    mimic_skin_fit_free(&f);
+    free(S), free(M), free(M2), free(g), free(fr);
+    mimic_character_free(&c);
+}
+
+/* snoutx10k → mrfixit: the target skinned once per welded vertex is the
+ * target skinned vertex by vertex (mimic_lbs), and mrfixit's seams make
+ * fewer rows than raw vertices. */
+TEST(welded_rows_skin_every_raw_vertex)
+{
+    mimic_character s, t;
+    if (!load_snout_taunt(&s)) return;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    int ms = s.skel.njoints, *match = malloc(sizeof(int) * ms);
+    for (int j = 0; j < ms; j++) match[j] = mimic_skeleton_find(&t.skel, s.skel.joints[j].name);
+    mimic_anim a;
+    CHECK_OK(mimic_bake_clip(&s, &s.clips[0], 0, &a, &e_));
+    mimic_retarget_options o = {.threads = 2};
+    mimic_retarget_info info = {0};
+    mimic_skinned sk;
+    CHECK_OK(mimic_skinned_create(&sk, &s, &t, match, &o, &info, &e_));
+    CHECK(t.mesh.nwelded < t.mesh.nv);
+    CHECK(sk.nrow >= t.mesh.nwelded && sk.nrow < t.mesh.nv);
+    CHECK(sk.nrow + sk.ncopy == t.mesh.nv);
+    float *out = malloc(sizeof(float) * 3 * t.mesh.nv), *ref = malloc(sizeof(float) * 3 * t.mesh.nv);
+    double h = mimic_height(t.mesh.v, t.mesh.nv, t.up), worst = 0;
+    for (int f = 0; f < a.frames; f += 7) {
+        CHECK_OK(mimic_skinned_frame(&sk, a.pos + (size_t)f * 3 * a.nv, out, NULL, &e_));
+        mimic_lbs(t.mesh.v, t.mesh.nv, sk.skin[1], sk.lane[0].Mt, ref);
+        for (int i = 0; i < 3 * t.mesh.nv; i++) worst = fmax(worst, fabs(out[i] - ref[i]) / h);
+    }
+    CHECK(worst < 1e-6);   /* measured 0; float rounding allowed */
+    mimic_skinned_free(&sk);
+    free(out), free(ref), free(match);
+    mimic_anim_free(&a);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
+/* A batch over two threads gives the frames one call at a time gives, bit
+ * for bit, and counts them. */
+TEST(batch_over_two_threads_equals_stream)
+{
+    mimic_character s, t;
+    if (!load_snout_taunt(&s)) return;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    mimic_anim a;
+    CHECK_OK(mimic_bake_clip(&s, &s.clips[0], 0, &a, &e_));
+    mimic_retarget_options o = {.threads = 2};
+    mimic_retarget *rb = NULL, *rs = NULL;
+    CHECK_OK(mimic_retarget_create(&rb, &s, &t, &o, &e_));
+    CHECK_OK(mimic_retarget_create(&rs, &s, &t, &o, &e_));
+    if (!rb || !rs) return;
+    size_t nt = 3 * (size_t)t.mesh.nv;
+    float *batch = malloc(sizeof(float) * nt * a.frames), *one = malloc(sizeof(float) * nt * a.frames);
+    CHECK_OK(mimic_retarget_frames(rb, a.frames, a.pos, batch, &e_));
+    for (int f = 0; f < a.frames; f++)
+        CHECK_OK(mimic_retarget_frame(rs, a.pos + (size_t)f * 3 * a.nv, one + (size_t)f * nt, NULL, &e_));
+    CHECK(!memcmp(batch, one, sizeof(float) * nt * a.frames));
+    mimic_retarget_info ib, is;
+    mimic_retarget_get_info(rb, &ib);
+    mimic_retarget_get_info(rs, &is);
+    CHECK(ib.frames == a.frames && is.frames == a.frames);
+    /* and the frames move: a batch that wrote nothing would match too */
+    double spread = 0;
+    for (size_t i = 0; i < nt; i++) spread = fmax(spread, fabs(batch[i] - batch[(size_t)(a.frames / 2) * nt + i]));
+    CHECK(spread > 1e-3 * mimic_height(t.mesh.v, t.mesh.nv, t.up));
+    free(batch), free(one);
+    mimic_retarget_destroy(rb);
+    mimic_retarget_destroy(rs);
+    mimic_anim_free(&a);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
+int main(void)
+{
+    RUN(sweeps_converge_to_the_rig);
+    RUN(welded_rows_skin_every_raw_vertex);
+    RUN(batch_over_two_threads_equals_stream);
+    DONE("test_skinned_frames");
+}
