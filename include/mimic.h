@@ -257,6 +257,12 @@ typedef struct mimic_load_options {
 mimic_result mimic_load(const char *path, const mimic_load_options *opt,
                         mimic_character *out, mimic_error *err);
 
+/* Sets a loaded clip's sampling rate: fps (<= 0: its own, 30 when it has
+ * none) and frames = round(duration·fps)+1, as mimic_load does for every
+ * clip. A count over 2^26 (a duration read at another rate can be any size)
+ * is refused with MIMIC_ERR_INPUT, the clip unchanged. */
+mimic_result mimic_clip_set_fps(mimic_clip *c, double fps, mimic_error *err);
+
 /* Reads a vertex animation (.pc2, .mdd, .md2, or an OBJ directory) for a mesh
  * of nv raw vertices (nv <= 0: accept any count). */
 mimic_result mimic_load_anim(const char *path, int nv, double fps,
@@ -614,6 +620,67 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
                                    float *tgt_out, mimic_error *err);
 
 void mimic_retarget_destroy(mimic_retarget *rt);
+
+/* ------------------------------------------------------------------ pipeline */
+
+/* Progress of a long call: `done` of `total` steps of the work named by
+ * `label` (a method, a clip); called after each step, the last time with
+ * done == total. */
+typedef void (*mimic_progress_fn)(const char *label, int done, int total, void *user);
+
+/* Which motion of a character a program works on (mimic_motion_load). */
+typedef struct mimic_motion_options {
+    const char *clip;       /* a skeletal clip or vertex animation by name; NULL: the first */
+    const char *anim;       /* NULL: the character's own motions; a path ending in .iqm:
+                               the clips of an animation file on its rig
+                               (mimic_load_iqm_clips); any other: a vertex cache
+                               of its mesh (mimic_load_anim) */
+    double fps;             /* sampling rate of a skeletal clip (and of a cache);
+                               0: the clip's own (30 when it has none) */
+} mimic_motion_options;
+
+/* The selected motion of c (loaded with mimic_load, with opt->fps as its
+ * load option), baked to c->mesh.nv raw vertices a frame by linear blend
+ * skinning (mimic_bake_clip) or copied from a vertex animation. A character
+ * without any motion and no opt->anim gives one frame, its mesh ("rest", at
+ * opt->fps or 30). clip (may be NULL) receives a copy of the skeletal clip
+ * baked, with its rate and frame count (free with mimic_clip_free), or a
+ * zeroed clip (frames 0) when the motion is a vertex animation or the rest
+ * frame. On failure (MIMIC_ERR_INPUT: no mesh, no skeleton for an .iqm,
+ * no clip of that name, a bad file) out and clip are empty and err->side
+ * says which file is at fault: 0 the character's, 1 opt->anim. */
+mimic_result mimic_motion_load(const mimic_character *c, const mimic_motion_options *opt,
+                               mimic_anim *out, mimic_clip *clip, mimic_error *err);
+
+/* Appends the clips of an .iqm animation file on c's rig (bound by joint
+ * index and parent array, mimic_load_iqm_clips) to c->clips, each at fps as
+ * mimic_clip_set_fps sets it. On failure c is unchanged. */
+mimic_result mimic_character_add_clips(mimic_character *c, const char *iqm_path, double fps,
+                                       mimic_error *err);
+
+/* The whole motion at once: src (frames of the source mesh given to
+ * mimic_retarget_create) into out (allocated: the same frames, fps and name,
+ * the target's nv). batch: frames per mimic_retarget_frames call (<= 0: 16,
+ * the size `mimic retarget` uses); 1: frame by frame (mimic_retarget_frame,
+ * whose results the batched product matches to about 1e-7 of the height).
+ * progress (may be NULL) is called after each batch with label
+ * "retarget". On failure out is empty. */
+mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int batch,
+                                 mimic_progress_fn progress, void *user, mimic_anim *out,
+                                 mimic_error *err);
+
+/* 1 when tgt is on src's rig: the same joint count, names and parents, and
+ * tgt skinned (so a clip of src poses tgt as it poses src). */
+int mimic_same_rig(const mimic_character *src, const mimic_character *tgt);
+
+/* The exact answer of retargeting between characters on one rig: tgt
+ * skinned by src's clip (mimic_same_rig must hold), frames `first` ..
+ * first+frames-1 at fps (frame k at time k/fps), as mimic_bake_clip would
+ * give them. out: frames of tgt->mesh.nv. MIMIC_ERR_INPUT when the rigs
+ * differ or a pose is not finite. */
+mimic_result mimic_reference_anim(const mimic_character *src, const mimic_character *tgt,
+                                  const mimic_clip *clip, double fps, int first, int frames,
+                                  mimic_anim *out, mimic_error *err);
 
 /* ------------------------------------------------------------------ motion libraries */
 

@@ -130,56 +130,14 @@ static int load_motion(mimic_batch_worker *w, const mimic_batch_job *j, mimic_an
     mimic_character *c = &w->src;
     mimic_error e = {{0}};
     mimic_result r = MIMIC_OK;
-    const char *at = j->source;
-    if (j->anim[0]) {
-        at = j->anim;
-        char ext[16];
-        mimic_path_ext(j->anim, ext, sizeof ext);
-        if (strcmp(ext, "iqm")) {
-            r = mimic_load_anim(j->anim, c->mesh.nv, j->fps, a, &e);
-        } else if (!c->skel.njoints) {
-            at = j->source;
-            r = mimic_fail(&e, MIMIC_ERR_INPUT, "has no skeleton to play an .iqm animation");
-        } else {
-            mimic_clip *clips = NULL;
-            int n = 0, pick = 0;
-            r = mimic_load_iqm_clips(j->anim, &c->skel, &clips, &n, &e);
-            if (!r && n == 0) r = mimic_fail(&e, MIMIC_ERR_INPUT, "holds no animation");
-            if (!r && j->clip[0]) {
-                pick = -1;
-                for (int i = 0; i < n; i++)
-                    if (!strcmp(clips[i].name, j->clip)) pick = i;
-                if (pick < 0) r = mimic_fail(&e, MIMIC_ERR_INPUT, "no clip named '%s'", j->clip);
-            }
-            if (!r) {
-                if (j->fps > 0) clips[pick].fps = j->fps;
-                if (!(clips[pick].fps > 0)) clips[pick].fps = 30;
-                r = mimic_bake_clip(c, &clips[pick], 0, a, &e);
-            }
-            for (int i = 0; i < n; i++) mimic_clip_free(&clips[i]);
-            free(clips);
-        }
-    } else if (c->nclips + c->nanims == 0) {
+    const char *at = j->anim[0] ? j->anim : j->source;
+    if (!j->anim[0] && c->nclips + c->nanims == 0) {
         r = mimic_fail(&e, MIMIC_ERR_INPUT, "has no animation (give an anim)");
     } else {
-        int pick = 0;
-        if (j->clip[0]) {
-            pick = -1;
-            for (int i = 0; i < c->nclips + c->nanims && pick < 0; i++)
-                if (!strcmp(i < c->nclips ? c->clips[i].name : c->anims[i - c->nclips].name, j->clip)) pick = i;
-            if (pick < 0) r = mimic_fail(&e, MIMIC_ERR_INPUT, "no clip named '%s'", j->clip);
-        }
-        if (!r && pick < c->nclips) {
-            r = mimic_bake_clip(c, &c->clips[pick], 0, a, &e);
-        } else if (!r) {
-            const mimic_anim *s = &c->anims[pick - c->nclips];
-            r = mimic_anim_alloc(a, s->frames, s->nv, &e);
-            if (!r) {
-                memcpy(a->pos, s->pos, (size_t)s->frames * 3 * s->nv * sizeof(float));
-                a->fps = s->fps;
-                memcpy(a->name, s->name, sizeof a->name);
-            }
-        }
+        mimic_motion_options mo = {.clip = j->clip[0] ? j->clip : NULL, .anim = j->anim[0] ? j->anim : NULL,
+                                   .fps = j->fps};
+        r = mimic_motion_load(c, &mo, a, NULL, &e);
+        if (r && e.side == 0) at = j->source;
     }
     int fa = j->frame_a, fb = j->frame_b < 0 || j->frame_b > a->frames ? a->frames : j->frame_b;
     if (!r && fa >= fb)
@@ -283,16 +241,7 @@ void mimic_batch_job_run(mimic_batch_worker *w, const mimic_batch_job *j, mimic_
         res->calib_s = info.calib_s + w->weights_s;
         w->weights_s = 0;   /* counted once per pair */
     }
-    if ((r = mimic_anim_alloc(&out, a.frames, w->tgt.mesh.nv, &e))) {
-        fail(res, j->output, &e);
-        goto done;
-    }
-    out.fps = a.fps;
-    snprintf(out.name, sizeof out.name, "%s", a.name);
-    for (int k = 0; k < a.frames && !r; k += 16) {
-        int n = a.frames - k < 16 ? a.frames - k : 16;
-        r = mimic_retarget_frames(w->rt, n, a.pos + (size_t)k * 3 * a.nv, out.pos + (size_t)k * 3 * out.nv, &e);
-    }
+    r = mimic_retarget_anim(w->rt, &a, 0, NULL, NULL, &out, &e);
     if (r) {
         fail(res, j->source, &e);
         goto done;

@@ -32,6 +32,8 @@ extern int cli_quiet;
 /* Progress on stderr (frames done, rate, time left), rate-limited; only when
  * stderr is a terminal and not quiet. Call with done == total to finish. */
 void cli_progress(const char *label, int done, int total);
+/* cli_progress as a mimic_progress_fn (user unused). */
+void cli_progress_fn(const char *label, int done, int total, void *user);
 
 /* Which motion of a character a command works on. */
 typedef struct cli_motion {
@@ -46,6 +48,9 @@ int cli_motion_opt(int argc, char **argv, int *i, cli_motion *m);
 /* Loads `path` into c and bakes the selected motion into a (the first clip
  * when none is named). Returns 0 or an exit code after printing the error. */
 int cli_load_motion(const char *path, const cli_motion *m, mimic_character *c, mimic_anim *a);
+/* The same, with a copy of the skeletal clip baked into *clip (frames 0: none). */
+int cli_load_motion_clip(const char *path, const cli_motion *m, mimic_character *c, mimic_anim *a,
+                         mimic_clip *clip);
 /* Writes a by OUT's extension (.pc2 .mdd .glb, else a folder of OBJ); up is
  * the data's up axis (a GLB is written y-up). */
 int cli_write_anim(const char *out, const mimic_mesh *mesh, const mimic_anim *a, mimic_up up);
@@ -63,14 +68,15 @@ typedef struct cli_pair {
     const char *save_target_joints; /* --save-target-joints FILE */
     int placed;                     /* 1: the target's joints were placed (cli_place_joints) */
     mimic_place_report place;       /* ... and how */
+    mimic_clip clip;                /* the source's skeletal clip baked (frames 0: none) */
 } cli_pair;
 
 /* The help text of the options above. */
 extern const char *cli_pair_help;
 /* Consumes one of the shared options at argv[*i] into p; returns 1 if so. */
 int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p);
-/* Loads the source (with its motion, cut to --frames) and the target, applies
- * joints files and the joint map. Returns 0 or an exit code (error printed). */
+/* Loads the source (with its motion, cut to --frames, and p->clip) and the
+ * target, applies joints files and the joint map. Returns 0 or an exit code (error printed). */
 int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_character *src,
                   mimic_anim *anim, mimic_character *tgt);
 void cli_pair_free(cli_pair *p);

@@ -78,42 +78,13 @@ static int eval_self(int argc, char **argv)
     mimic_load_options lo = {.up = p.motion.up, .fps = p.motion.fps};
     mimic_result r = mimic_load(path, &lo, &c, &err);
     if (r) return cli_report(path, r, &err);
-    int rc = 0, own_clips = c.nclips;
-    int *from = calloc((size_t)nanims + 1, sizeof(int));   /* clips before each --anim's */
-    if (!from) {
-        mimic_character_free(&c);
-        return cli_report(path, MIMIC_ERR_INTERNAL, &(mimic_error){.msg = "out of memory"});
-    }
-    for (int k = 0; k < nanims; k++) {
-        from[k] = c.nclips;
-        r = mimic_load_iqm_clips(anims[k], &c.skel, &c.clips, &c.nclips, &err);
-        if (r) {
+    int rc = 0;
+    for (int k = 0; k < nanims; k++)
+        if ((r = mimic_character_add_clips(&c, anims[k], p.motion.fps, &err))) {
             rc = cli_report(anims[k], r, &err);
             mimic_character_free(&c);
-            free(from);
             return rc;
         }
-    }
-    for (int k = 0; k < c.nclips; k++) {
-        if (p.motion.fps > 0) c.clips[k].fps = p.motion.fps;
-        if (!(c.clips[k].fps > 0)) c.clips[k].fps = 30;
-        /* as mimic_load does: a count no int holds is refused, not cast */
-        double frames = floor(c.clips[k].duration * c.clips[k].fps + 0.5) + 1;
-        if (!(frames >= 1 && frames <= (1 << 26))) {
-            const char *file = path;
-            for (int a = 0; a < nanims; a++)
-                if (k >= from[a]) file = anims[a];
-            if (k < own_clips) file = path;
-            mimic_fail(&err, MIMIC_ERR_INPUT, "clip '%s' has %.3g frames at %g fps", c.clips[k].name,
-                       frames, c.clips[k].fps);
-            rc = cli_report(file, MIMIC_ERR_INPUT, &err);
-            mimic_character_free(&c);
-            free(from);
-            return rc;
-        }
-        c.clips[k].frames = (int)frames;
-    }
-    free(from);
     if (p.source_joints) {
         mimic_skeleton s = {0};
         mimic_up up;

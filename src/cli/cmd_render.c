@@ -99,16 +99,9 @@ static int load_pair(render_inputs *in, const char *cmd)
     mimic_retarget *rt = NULL;
     mimic_error err = {{0}};
     mimic_result r = mimic_retarget_create(&rt, &in->src, &in->tgt, &in->pair.ro, &err);
-    if (!r) r = mimic_anim_alloc(&in->tgt_a, in->src_a.frames, in->tgt.mesh.nv, &err);
-    for (int k = 0; !r && k < in->src_a.frames; k += 16) {
-        int n = in->src_a.frames - k < 16 ? in->src_a.frames - k : 16;
-        r = mimic_retarget_frames(rt, n, in->src_a.pos + (size_t)k * 3 * in->src_a.nv,
-                                  in->tgt_a.pos + (size_t)k * 3 * in->tgt_a.nv, &err);
-        cli_progress("retarget", k + n, in->src_a.frames);
-    }
+    if (!r) r = mimic_retarget_anim(rt, &in->src_a, 0, cli_progress_fn, NULL, &in->tgt_a, &err);
     mimic_retarget_destroy(rt);
     if (r) return cli_report(cli_pair_culprit(&in->pair, in->pair_src, in->pair_tgt, &err), r, &err);
-    in->tgt_a.fps = in->src_a.fps;
     return 0;
 }
 
@@ -118,33 +111,19 @@ void render_max_label(const render_inputs *in, char *buf, size_t n) {
     else snprintf(buf, n, "%.3g%% of height", pct);
 }
 
-/* The exact answer where one exists: a target on the source's rig (same
- * joint count and parents) skinned by the same .iqm clip. */
+/* The exact answer where one exists: a target on the source's rig skinned
+ * by the same .iqm clip (an animation file's clips are what both rigs
+ * play; a character's own clip is its own). */
 static mimic_result same_rig_reference(render_inputs *in, mimic_anim *ref, mimic_error *err)
 {
     const char *anim = in->pair.motion.anim;
     char ext[16];
-    if (!anim || strcmp(mimic_path_ext(anim, ext, sizeof ext), "iqm") || in->tgt.skin.nv != in->tgt.mesh.nv)
+    if (!anim || strcmp(mimic_path_ext(anim, ext, sizeof ext), "iqm") || !in->pair.clip.frames ||
+        !mimic_same_rig(&in->src, &in->tgt))
         return mimic_fail(err, MIMIC_ERR_INPUT, "--color error needs --reference REF (no target on "
                           "the source's rig and .iqm clip to compare with)");
-    mimic_clip *clips = NULL;
-    int n = 0, pick = 0;
-    mimic_result r = mimic_load_iqm_clips(anim, &in->tgt.skel, &clips, &n, err);
-    for (int i = 0; !r && in->pair.motion.clip && i < n; i++)
-        if (!strcmp(clips[i].name, in->pair.motion.clip)) pick = i;
-    if (!r && n == 0) r = mimic_fail(err, MIMIC_ERR_INPUT, "holds no animation");
-    if (!r) {
-        clips[pick].fps = in->src_a.fps;
-        r = mimic_bake_clip(&in->tgt, &clips[pick], 0, ref, err);
-    }
-    if (!r && in->pair.frame_a + in->tgt_a.frames <= ref->frames) { /* the same --frames cut */
-        size_t fs = 3 * (size_t)ref->nv;
-        memmove(ref->pos, ref->pos + (size_t)in->pair.frame_a * fs, (size_t)in->tgt_a.frames * fs * sizeof(float));
-        ref->frames = in->tgt_a.frames;
-    }
-    for (int i = 0; i < n; i++) mimic_clip_free(&clips[i]);
-    free(clips);
-    return r;
+    return mimic_reference_anim(&in->src, &in->tgt, &in->pair.clip, in->src_a.fps, in->pair.frame_a,
+                                in->tgt_a.frames, ref, err);
 }
 
 int render_inputs_load(render_inputs *in, const char *cmd) {

@@ -68,23 +68,10 @@ int cmd_retarget(int argc, char **argv)
     mimic_retarget_get_info(rt, &info);
     if (!cli_quiet && (info.source_unmatched || info.target_unmatched))
         fprintf(stderr, "mimic: %d joints matched; unmatched: %s\n", info.matched, info.unmatched);
-    if ((r = mimic_anim_alloc(&res, a.frames, tgt.mesh.nv, &err))) {
-        rc = cli_report("retarget", r, &err);
-        goto done;
-    }
-    res.fps = a.fps;
-    snprintf(res.name, sizeof res.name, "%s", a.name);
     double t0 = now_s();
-    /* Batches of 16: the target vertices of a batch are one matrix product. */
-    for (int k = 0; k < a.frames; k += 16) {
-        int n = a.frames - k < 16 ? a.frames - k : 16;
-        r = mimic_retarget_frames(rt, n, a.pos + (size_t)k * 3 * a.nv,
-                                  res.pos + (size_t)k * 3 * res.nv, &err);
-        if (r) {
-            rc = cli_report(in[0], r, &err);
-            goto done;
-        }
-        cli_progress("retarget", k + n, a.frames);
+    if ((r = mimic_retarget_anim(rt, &a, 0, cli_progress_fn, NULL, &res, &err))) {
+        rc = cli_report(in[0], r, &err);
+        goto done;
     }
     double per_frame_ms = 1e3 * (now_s() - t0) / a.frames;
     mimic_retarget_get_info(rt, &info);   /* with the frames' counts */

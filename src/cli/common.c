@@ -99,3 +99,9 @@ void cli_progress(const char *label, int done, int total)
             left);
     if (done >= total) fputc('\n', stderr);
 }
+
+void cli_progress_fn(const char *label, int done, int total, void *user)
+{
+    (void)user;
+    cli_progress(label, done, total);
+}

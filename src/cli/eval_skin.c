@@ -55,21 +55,14 @@ int eval_skin(int argc, char **argv)
     mimic_result r = mimic_load(path, &lo, &c, &err);
     if (r) return cli_report(path, r, &err);
     for (int k = 0; k < nanims; k++)
-        if ((r = mimic_load_iqm_clips(anims[k], &c.skel, &c.clips, &c.nclips, &err))) {
+        if ((r = mimic_character_add_clips(&c, anims[k], fps, &err))) {
             mimic_character_free(&c);
             return cli_report(anims[k], r, &err);
         }
     int kept = 0;
     for (int k = 0; k < c.nclips; k++) {
-        if (clip && strcmp(clip, c.clips[k].name)) {
-            mimic_clip_free(&c.clips[k]);
-            continue;
-        }
-        c.clips[kept] = c.clips[k];
-        mimic_clip *cl = &c.clips[kept++];
-        if (fps > 0) cl->fps = fps;
-        if (!(cl->fps > 0)) cl->fps = 30;
-        cl->frames = (int)floor(cl->duration * cl->fps + 0.5) + 1;
+        if (clip && strcmp(clip, c.clips[k].name)) mimic_clip_free(&c.clips[k]);
+        else c.clips[kept++] = c.clips[k];
     }
     c.nclips = kept;
     if (clip && !kept) {

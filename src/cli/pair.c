@@ -150,6 +150,8 @@ void cli_pair_free(cli_pair *p)
     mimic_joint_map_free(p->map, p->map_pairs);
     p->map = NULL;
     p->map_pairs = 0;
+    mimic_clip_free(&p->clip);
+    memset(&p->clip, 0, sizeof p->clip);
 }
 
 static int apply_joints(const char *file, mimic_character *c)
@@ -203,7 +205,7 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
     int rc;
     memset(tgt, 0, sizeof *tgt);
     if (p->joint_map_file && (rc = load_joint_map(p))) return rc;
-    if ((rc = cli_load_motion(source, &p->motion, src, anim))) return rc;
+    if ((rc = cli_load_motion_clip(source, &p->motion, src, anim, &p->clip))) return rc;
     if (anim->frames < 2) {
         /* One frame (a static mesh, a one-key clip) is no motion to carry. */
         mimic_error e1;

@@ -5,6 +5,20 @@
 
 #include "util/util.h"
 
+mimic_result mimic_clip_set_fps(mimic_clip *c, double fps, mimic_error *err)
+{
+    double rate = fps > 0 ? fps : c->fps > 0 ? c->fps : 30;
+    /* A duration read at another rate can be any size (an IQM clip at
+     * 1e-30 fps lasts 1e30 s): count the frames before making an int. */
+    double frames = floor(c->duration * rate + 0.5) + 1;
+    if (!(frames >= 1 && frames <= MIMIC_MAX_COUNT))
+        return mimic_fail(err, MIMIC_ERR_INPUT, "clip '%s' has %.3g frames at %g fps", c->name,
+                          frames, rate);
+    c->fps = rate;
+    c->frames = (int)frames;
+    return MIMIC_OK;
+}
+
 mimic_result mimic_load(const char *path, const mimic_load_options *opt, mimic_character *out,
                         mimic_error *err)
 {
@@ -36,21 +50,11 @@ mimic_result mimic_load(const char *path, const mimic_load_options *opt, mimic_c
     if (opt && opt->up) out->up = opt->up;
     else if (!out->up_from_format || !out->up) out->up = mimic_detect_up(out);
     double fps = opt ? opt->fps : 0;
-    for (int i = 0; i < out->nclips; i++) {
-        mimic_clip *c = &out->clips[i];
-        if (fps > 0) c->fps = fps;
-        if (!(c->fps > 0)) c->fps = 30;
-        /* A duration read at another rate can be any size (an IQM clip at
-         * 1e-30 fps lasts 1e30 s): count the frames before making an int. */
-        double frames = floor(c->duration * c->fps + 0.5) + 1;
-        if (!(frames >= 1 && frames <= MIMIC_MAX_COUNT)) {
-            r = mimic_fail(err, MIMIC_ERR_INPUT, "clip '%s' has %.3g frames at %g fps", c->name,
-                           frames, c->fps);
+    for (int i = 0; i < out->nclips; i++)
+        if ((r = mimic_clip_set_fps(&out->clips[i], fps, err))) {
             mimic_character_free(out);
             return r;
         }
-        c->frames = (int)frames;
-    }
     if (fps > 0)
         for (int i = 0; i < out->nanims; i++) out->anims[i].fps = fps;
     return MIMIC_OK;

@@ -766,6 +766,31 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
     return MIMIC_OK;
 }
 
+mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int batch,
+                                 mimic_progress_fn progress, void *user, mimic_anim *out,
+                                 mimic_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (src->nv != rt->src->mesh.nv)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: %d vertices a frame, the source has %d",
+                          src->nv, rt->src->mesh.nv);
+    mimic_result r = mimic_anim_alloc(out, src->frames, rt->tgt->mesh.nv, err);
+    if (r) return r;
+    out->fps = src->fps;
+    memcpy(out->name, src->name, sizeof out->name);
+    /* 16: the target vertices of a batch are one matrix product. */
+    if (batch <= 0) batch = 16;
+    size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv;
+    for (int k = 0; k < src->frames && !r; k += batch) {
+        int n = src->frames - k < batch ? src->frames - k : batch;
+        r = batch == 1 ? mimic_retarget_frame(rt, src->pos + k * ns, out->pos + k * nt, NULL, err)
+                       : mimic_retarget_frames(rt, n, src->pos + k * ns, out->pos + k * nt, err);
+        if (!r && progress) progress("retarget", k + n, src->frames, user);
+    }
+    if (r) mimic_anim_free(out);
+    return r;
+}
+
 void mimic_retarget_destroy(mimic_retarget *rt)
 {
     if (!rt) return;
