@@ -682,6 +682,141 @@ mimic_result mimic_reference_anim(const mimic_character *src, const mimic_charac
                                   const mimic_clip *clip, double fps, int first, int frames,
                                   mimic_anim *out, mimic_error *err);
 
+/* ------------------------------------------------------------------ evaluation */
+
+/* Mean, standard deviation and maximum of pooled errors. */
+typedef struct mimic_error_stats {
+    double mean, std, max;
+} mimic_error_stats;
+
+typedef struct mimic_self_eval_clip {
+    char name[MIMIC_NAME_MAX];
+    int frames;
+    int vertices;                   /* welded */
+    mimic_error_stats analysis;     /* the source's harmonic map alone (Eq. 19) */
+    mimic_error_stats retarget;     /* the full retarget; has_retarget 0: no joints */
+    int has_retarget;
+} mimic_self_eval_clip;
+
+typedef struct mimic_self_eval {
+    double height;                  /* along c->up, model units */
+    double calib_s;                 /* mimic_retarget_info.calib_s */
+    int singularities;              /* source_na */
+    int joints_used;                /* matched */
+    int nclips;
+    mimic_self_eval_clip *clips;
+} mimic_self_eval;
+
+/* The paper's Table 1 experiment: c retargeted onto itself (one
+ * mimic_retarget_create, options opt, may be NULL; analysis_only when c has
+ * no joints). For each of c's clips (baked at their rates) and vertex
+ * animations of 2 frames or more, only the one named `clip` when not NULL,
+ * the distances between each source frame and (a) the analysis map at the
+ * calibration mesh, (b) the retargeted frame, pooled over (frame, welded
+ * vertex: its first raw copy), over the height. progress (may be NULL):
+ * per frame, labelled with the clip's name. Free *out with
+ * mimic_self_eval_free. */
+mimic_result mimic_eval_self(const mimic_character *c, const char *clip,
+                             const mimic_retarget_options *opt, mimic_progress_fn progress,
+                             void *user, mimic_self_eval *out, mimic_error *err);
+void mimic_self_eval_free(mimic_self_eval *e);
+
+/* The methods mimic_eval_retarget compares. */
+enum {
+    MIMIC_EVAL_MIMIC = 0,       /* the method the options choose */
+    MIMIC_EVAL_HARMONIC = 1,    /* the harmonic method with the Context Graph (not
+                                   run when MIMIC_EVAL_MIMIC is it already) */
+    MIMIC_EVAL_NO_CONTEXT = 2,  /* the harmonic method without it */
+    MIMIC_EVAL_LBS = 3,         /* the target skinned with weights transferred from the
+                                   source, driven by its bones (rigged sources only) */
+    MIMIC_EVAL_METHODS = 4
+};
+
+/* One method's measures (definitions: src/eval/metrics.h): fractions of the
+ * height or of the welded vertices. */
+typedef struct mimic_eval_measures {
+    double penetration_mean, penetration_max;
+    double contact_precision, contact_recall, contact_f1, contact_error;
+    double bone_length_dev, volume_change, jerk_ratio;
+    double reference_error, reference_error_max;
+    int has_bone_length, has_volume, has_jerk, has_reference;
+} mimic_eval_measures;
+
+typedef struct mimic_eval_retarget_options {
+    mimic_retarget_options retarget;    /* MIMIC_EVAL_MIMIC's; the harmonic ones
+                                           change method and no_context only */
+    unsigned methods;                   /* bits 1 << MIMIC_EVAL_…; 0: all */
+    int eval_frames;                    /* frames (evenly spaced) of the penetration
+                                           measure; 0: 32 */
+    double inflate;                     /* != 0: every target vertex first moved along
+                                           its welded area-weighted normal by inflate
+                                           × height (rig kept; no reference) */
+    int proportions;                    /* 1: the rigged target first re-proportioned:
+                                           bones below the thighs × legs, below the
+                                           upper arms × arms (src/eval/variants.h) */
+    double legs, arms;
+    int source_as_sequence;             /* 1: from the source's bind mesh, joints and
+                                           motion alone (mimic_character_unrigged_copy) */
+    int target_as_unrigged;             /* 1: onto the target's bind mesh and joints */
+    int first_frame;                    /* the motion's first frame in clip (its times) */
+    mimic_progress_fn progress;         /* per frame, labelled with the method */
+    void *user;
+} mimic_eval_retarget_options;
+
+typedef struct mimic_eval_retarget_report {
+    char clip[MIMIC_NAME_MAX];
+    int frames;
+    int penetration_frame_step;
+    double source_penetration_mean, source_penetration_max;
+    int source_contact_pairs;           /* in the first frame */
+    int source_vertices, target_vertices;   /* welded */
+    double target_rest_penetration;
+    int reference;                      /* 1: reference_error against tgt on src's rig */
+    int nscaled;                        /* proportions: the joints scaled */
+    char (*scaled)[MIMIC_NAME_MAX];
+    int ran[MIMIC_EVAL_METHODS];        /* 1: methods[m] holds its measures */
+    mimic_eval_measures methods[MIMIC_EVAL_METHODS];
+    int create_failed;                  /* on failure, 1: mimic_retarget_create refused
+                                           the pair (err->side as it sets it) */
+} mimic_eval_retarget_report;
+
+/* `mimic eval retarget`: motion (frames of src's mesh: src's clip from
+ * first_frame on, clip->frames 0 or clip NULL for a vertex animation)
+ * retargeted onto tgt by each method of opt, and measured. tgt (rigged or
+ * with joints) is changed first as opt asks (proportions, inflate). On
+ * failure err->side says which character is at fault (0 src, 1 tgt). Free
+ * *out with mimic_eval_retarget_report_free. */
+mimic_result mimic_eval_retarget(const mimic_character *src, mimic_character *tgt,
+                                 const mimic_anim *motion, const mimic_clip *clip,
+                                 const mimic_eval_retarget_options *opt,
+                                 mimic_eval_retarget_report *out, mimic_error *err);
+void mimic_eval_retarget_report_free(mimic_eval_retarget_report *r);
+
+/* `mimic eval skin`: automatic skin weights against a rigged character's
+ * own (src/eval/skin_eval.h), per clip and pooled, fractions of the height. */
+typedef struct mimic_skin_eval_clip {
+    char name[MIMIC_NAME_MAX];
+    int frames;
+    double mean, max;       /* over the clip's frames × welded vertices */
+} mimic_skin_eval_clip;
+
+typedef struct mimic_skin_eval {
+    int vertices;           /* welded */
+    int deforming;          /* joints that may take weight */
+    double height;          /* model units */
+    double skin_s;          /* seconds of mimic_auto_skin */
+    double mean, max;       /* pooled over every clip's frames and vertices */
+    int nclips;
+    mimic_skin_eval_clip *clips;
+} mimic_skin_eval;
+
+/* Computes automatic weights for c (rigged, skinned; opt may be NULL) and
+ * measures them on each of c's clips (of 1 frame or more). Fills *out (free
+ * with mimic_skin_eval_free); fails on a character without skin or clips. */
+mimic_result mimic_eval_skin(const mimic_character *c, const mimic_auto_skin_options *opt,
+                             mimic_skin_eval *out, mimic_error *err);
+void mimic_skin_eval_free(mimic_skin_eval *e);
+
 /* ------------------------------------------------------------------ motion libraries */
 
 /* The automatic weights the skinned method gives a character without a skin

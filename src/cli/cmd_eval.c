@@ -19,39 +19,13 @@ static const char *self_help =
     "  retarget  the full synthesis (null without joints)\n"
     "--anim may be repeated: each .iqm file's clips are added (same rig).\n\noptions:\n";
 
-typedef struct stats {
-    double sum, sum2, max;
-    size_t n;
-} stats;
-
-static void stats_add(stats *s, double e)
-{
-    s->sum += e;
-    s->sum2 += e * e;
-    if (e > s->max) s->max = e;
-    s->n++;
-}
-
-static cJSON *stats_json(const stats *s)
+static cJSON *stats_json(const mimic_error_stats *s)
 {
     cJSON *o = cJSON_CreateObject();
-    double mean = s->n ? s->sum / s->n : 0;
-    double var = s->n ? s->sum2 / s->n - mean * mean : 0;
-    cJSON_AddNumberToObject(o, "mean", mean);
-    cJSON_AddNumberToObject(o, "std", var > 0 ? sqrt(var) : 0);
+    cJSON_AddNumberToObject(o, "mean", s->mean);
+    cJSON_AddNumberToObject(o, "std", s->std);
     cJSON_AddNumberToObject(o, "max", s->max);
     return o;
-}
-
-/* Adds |a − b| / h over the welded vertices (first raw copy of each). */
-static void add_errors(stats *s, const mimic_mesh *m, const char *first, const float *a,
-                       const float *b, double h)
-{
-    for (int i = 0; i < m->nv; i++) {
-        if (!first[i]) continue;
-        double dx = a[3 * i] - b[3 * i], dy = a[3 * i + 1] - b[3 * i + 1], dz = a[3 * i + 2] - b[3 * i + 2];
-        stats_add(s, sqrt(dx * dx + dy * dy + dz * dz) / h);
-    }
 }
 
 static int eval_self(int argc, char **argv)
@@ -95,90 +69,38 @@ static int eval_self(int argc, char **argv)
         mimic_skeleton_free(&c.skel);
         c.skel = s;
     }
-    int with_joints = c.skel.njoints > 0;
-    p.ro.analysis_only = !with_joints;
-    mimic_retarget *rt = NULL;
-    char *first = mimic_calloc((size_t)c.mesh.nv, 1);
-    float *fit = mimic_calloc(3 * (size_t)c.mesh.nv, sizeof(float));
-    float *res = mimic_calloc(3 * (size_t)c.mesh.nv, sizeof(float));
-    if (!first || !fit || !res) {
-        rc = cli_report(path, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
-        goto done;
-    }
-    {
-        char *seen = mimic_calloc((size_t)c.mesh.nwelded, 1);
-        if (!seen) goto done;
-        for (int i = 0; i < c.mesh.nv; i++)
-            if (!seen[c.mesh.weld[i]]) first[i] = seen[c.mesh.weld[i]] = 1;
-        free(seen);
-    }
-    if ((r = mimic_retarget_create(&rt, &c, &c, &p.ro, &err))) {
+    mimic_self_eval e;
+    if ((r = mimic_eval_self(&c, p.motion.clip, &p.ro, cli_progress_fn, NULL, &e, &err))) {
         rc = cli_report(path, r, &err);
-        goto done;
+        mimic_character_free(&c);
+        cli_pair_free(&p);
+        return rc;
     }
-    mimic_retarget_info info;
-    mimic_retarget_get_info(rt, &info);
-    double h = mimic_height(c.mesh.v, c.mesh.nv, c.up);
     cJSON *out = cJSON_CreateObject(), *clips = cJSON_AddArrayToObject(out, "clips");
     cJSON_AddStringToObject(out, "character", path);
-    cJSON_AddNumberToObject(out, "height", h);
-    cJSON_AddNumberToObject(out, "calib_s", info.calib_s);
-    cJSON_AddNumberToObject(out, "singularities", info.source_na);
-    cJSON_AddNumberToObject(out, "joints_used", info.matched);
+    cJSON_AddNumberToObject(out, "height", e.height);
+    cJSON_AddNumberToObject(out, "calib_s", e.calib_s);
+    cJSON_AddNumberToObject(out, "singularities", e.singularities);
+    cJSON_AddNumberToObject(out, "joints_used", e.joints_used);
     if (!p.json)
         printf("%-22s %6s %7s | %-26s | %-26s\n%-22s %6s %7s | %8s %8s %8s | %8s %8s %8s\n", "clip",
                "frames", "verts", "   analysis (% of height)", "   retarget (% of height)", "", "",
                "", "mean", "std", "max", "mean", "std", "max");
-    for (int k = 0; k < c.nclips + c.nanims; k++) {
-        const char *name = k < c.nclips ? c.clips[k].name : c.anims[k - c.nclips].name;
-        if (p.motion.clip && strcmp(p.motion.clip, name)) continue;
-        mimic_anim baked = {0};
-        const mimic_anim *a;
-        if (k < c.nclips) {
-            if ((r = mimic_bake_clip(&c, &c.clips[k], 0, &baked, &err))) {
-                rc = cli_report(path, r, &err);
-                cJSON_Delete(out);
-                goto done;
-            }
-            a = &baked;
-        } else {
-            a = &c.anims[k - c.nclips];
-        }
-        if (a->frames < 2) {
-            mimic_anim_free(&baked);
-            continue;
-        }
-        stats sa = {0}, sb = {0};
-        for (int f = 0; f < a->frames; f++) {
-            const float *frame = a->pos + (size_t)f * 3 * a->nv;
-            r = mimic_retarget_frame(rt, frame, with_joints ? res : NULL, fit, &err);
-            if (r) break;
-            add_errors(&sa, &c.mesh, first, fit, frame, h);
-            if (with_joints) add_errors(&sb, &c.mesh, first, res, frame, h);
-            cli_progress(name, f + 1, a->frames);
-        }
-        int frames = a->frames;
-        mimic_anim_free(&baked);
-        if (r) {
-            rc = cli_report(path, r, &err);
-            cJSON_Delete(out);
-            goto done;
-        }
+    for (int k = 0; k < e.nclips; k++) {
+        const mimic_self_eval_clip *ec = &e.clips[k];
         cJSON *co = cJSON_CreateObject();
-        cJSON_AddStringToObject(co, "name", name);
-        cJSON_AddNumberToObject(co, "frames", frames);
-        cJSON_AddNumberToObject(co, "vertices", c.mesh.nwelded);
-        cJSON *ja = stats_json(&sa), *jb = with_joints ? stats_json(&sb) : cJSON_CreateNull();
-        cJSON_AddItemToObject(co, "analysis", ja);
-        cJSON_AddItemToObject(co, "retarget", jb);
+        cJSON_AddStringToObject(co, "name", ec->name);
+        cJSON_AddNumberToObject(co, "frames", ec->frames);
+        cJSON_AddNumberToObject(co, "vertices", ec->vertices);
+        cJSON_AddItemToObject(co, "analysis", stats_json(&ec->analysis));
+        cJSON_AddItemToObject(co, "retarget", ec->has_retarget ? stats_json(&ec->retarget) : cJSON_CreateNull());
         cJSON_AddItemToArray(clips, co);
         if (!p.json) {
-            double ma = sa.sum / sa.n, mb = with_joints ? sb.sum / sb.n : 0;
-            printf("%-22s %6d %7d | %8.3f %8.3f %8.3f |", name, frames, c.mesh.nwelded, 100 * ma,
-                   100 * cJSON_GetObjectItem(ja, "std")->valuedouble, 100 * sa.max);
-            if (with_joints)
-                printf(" %8.3f %8.3f %8.3f\n", 100 * mb,
-                       100 * cJSON_GetObjectItem(jb, "std")->valuedouble, 100 * sb.max);
+            printf("%-22s %6d %7d | %8.3f %8.3f %8.3f |", ec->name, ec->frames, ec->vertices,
+                   100 * ec->analysis.mean, 100 * ec->analysis.std, 100 * ec->analysis.max);
+            if (ec->has_retarget)
+                printf(" %8.3f %8.3f %8.3f\n", 100 * ec->retarget.mean, 100 * ec->retarget.std,
+                       100 * ec->retarget.max);
             else
                 printf(" %8s %8s %8s\n", "-", "-", "-");
         }
@@ -189,14 +111,10 @@ static int eval_self(int argc, char **argv)
         free(s);
     }
     cJSON_Delete(out);
-done:
-    mimic_retarget_destroy(rt);
-    free(first);
-    free(fit);
-    free(res);
+    mimic_self_eval_free(&e);
     mimic_character_free(&c);
     cli_pair_free(&p);
-    return rc;
+    return 0;
 }
 
 int cmd_eval(int argc, char **argv)
