@@ -3,7 +3,7 @@
  * the source's Laplacian coordinates under the identity map, the polar
  * rotation. */
 #include "check.h"
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "context/graph.h"
 #include "geometry/polar.h"
 #include "harmonic/singularities.h"

@@ -7,7 +7,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "geometry/farthest_point.h"
 #include "util/util.h"
 

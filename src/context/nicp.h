@@ -53,7 +53,7 @@
 #ifndef MIMIC_CONTEXT_NICP_H
 #define MIMIC_CONTEXT_NICP_H
 #include "mimic.h"
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 
 #define MIMIC_NICP_MAX_STAGES 16
 #define MIMIC_NICP_SUPPORT 16

@@ -7,7 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "util/util.h"
 
 static const char *const part_names[MIMIC_PART_COUNT] = {

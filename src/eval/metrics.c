@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "geometry/polar.h"
 #include "geometry/winding_number.h"
 #include "util/util.h"

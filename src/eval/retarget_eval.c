@@ -10,7 +10,7 @@
 #include "eval/lbs_baseline.h"
 #include "eval/metrics.h"
 #include "eval/variants.h"
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "util/util.h"
 
 static const char *const method_label[MIMIC_EVAL_METHODS] = {"mimic", "harmonic", "no_context", "lbs"};

@@ -41,7 +41,7 @@
 #include <string.h>
 #include <cholmod.h>
 
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "rig/auto_skin.h"
 #include "util/util.h"
 

@@ -2,7 +2,7 @@
  * the skinning evaluation. */
 #ifndef MIMIC_RIG_AUTO_SKIN_H
 #define MIMIC_RIG_AUTO_SKIN_H
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 
 /* The bones of skeleton s with joint positions jp (njoints×3) and deforming
  * flags def (NULL: all), each owned by (its weight going to) one deforming

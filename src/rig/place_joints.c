@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "context/nicp.h"
 #include "util/util.h"
 

@@ -1,6 +1,6 @@
 #include "synthesis/correspondence.h"
 #include <math.h>
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include "geometry/winding_number.h"
 
 /* Limbs whose thickness ratio leaves [MIN_RATIO, 1/MIN_RATIO] are not the

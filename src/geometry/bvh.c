@@ -2,7 +2,7 @@
  * float; the closest point itself is recomputed in double from our copy of
  * the positions, so only the culling is in single precision (the query radius
  * is padded to cover its rounding). */
-#include "context/bvh.h"
+#include "geometry/bvh.h"
 #include <embree3/rtcore.h>
 #include <float.h>
 #include <math.h>

@@ -1,9 +1,10 @@
 /* Spatial queries on a triangle mesh through Embree: closest surface point,
  * first ray hit and segment-crossing tests. Used by the segmentation
- * (visibility of a bone from a vertex), the non-rigid ICP (closest points)
- * and the Context Graph (edges through the body). */
-#ifndef MIMIC_CONTEXT_BVH_H
-#define MIMIC_CONTEXT_BVH_H
+ * (visibility of a bone from a vertex), the non-rigid ICP (closest points),
+ * the Context Graph (edges through the body), automatic weights, joint
+ * placement and the evaluation's measures. */
+#ifndef MIMIC_GEOMETRY_BVH_H
+#define MIMIC_GEOMETRY_BVH_H
 #include "mimic.h"
 
 typedef struct mimic_bvh {
