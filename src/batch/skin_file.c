@@ -22,13 +22,9 @@ mimic_result mimic_skin_write(const char *path, const mimic_skin *s, int njoints
     for (int i = 0; i <= s->nv; i++, p += 4) mimic_put_le32(p, (uint32_t)s->start[i]);
     for (uint32_t i = 0; i < ne; i++, p += 4) mimic_put_le32(p, (uint32_t)s->joint[i]);
     for (uint32_t i = 0; i < ne; i++, p += 4) mimic_put_lef32(p, s->weight[i]);
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    FILE *f = tmp ? mimic_atomic_open(path, tmp, tmpsize, err) : NULL;
-    mimic_result r;
-    if (!f) r = tmp ? MIMIC_ERR_INPUT : mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    else r = mimic_atomic_finish(f, tmp, path, fwrite(b, 1, n, f) != n, err);
-    free(tmp);
+    mimic_atomic out;
+    mimic_result r = mimic_atomic_begin(&out, path, err);
+    if (!r) r = mimic_atomic_end(&out, fwrite(b, 1, n, out.f) != n, err);
     free(b);
     return r;
 }

@@ -39,14 +39,10 @@ mimic_result mimic_batch_slurm_script(const mimic_batch *b, const char *mimic_ex
     if (!realpath(cache, dir)) return mimic_fail(err, MIMIC_ERR_INPUT, "%s: %s", cache, strerror(errno));
     if (snprintf(path, pathsize, "%s/batch.sbatch", dir) >= (int)pathsize)
         return mimic_fail(err, MIMIC_ERR_USAGE, "path too long");
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    if (!tmp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    FILE *f = mimic_atomic_open(path, tmp, tmpsize, err);
-    if (!f) {
-        free(tmp);
-        return MIMIC_ERR_INPUT;
-    }
+    mimic_atomic out;
+    mimic_result r = mimic_atomic_begin(&out, path, err);
+    if (r) return r;
+    FILE *f = out.f;
     fprintf(f, "#!/bin/sh\n# mimic batch over %d shards of %s (written by mimic %s).\n"
                "#SBATCH --job-name=mimic-batch\n#SBATCH --array=0-%d\n#SBATCH --output=%s/slurm-%%A_%%a.out\n",
             ntasks, man, MIMIC_VERSION, ntasks - 1, dir);
@@ -63,9 +59,7 @@ mimic_result mimic_batch_slurm_script(const mimic_batch *b, const char *mimic_ex
     fprintf(f, " --shard \"$SLURM_ARRAY_TASK_ID/%d\" --jobs 1 --threads \"${SLURM_CPUS_PER_TASK:-1}\" --cache ", ntasks);
     put_quoted(f, dir);
     fputs(" --quiet\n", f);
-    mimic_result r = mimic_atomic_finish(f, tmp, path, ferror(f), err);
-    free(tmp);
-    return r;
+    return mimic_atomic_end(&out, ferror(f), err);
 }
 
 mimic_result mimic_batch_slurm_submit(const char *script, char *job_id, size_t n, mimic_error *err)

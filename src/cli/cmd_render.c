@@ -234,22 +234,13 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
     int w, h;
     mimic_scene_frame_size(sc, &w, &h);
     int W = w + (w & 1), H = h + (h & 1);
-    size_t tn = strlen(out) + 32;
-    char *tmp = malloc(tn);
-    if (!tmp) return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"out of memory"});
-    snprintf(tmp, tn, "%s.tmp-XXXXXX", out);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        mimic_error e;
-        mimic_fail(&e, MIMIC_ERR_INPUT, "cannot create output: %s", strerror(errno));
-        free(tmp);
-        return cli_report(out, MIMIC_ERR_INPUT, &e);
-    }
-    /* mkstemp makes 0600 files; a video should be as readable as any output. */
-    mode_t um = umask(0);
-    umask(um);
-    fchmod(fd, 0666 & ~um);
-    close(fd);
+    mimic_atomic video;
+    mimic_error err = {{0}};
+    mimic_result r = mimic_atomic_begin(&video, out, &err);
+    if (r) return cli_report(out, r, &err);
+    fclose(video.f);   /* ffmpeg writes it by name */
+    video.f = NULL;
+    char *tmp = video.tmp;
     char size[32], rate[32];
     snprintf(size, sizeof size, "%dx%d", W, H);
     snprintf(rate, sizeof rate, "%g", fps > 0 && fps <= 1000 ? fps : 30.0);
@@ -257,7 +248,7 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
                     "-s", size, "-r", rate, "-i", "pipe:0", "-c:v", "libx264", "-pix_fmt", "yuv420p",
                     "-f", "mp4", tmp, NULL};
     int pfd[2];
-    if (pipe(pfd)) { unlink(tmp); free(tmp); return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"pipe failed"}); }
+    if (pipe(pfd)) { mimic_atomic_cancel(&video); return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"pipe failed"}); }
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, pfd[0], 0);
@@ -267,7 +258,8 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
     posix_spawn_file_actions_destroy(&fa);
     close(pfd[0]);
     if (sr) {
-        close(pfd[1]); unlink(tmp); free(tmp);
+        close(pfd[1]);
+        mimic_atomic_cancel(&video);
         return cli_report(out, MIMIC_ERR_INTERNAL, &(mimic_error){"cannot start ffmpeg"});
     }
     /* A dying ffmpeg must surface as a write error, not kill us. */
@@ -275,8 +267,7 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
     FILE *f = fdopen(pfd[1], "wb");
     int ok = f != NULL;
     unsigned char *row = calloc((size_t)W, 3);
-    mimic_error err = {{0}};
-    mimic_result r = row ? MIMIC_OK : mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (!row) r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
     for (int k = 0; ok && !r && k < sc->nframes; k++) {
         mimic_image im;
         r = mimic_render_frame(sc, k, 1, &im, &err);
@@ -297,9 +288,8 @@ static int write_mp4(mimic_scene *sc, const char *out, double fps) {
     signal(SIGPIPE, old);
     if (!r && (!ok || !WIFEXITED(status) || WEXITSTATUS(status)))
         r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "ffmpeg failed (exit %d)", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-    if (!r && rename(tmp, out)) r = mimic_fail(&err, MIMIC_ERR_INTERNAL, "cannot rename: %s", strerror(errno));
-    if (r) unlink(tmp);
-    free(tmp);
+    if (r) mimic_atomic_cancel(&video);
+    else r = mimic_atomic_end(&video, 0, &err);
     return r ? cli_report(out, r, &err) : 0;
 }
 

@@ -150,15 +150,15 @@ static int write_file(const char *dir, const char *name, const char *data, size_
     char path[PATH_MAX];
     if ((size_t)snprintf(path, sizeof path, "%s/%s", dir, name) >= sizeof path)
         return cli_report(dir, MIMIC_ERR_USAGE, &(mimic_error){"path too long"});
-    char tmp[PATH_MAX + 32];
     mimic_error err = {{0}};
-    FILE *f = mimic_atomic_open(path, tmp, sizeof tmp, &err);
-    if (!f) return cli_report(path, MIMIC_ERR_INPUT, &err);
-    if (fwrite(data, 1, n, f) != n) {
-        mimic_atomic_abort(f, tmp);
+    mimic_atomic f;
+    mimic_result r = mimic_atomic_begin(&f, path, &err);
+    if (r) return cli_report(path, r, &err);
+    if (fwrite(data, 1, n, f.f) != n) {
+        mimic_atomic_cancel(&f);
         return cli_report(path, MIMIC_ERR_INTERNAL, &(mimic_error){"write failed"});
     }
-    mimic_result r = mimic_atomic_commit(f, tmp, path, &err);
+    r = mimic_atomic_end(&f, 0, &err);
     return r ? cli_report(path, r, &err) : 0;
 }
 

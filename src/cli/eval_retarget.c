@@ -211,13 +211,10 @@ int eval_retarget(int argc, char **argv)
                100 * e.source_penetration_mean, 100 * e.source_penetration_max,
                100 * e.target_rest_penetration);
     if (out_path) {
-        size_t tn = strlen(out_path) + 32;
-        char *tmp = malloc(tn);
-        FILE *f = tmp ? mimic_atomic_open(out_path, tmp, tn, &err) : NULL;
+        mimic_atomic f;
         what = out_path;
-        if (!f) r = tmp ? MIMIC_ERR_INPUT : mimic_fail(&err, MIMIC_ERR_INTERNAL, "out of memory");
-        else r = mimic_atomic_finish(f, tmp, out_path, fprintf(f, "%s\n", text) < 0, &err);
-        free(tmp);
+        if (!(r = mimic_atomic_begin(&f, out_path, &err)))
+            r = mimic_atomic_end(&f, fprintf(f.f, "%s\n", text) < 0, &err);
     }
     free(text);
 done:

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "geometry/bvh.h"
+#include "io/ply_write.h"
 #include "util/util.h"
 
 static const char *const part_names[MIMIC_PART_COUNT] = {
@@ -614,42 +615,13 @@ const unsigned char mimic_part_colors[MIMIC_PART_COUNT][3] = {
     { 130, 220, 110 }, { 210, 120, 220 }, { 30, 100, 40 }, { 100, 30, 110 }
 };
 
-/* Polygons with more than 255 corners go out as their fan triangles (the
- * list count is a uchar). */
 mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const mimic_parts *p,
                                     mimic_error *err) {
-    int big = 0;
-    for (int f = 0; f < m->npoly; f++)
-        if (m->poly_start[f + 1] - m->poly_start[f] > 255) big = 1;
-    int nfaces = big ? m->ntri : m->npoly;
-    char tmp[4096];
-    if (strlen(path) + 32 > sizeof tmp) return mimic_fail(err, MIMIC_ERR_USAGE, "output path too long");
-    FILE *f = mimic_atomic_open(path, tmp, sizeof tmp, err);
-    if (!f) return MIMIC_ERR_INTERNAL;
-    fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment mimic body parts:");
-    for (int k = 0; k < MIMIC_PART_COUNT; k++) fprintf(f, " %d=%s", k, mimic_part_name(k));
-    fprintf(f, "\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-               "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int part\n"
-               "element face %d\nproperty list uchar int vertex_indices\nend_header\n",
-            m->nv, nfaces);
-    unsigned char b[19];
-    for (int i = 0; i < m->nv; i++) {
-        for (int k = 0; k < 3; k++) mimic_put_lef32(b + 4 * k, (float)m->v[3 * (size_t)i + k]);
-        memcpy(b + 12, mimic_part_colors[p->vertex_part[i]], 3);
-        mimic_put_le32(b + 15, (uint32_t)p->vertex_part[i]);
-        fwrite(b, 1, 19, f);
-    }
-    for (int t = 0; t < nfaces; t++) {
-        const int *idx = big ? m->tri + 3 * (size_t)t : m->poly_idx + m->poly_start[t];
-        int cnt = big ? 3 : m->poly_start[t + 1] - m->poly_start[t];
-        unsigned char c = (unsigned char)cnt;
-        fwrite(&c, 1, 1, f);
-        for (int k = 0; k < cnt; k++) {
-            mimic_put_le32(b, (uint32_t)idx[k]);
-            fwrite(b, 1, 4, f);
-        }
-    }
-    return mimic_atomic_commit(f, tmp, path, err);
+    char comment[512] = "mimic body parts:";
+    size_t n = strlen(comment);
+    for (int k = 0; k < MIMIC_PART_COUNT && n < sizeof comment; k++)
+        n += (size_t)snprintf(comment + n, sizeof comment - n, " %d=%s", k, mimic_part_name(k));
+    return mimic_write_ply_labels(path, m, p->vertex_part, mimic_part_colors, "part", comment, err);
 }
 
 /* ------------------------------------------------------------ adjacency */

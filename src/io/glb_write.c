@@ -391,14 +391,10 @@ mimic_result mimic_glb_write_chunks(const char *path, const char *json, const un
     if (total > UINT32_MAX)
         return mimic_fail(err, MIMIC_ERR_USAGE, "GLB would be %zu bytes, over the 4 GiB limit",
                           total);
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    if (!tmp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    FILE *f = mimic_atomic_open(path, tmp, tmpsize, err);
-    if (!f) {
-        free(tmp);
-        return MIMIC_ERR_INPUT;   /* err says why */
-    }
+    mimic_atomic out;
+    mimic_result r = mimic_atomic_begin(&out, path, err);
+    if (r) return r;
+    FILE *f = out.f;
     unsigned char h[20];
     mimic_put_le32(h, 0x46546C67u);   /* "glTF" */
     mimic_put_le32(h + 4, 2);
@@ -412,9 +408,7 @@ mimic_result mimic_glb_write_chunks(const char *path, const char *json, const un
         mimic_put_le32(h + 4, 0x004E4942u);   /* "BIN\0"; binlen is a multiple of 4 */
         bad = fwrite(h, 1, 8, f) != 8 || fwrite(bin, 1, binlen, f) != binlen;
     }
-    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
-    free(tmp);
-    return rc;
+    return mimic_atomic_end(&out, bad, err);
 }
 
 static mimic_result check_inputs(const mimic_mesh *m, const mimic_anim *a, mimic_error *err)

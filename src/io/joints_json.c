@@ -230,14 +230,10 @@ mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic
             return mimic_fail(err, MIMIC_ERR_USAGE, "joint %d is invalid (parent %d, name '%s')",
                               i, p, s->joints[i].name);
     }
-    size_t tl = strlen(path) + 32;
-    char *tmp = malloc(tl);
-    if (!tmp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    FILE *f = mimic_atomic_open(path, tmp, tl, err);
-    if (!f) {
-        free(tmp);
-        return MIMIC_ERR_INTERNAL;
-    }
+    mimic_atomic out;
+    mimic_result r = mimic_atomic_begin(&out, path, err);
+    if (r) return r;
+    FILE *f = out.f;
     fputs("{\n", f);
     if (up) fprintf(f, "  \"up\": \"%s\",\n", mimic_up_name(up));
     fputs("  \"joints\": [\n", f);
@@ -252,7 +248,5 @@ mimic_result mimic_write_joints(const char *path, const mimic_skeleton *s, mimic
         fputs(i + 1 < s->njoints ? "},\n" : "}\n", f);
     }
     fputs("  ]\n}\n", f);
-    mimic_result r = mimic_atomic_commit(f, tmp, path, err);
-    free(tmp);
-    return r;
+    return mimic_atomic_end(&out, 0, err);
 }

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "io/float_frames.h"
 #include "util/util.h"
 
 static void anim_name(char dst[MIMIC_NAME_MAX], const char *path) {

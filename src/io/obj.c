@@ -349,14 +349,10 @@ mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float 
             if (m->poly_idx[j] < 0 || m->poly_idx[j] >= m->nv)
                 return mimic_fail(err, MIMIC_ERR_USAGE, "write_obj: polygon %d has a bad index", p);
     }
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    if (!tmp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    FILE *f = mimic_atomic_open(path, tmp, tmpsize, err);
-    if (!f) {
-        free(tmp);
-        return MIMIC_ERR_INPUT;   /* err says why (mostly: cannot create the file) */
-    }
+    mimic_atomic out;
+    mimic_result r = mimic_atomic_begin(&out, path, err);
+    if (r) return r;
+    FILE *f = out.f;
     fprintf(f, "# mimic %s: %d vertices, %d polygons\n", MIMIC_VERSION, m->nv, m->npoly);
     /* %.9g round-trips a float and %.17g a double exactly. */
     for (int i = 0; i < m->nv; i++) {
@@ -369,8 +365,7 @@ mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float 
      * their order, so the file reads back with the same polygons. */
     int *label = mimic_calloc((size_t)m->npoly + 1, sizeof *label);
     if (!label) {
-        mimic_atomic_abort(f, tmp);
-        free(tmp);
+        mimic_atomic_cancel(&out);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     for (int s = 0; s < m->nsub && m->sub; s++)
@@ -385,7 +380,5 @@ mimic_result mimic_write_obj(const char *path, const mimic_mesh *m, const float 
         fputc('\n', f);
     }
     free(label);
-    mimic_result rc = mimic_atomic_finish(f, tmp, path, ferror(f), err);
-    free(tmp);
-    return rc;
+    return mimic_atomic_end(&out, ferror(f), err);
 }

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "io/float_frames.h"
 #include "util/util.h"
 
 #define PC2_HEADER 32

@@ -8,28 +8,23 @@ mimic_result mimic_png_write(const char *path, int w, int h, const unsigned char
                              mimic_error *err) {
     if (w <= 0 || h <= 0 || w > 32768 || h > 32768 || !rgb)
         return mimic_fail(err, MIMIC_ERR_USAGE, "PNG of %d×%d pixels refused", w, h);
-    size_t tmpn = strlen(path) + 32;
-    char *tmp = malloc(tmpn);
-    if (!tmp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    FILE *f = mimic_atomic_open(path, tmp, tmpn, err);
-    if (!f) { free(tmp); return MIMIC_ERR_INPUT; }
+    mimic_atomic out;
+    mimic_result r = mimic_atomic_begin(&out, path, err);
+    if (r) return r;
     png_image im;
     memset(&im, 0, sizeof im);
     im.version = PNG_IMAGE_VERSION;
     im.width = (png_uint_32)w;
     im.height = (png_uint_32)h;
     im.format = PNG_FORMAT_RGB;
-    if (!png_image_write_to_stdio(&im, f, 0, rgb, w * 3, NULL)) {
+    if (!png_image_write_to_stdio(&im, out.f, 0, rgb, w * 3, NULL)) {
         mimic_fail(err, MIMIC_ERR_INTERNAL, "cannot write PNG: %s", im.message);
         png_image_free(&im);
-        mimic_atomic_abort(f, tmp);
-        free(tmp);
+        mimic_atomic_cancel(&out);
         return MIMIC_ERR_INTERNAL;
     }
     png_image_free(&im);
-    mimic_result r = mimic_atomic_commit(f, tmp, path, err);
-    free(tmp);
-    return r;
+    return mimic_atomic_end(&out, 0, err);
 }
 
 mimic_result mimic_png_read(const char *path, int *w, int *h, unsigned char **rgb,

@@ -79,60 +79,68 @@ mimic_result mimic_read_file(const char *path, size_t max_bytes, int allow_empty
     return MIMIC_OK;
 }
 
-FILE *mimic_atomic_open(const char *path, char *tmp, size_t tmpsize, mimic_error *err)
+mimic_result mimic_atomic_begin(mimic_atomic *a, const char *path, mimic_error *err)
 {
-    int w = snprintf(tmp, tmpsize, "%s.tmp-XXXXXX", path);
-    if (w < 0 || (size_t)w >= tmpsize) {
-        mimic_fail(err, MIMIC_ERR_USAGE, "output path too long");
-        return NULL;
-    }
-    int fd = mkstemp(tmp);
+    memset(a, 0, sizeof *a);
+    size_t n = strlen(path) + sizeof ".tmp-XXXXXX";
+    a->tmp = malloc(n);
+    if (!a->tmp) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    snprintf(a->tmp, n, "%s.tmp-XXXXXX", path);
+    int fd = mkstemp(a->tmp);
     if (fd < 0) {
         mimic_fail(err, MIMIC_ERR_INPUT, "cannot create output: %s", strerror(errno));
-        return NULL;
+        free(a->tmp);
+        a->tmp = NULL;
+        return MIMIC_ERR_INPUT;
     }
     /* mkstemp makes 0600 files; outputs should be as readable as any file. */
     mode_t um = umask(0);
     umask(um);
     fchmod(fd, 0666 & ~um);
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
+    a->f = fdopen(fd, "wb");
+    if (!a->f) {
+        mimic_fail(err, MIMIC_ERR_INPUT, "cannot open output: %s", strerror(errno));
         close(fd);
-        unlink(tmp);
-        mimic_fail(err, MIMIC_ERR_INTERNAL, "cannot open output: %s", strerror(errno));
+        unlink(a->tmp);
+        free(a->tmp);
+        a->tmp = NULL;
+        return MIMIC_ERR_INPUT;
     }
-    return f;
-}
-
-mimic_result mimic_atomic_commit(FILE *f, const char *tmp, const char *path, mimic_error *err)
-{
-    int bad = fflush(f) != 0 || ferror(f) || fsync(fileno(f)) != 0;
-    int e = errno;
-    if (fclose(f) != 0) bad = 1;
-    if (bad) {
-        unlink(tmp);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "write failed: %s", strerror(e));
-    }
-    if (rename(tmp, path) != 0) {
-        e = errno;
-        unlink(tmp);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "cannot rename output: %s", strerror(e));
-    }
+    a->path = path;
     return MIMIC_OK;
 }
 
-void mimic_atomic_abort(FILE *f, const char *tmp)
+void mimic_atomic_cancel(mimic_atomic *a)
 {
-    if (f) fclose(f);
-    unlink(tmp);
+    if (a->f) fclose(a->f);
+    if (a->tmp) unlink(a->tmp);
+    free(a->tmp);
+    memset(a, 0, sizeof *a);
 }
 
-mimic_result mimic_atomic_finish(FILE *f, const char *tmp, const char *path, int failed,
-                                 mimic_error *err)
+mimic_result mimic_atomic_end(mimic_atomic *a, int failed, mimic_error *err)
 {
-    if (!failed) return mimic_atomic_commit(f, tmp, path, err);
-    mimic_atomic_abort(f, tmp);
-    return mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
+    if (failed) {
+        mimic_atomic_cancel(a);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "write error");
+    }
+    int bad = 0, e = 0;
+    if (a->f) {   /* NULL: written by another process through a->tmp */
+        bad = fflush(a->f) != 0 || ferror(a->f) || fsync(fileno(a->f)) != 0;
+        e = errno;
+        if (fclose(a->f) != 0) bad = 1;
+        a->f = NULL;
+    }
+    mimic_result r = MIMIC_OK;
+    if (bad) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "write failed: %s", strerror(e));
+    else if (rename(a->tmp, a->path) != 0)
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "cannot rename output: %s", strerror(errno));
+    else {
+        free(a->tmp);
+        a->tmp = NULL;   /* renamed: nothing to remove */
+    }
+    mimic_atomic_cancel(a);
+    return r;
 }
 
 int mimic_natural_cmp(const char *a, const char *b)
@@ -228,39 +236,6 @@ void mimic_put_bef32(unsigned char *p, float f)
     uint32_t x;
     memcpy(&x, &f, sizeof x);
     mimic_put_be32(p, x);
-}
-
-mimic_result mimic_write_float_frames(const char *path, const mimic_anim *a,
-                                      const unsigned char *head, size_t nhead, int big_endian,
-                                      const char *what, mimic_error *err)
-{
-    if (!a || a->frames <= 0 || a->nv <= 0 || !a->pos)
-        return mimic_fail(err, MIMIC_ERR_USAGE, "%s: empty animation", what);
-    size_t row = (size_t)a->nv * 3;
-    if (!mimic_all_finite_f(a->pos, row * (size_t)a->frames))
-        return mimic_fail(err, MIMIC_ERR_USAGE, "%s: positions are not finite", what);
-    size_t tmpsize = strlen(path) + 32;
-    char *tmp = malloc(tmpsize);
-    unsigned char *b = mimic_calloc(row, 4);
-    FILE *f = tmp && b ? mimic_atomic_open(path, tmp, tmpsize, err) : NULL;
-    if (!f) {
-        mimic_result r = tmp && b ? MIMIC_ERR_INPUT /* err says why */
-                                  : mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        free(tmp);
-        free(b);
-        return r;
-    }
-    int bad = fwrite(head, 1, nhead, f) != nhead;
-    for (int k = 0; k < a->frames && !bad; k++) {
-        const float *p = a->pos + row * (size_t)k;
-        for (size_t i = 0; i < row; i++)
-            (big_endian ? mimic_put_bef32 : mimic_put_lef32)(b + 4 * i, p[i]);
-        bad = fwrite(b, 4, row, f) != row;
-    }
-    mimic_result rc = mimic_atomic_finish(f, tmp, path, bad, err);
-    free(tmp);
-    free(b);
-    return rc;
 }
 
 int mimic_all_finite_d(const double *x, size_t n)

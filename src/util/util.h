@@ -21,15 +21,22 @@ void *mimic_realloc(void *p, size_t n, size_t size);
 mimic_result mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
                              unsigned char **buf, size_t *len, mimic_error *err);
 
-/* Atomic output: open a temporary file beside `path` (same directory),
- * write to it, then commit (fflush + fsync + rename over path) or abort
- * (remove the temporary). tmp must hold at least strlen(path)+32 bytes. */
-FILE *mimic_atomic_open(const char *path, char *tmp, size_t tmpsize, mimic_error *err);
-mimic_result mimic_atomic_commit(FILE *f, const char *tmp, const char *path, mimic_error *err);
-void mimic_atomic_abort(FILE *f, const char *tmp);
-/* Commits, or aborts with "write error" when `failed` (a short fwrite). */
-mimic_result mimic_atomic_finish(FILE *f, const char *tmp, const char *path, int failed,
-                                 mimic_error *err);
+/* Atomic output: mimic_atomic_begin opens a temporary file beside `path`
+ * (its name owned by *a; path must outlive *a) to be written through a->f;
+ * mimic_atomic_end commits it (fflush, fsync, rename over path), or, when
+ * `failed` (a short write the caller saw), removes it with "write error";
+ * mimic_atomic_cancel removes it after an error of the caller's. end and
+ * cancel release *a. A file another process writes by the name a->tmp:
+ * close a->f and set it NULL; end then only renames it. begin fails with MIMIC_ERR_INPUT when the file cannot
+ * be created (err says why). */
+typedef struct mimic_atomic {
+    FILE *f;
+    char *tmp;
+    const char *path;
+} mimic_atomic;
+mimic_result mimic_atomic_begin(mimic_atomic *a, const char *path, mimic_error *err);
+mimic_result mimic_atomic_end(mimic_atomic *a, int failed, mimic_error *err);
+void mimic_atomic_cancel(mimic_atomic *a);
 
 /* strcmp-like natural order: "f2" < "f10". */
 int mimic_natural_cmp(const char *a, const char *b);
@@ -54,13 +61,6 @@ void mimic_put_le32(unsigned char *p, uint32_t x);
 void mimic_put_be32(unsigned char *p, uint32_t x);
 void mimic_put_lef32(unsigned char *p, float f);
 void mimic_put_bef32(unsigned char *p, float f);
-
-/* A vertex cache file, atomically: `head` (nhead bytes, encoded by the
- * caller), then every frame's nv×3 floats, little- or big-endian. `what`
- * names the format in errors. Refuses empty or non-finite animations. */
-mimic_result mimic_write_float_frames(const char *path, const mimic_anim *a,
-                                      const unsigned char *head, size_t nhead, int big_endian,
-                                      const char *what, mimic_error *err);
 
 /* 1 if every one of the n values is finite. */
 int mimic_all_finite_d(const double *x, size_t n);
