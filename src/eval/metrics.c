@@ -8,6 +8,7 @@
 
 #include "geometry/bvh.h"
 #include "geometry/polar.h"
+#include "geometry/union_find.h"
 #include "geometry/winding_number.h"
 #include "util/util.h"
 
@@ -23,12 +24,6 @@ void mimic_eval_body_free(mimic_eval_body *b)
     free(b->rest_volume);
     free(b->scratch);
     memset(b, 0, sizeof *b);
-}
-
-static int find_root(int *up, int a)
-{
-    while (up[a] != a) a = up[a] = up[up[a]];
-    return a;
 }
 
 static int cmp_u64(const void *a, const void *b)
@@ -53,11 +48,11 @@ static mimic_result closed_components(mimic_eval_body *b, mimic_error *err)
         free(up), free(edges), free(comp_id), free(open);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    for (int i = 0; i < b->nw; i++) up[i] = i;
+    mimic_uf_init(up, b->nw);
     for (int t = 0; t < nt; t++)
         for (int k = 0; k < 3; k++) {
             int a = m->weld[m->tri[3 * t + k]], c = m->weld[m->tri[3 * t + (k + 1) % 3]];
-            int ra = find_root(up, a), rc = find_root(up, c);
+            int ra = mimic_uf_find(up, a), rc = mimic_uf_find(up, c);
             if (ra != rc) up[ra] = rc;
             uint64_t lo = (uint64_t)(a < c ? a : c), hi = (uint64_t)(a < c ? c : a);
             edges[3 * t + k] = lo << 32 | hi;
@@ -66,13 +61,13 @@ static mimic_result closed_components(mimic_eval_body *b, mimic_error *err)
     for (size_t i = 0; i < 3 * (size_t)nt;) {
         size_t j = i;
         while (j < 3 * (size_t)nt && edges[j] == edges[i]) j++;
-        if (j - i != 2) open[find_root(up, (int)(edges[i] >> 32))] = 1;
+        if (j - i != 2) open[mimic_uf_find(up, (int)(edges[i] >> 32))] = 1;
         i = j;
     }
     for (int i = 0; i < b->nw; i++) comp_id[i] = -1;
     b->ncomp = 0;
     for (int t = 0; t < nt; t++) {
-        int r = find_root(up, m->weld[m->tri[3 * t]]);
+        int r = mimic_uf_find(up, m->weld[m->tri[3 * t]]);
         if (open[r]) {
             b->tri_comp[t] = -1;
             continue;

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "geometry/orient.h"
+#include "geometry/union_find.h"
 #include "util/util.h"
 
 void mimic_mesh_free(mimic_mesh *m)
@@ -170,15 +171,6 @@ mimic_result mimic_mesh_copy(mimic_mesh *d, const mimic_mesh *s, mimic_error *er
     return MIMIC_OK;
 }
 
-static int find_root(int *parent, int x)
-{
-    while (parent[x] != x) {
-        parent[x] = parent[parent[x]];
-        x = parent[x];
-    }
-    return x;
-}
-
 static int cmp_edge(const void *a, const void *b)
 {
     const int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
@@ -206,7 +198,7 @@ mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, 
         free(edges);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    for (int i = 0; i < nw; i++) parent[i] = i;
+    mimic_uf_init(parent, nw);
     size_t ne = 0;
     for (int t = 0; t < m->ntri; t++) {
         int w[3];
@@ -214,14 +206,14 @@ mimic_result mimic_mesh_stats_compute(const mimic_mesh *m, mimic_mesh_stats *s, 
         for (int k = 0; k < 3; k++) {
             int a = w[k], b = w[(k + 1) % 3];
             if (a == b) continue;   /* degenerate after welding */
-            int ra = find_root(parent, a), rb = find_root(parent, b);
+            int ra = mimic_uf_find(parent, a), rb = mimic_uf_find(parent, b);
             if (ra != rb) parent[ra] = rb;
             int lo = a < b ? a : b, hi = a < b ? b : a;
             edges[ne++] = (int64_t)lo * nw + hi;
         }
     }
     for (int i = 0; i < nw; i++)
-        if (find_root(parent, i) == i) s->components++;
+        if (mimic_uf_find(parent, i) == i) s->components++;
     qsort(edges, ne, sizeof *edges, cmp_edge);
     for (size_t i = 0; i < ne;) {
         size_t j = i;

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "util/util.h"
+#include "geometry/union_find.h"
 
 const unsigned char mimic_color_grey[3] = {190, 190, 190};
 
@@ -58,11 +59,6 @@ int mimic_color_mode_parse(const char *s) {
     return -1;
 }
 
-static int uf_find(int *p, int x) {
-    while (p[x] != x) { p[x] = p[p[x]]; x = p[x]; }
-    return x;
-}
-
 int mimic_labels_components(const mimic_mesh *m, float *out) {
     int use_weld = m->weld && m->nwelded > 0;
     int n = use_weld ? m->nwelded : m->nv;
@@ -73,7 +69,7 @@ int mimic_labels_components(const mimic_mesh *m, float *out) {
     for (int t = 0; t < m->ntri; t++) {
         int a = m->tri[3 * t], b = m->tri[3 * t + 1], c = m->tri[3 * t + 2];
         if (use_weld) { a = m->weld[a]; b = m->weld[b]; c = m->weld[c]; }
-        int ra = uf_find(parent, a), rb = uf_find(parent, b), rc = uf_find(parent, c);
+        int ra = mimic_uf_find(parent, a), rb = mimic_uf_find(parent, b), rc = mimic_uf_find(parent, c);
         /* Union towards the smaller root keeps the result order-independent. */
         int r = ra < rb ? ra : rb;
         r = r < rc ? r : rc;
@@ -81,7 +77,7 @@ int mimic_labels_components(const mimic_mesh *m, float *out) {
     }
     int count = 0;
     for (int i = 0; i < m->nv; i++) {
-        int r = uf_find(parent, use_weld ? m->weld[i] : i);
+        int r = mimic_uf_find(parent, use_weld ? m->weld[i] : i);
         if (label[r] < 0) label[r] = count++;
         out[i] = (float)label[r];
     }

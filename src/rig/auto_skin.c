@@ -42,6 +42,7 @@
 #include <cholmod.h>
 
 #include "geometry/bvh.h"
+#include "geometry/union_find.h"
 #include "rig/auto_skin.h"
 #include "util/util.h"
 
@@ -274,11 +275,6 @@ static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, m
     return MIMIC_OK;
 }
 
-static int uf_find(int *par, int x) {
-    while (par[x] != x) { par[x] = par[par[x]]; x = par[x]; }
-    return x;
-}
-
 mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
                              const double *joints, const unsigned char *deforming,
                              const mimic_auto_skin_options *opt, mimic_skin *out,
@@ -362,13 +358,13 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     if (!(diag > 0)) diag = 1;
 
     /* Components (union-find over the welded triangles). */
-    for (int i = 0; i < nw; i++) comp[i] = i;
+    mimic_uf_init(comp, nw);
     for (int t = 0; t < ntw; t++)
         for (int k = 0; k < 2; k++) {
-            int x = uf_find(comp, wt[3 * t + k]), y = uf_find(comp, wt[3 * t + k + 1]);
+            int x = mimic_uf_find(comp, wt[3 * t + k]), y = mimic_uf_find(comp, wt[3 * t + k + 1]);
             if (x != y) comp[x] = y;
         }
-    for (int i = 0; i < nw; i++) comp[i] = uf_find(comp, i);
+    for (int i = 0; i < nw; i++) comp[i] = mimic_uf_find(comp, i);
 
     if (ntw > 0 && (r = mimic_bvh_build(&bvh, wv, nw, wt, ntw, err))) goto done;
     nb = mimic_auto_skin_bones(s, jp, deforming, ntw > 0 ? &bvh : NULL, 1e-4 * diag, segs, owner);
