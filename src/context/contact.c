@@ -4,6 +4,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include "geometry/normals.h"
 #include "util/util.h"
 
 void mimic_contact_free(mimic_contact *c)
@@ -71,19 +72,8 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact, %d samples)", ns);
     }
     /* Area-weighted normals of the welded vertices: split corners agree. */
-    for (int t = 0; t < tm->ntri; t++) {
-        const int *f = tm->tri + 3 * t;
-        const double *a = tcalib + 3 * (size_t)f[0], *b = tcalib + 3 * (size_t)f[1],
-                     *d = tcalib + 3 * (size_t)f[2];
-        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        double e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                       e1[0] * e2[1] - e1[1] * e2[0]};
-        for (int k = 0; k < 3; k++) {
-            int w = tm->nwelded > 0 ? tm->weld[f[k]] : f[k];
-            for (int e = 0; e < 3; e++) wn[3 * (size_t)w + e] += n[e];
-        }
-    }
+    mimic_normal_sums(tcalib, NULL, tm->tri, tm->ntri, tm->nwelded > 0 ? tm->weld : NULL,
+                      tm->nwelded > 0 ? tm->nwelded : tm->nv, wn);
     for (int i = 0; i < ns; i++) {
         int v = tb->coll[i], w = tm->nwelded > 0 ? tm->weld[v] : v;
         c->part[i] = vertex_part[v];

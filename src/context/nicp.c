@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "geometry/normals.h"
 #include "util/util.h"
 
 static const double default_alpha[] = { 50, 20, 5, 2, 0.8 };
@@ -56,15 +57,7 @@ static double *welded_positions(const mimic_mesh *m) {
 
 /* Area-weighted vertex normals over welded triangles wt (ntri×3). */
 static void vertex_normals(const double *p, int n, const int *wt, int ntri, double *nrm) {
-    memset(nrm, 0, 3 * (size_t)n * sizeof *nrm);
-    for (int t = 0; t < ntri; t++) {
-        const double *a = p + 3 * (size_t)wt[3 * t], *b = p + 3 * (size_t)wt[3 * t + 1],
-                     *c = p + 3 * (size_t)wt[3 * t + 2];
-        double e1[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] }, e2[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-        double f[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
-        for (int k = 0; k < 3; k++)
-            for (int d = 0; d < 3; d++) nrm[3 * (size_t)wt[3 * t + k] + d] += f[d];
-    }
+    mimic_normal_sums(p, NULL, wt, ntri, NULL, n, nrm);
     for (int i = 0; i < n; i++) {
         double *v = nrm + 3 * (size_t)i, l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }

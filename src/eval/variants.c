@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "context/segment.h"
+#include "geometry/normals.h"
 #include "util/util.h"
 
 mimic_result mimic_variant_inflate(mimic_character *c, double frac, mimic_error *err)
@@ -14,14 +15,7 @@ mimic_result mimic_variant_inflate(mimic_character *c, double frac, mimic_error 
     if (!m->ntri || !m->nwelded) return mimic_fail(err, MIMIC_ERR_INPUT, "inflate: the mesh has no triangles");
     double *n = mimic_calloc(3 * (size_t)m->nwelded, sizeof(double));
     if (!n) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    for (int t = 0; t < m->ntri; t++) {
-        const int *f = m->tri + 3 * t;
-        const double *a = m->v + 3 * (size_t)f[0], *b = m->v + 3 * (size_t)f[1], *d = m->v + 3 * (size_t)f[2];
-        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-        double x[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        for (int k = 0; k < 3; k++)
-            for (int c3 = 0; c3 < 3; c3++) n[3 * (size_t)m->weld[f[k]] + c3] += x[c3];
-    }
+    mimic_normal_sums(m->v, NULL, m->tri, m->ntri, m->weld, m->nwelded, n);
     double d = frac * mimic_height(m->v, m->nv, c->up);
     for (int i = 0; i < m->nv; i++) {
         const double *ni = n + 3 * (size_t)m->weld[i];

@@ -44,6 +44,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geometry/normals.h"
 #include "io/glb.h"
 #include "util/util.h"
 
@@ -254,20 +255,7 @@ static mimic_result smooth_normals(const mimic_mesh *m, const float *p, float *o
     int ng = welded ? m->nwelded : m->nv;
     double *acc = mimic_calloc((size_t)ng * 3, sizeof *acc);
     if (!acc) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory for normals");
-    for (int t = 0; t < m->ntri; t++) {
-        const int *v = m->tri + 3 * (size_t)t;
-        double e1[3], e2[3];
-        for (int d = 0; d < 3; d++) {
-            e1[d] = (double)p[3 * v[1] + d] - p[3 * v[0] + d];
-            e2[d] = (double)p[3 * v[2] + d] - p[3 * v[0] + d];
-        }
-        double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                         e1[0] * e2[1] - e1[1] * e2[0]};
-        for (int j = 0; j < 3; j++) {
-            int g = welded ? m->weld[v[j]] : v[j];
-            for (int d = 0; d < 3; d++) acc[3 * (size_t)g + d] += nrm[d];
-        }
-    }
+    mimic_normal_sums(NULL, p, m->tri, m->ntri, welded ? m->weld : NULL, ng, acc);
     for (int i = 0; i < m->nv; i++) {
         const double *s = acc + 3 * (size_t)(welded ? m->weld[i] : i);
         double len = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);

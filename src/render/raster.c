@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "geometry/normals.h"
 #include "util/util.h"
 
 const unsigned char mimic_render_bg[3] = {255, 255, 255};
@@ -187,16 +188,8 @@ long mimic_raster_mesh(mimic_image *im, int x0, int y0, const mimic_camera *cam,
     if (smooth) {
         /* Area-weighted (unnormalised cross products) normals, summed per
          * welded vertex so duplicated seam vertices share one normal. */
-        double *acc = use_weld ? wn : vn;
-        for (int t = 0; t < m->ntri; t++) {
-            const int *f = m->tri + 3 * t;
-            double n[3];
-            tri_normal(pos + 3 * f[0], pos + 3 * f[1], pos + 3 * f[2], n);
-            for (int k = 0; k < 3; k++) {
-                int v = use_weld ? m->weld[f[k]] : f[k];
-                for (int d = 0; d < 3; d++) acc[3 * v + d] += n[d];
-            }
-        }
+        mimic_normal_sums(NULL, pos, m->tri, m->ntri, use_weld ? m->weld : NULL,
+                          use_weld ? m->nwelded : nv, use_weld ? wn : vn);
         for (int i = 0; i < nv; i++) {
             const double *s = use_weld ? wn + 3 * m->weld[i] : vn + 3 * i;
             memmove(vn + 3 * i, s, 3 * sizeof(double));
