@@ -18,8 +18,7 @@ void mimic_contact_free(mimic_contact *c)
     free(c->P);
     free(c->N);
     free(c->have_n);
-    free(c->bucket_start);
-    free(c->bucket_item);
+    mimic_grid_free(&c->grid);
     free(c->row_of);
     free(c->at_rest);
     free(c->Kx);
@@ -55,9 +54,6 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     c->P = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->N = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->have_n = mimic_calloc((size_t)ns, 1);
-    for (c->nbuckets = 1; c->nbuckets < 2 * ns; c->nbuckets *= 2) {}
-    c->bucket_start = mimic_calloc((size_t)c->nbuckets + 1, sizeof(int));
-    c->bucket_item = mimic_calloc((size_t)ns, sizeof(int));
     c->row_of = mimic_calloc((size_t)ns, sizeof(int));
     c->at_rest = mimic_calloc((size_t)ns, 1);
     c->Kx = mimic_calloc((size_t)ns * nb, sizeof(double));
@@ -66,10 +62,16 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     c->row_w = mimic_calloc((size_t)ns, sizeof(double));
     c->ramp = 0.02;
     if (!c->row_w || !c->row_pair || !wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
-        !c->bucket_start || !c->bucket_item || !c->row_of || !c->at_rest || !c->Kx || !c->y) {
+        !c->row_of || !c->at_rest || !c->Kx || !c->y) {
         free(wn);
         mimic_contact_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact, %d samples)", ns);
+    }
+    /* The grid's storage for ns points, so a frame's rebuild cannot fail. */
+    if (mimic_grid_build(&c->grid, c->P, NULL, NULL, ns, c->radius, err)) {
+        free(wn);
+        mimic_contact_free(c);
+        return MIMIC_ERR_INTERNAL;
     }
     /* Area-weighted normals of the welded vertices: split corners agree. */
     mimic_normal_sums(tcalib, NULL, tm->tri, tm->ntri, tm->nwelded > 0 ? tm->weld : NULL,
@@ -121,23 +123,6 @@ void mimic_contact_reset(mimic_contact *c)
     for (int i = 0; i < c->ns; i++) c->row_of[i] = -1;
 }
 
-static void cell_of(const mimic_contact *c, const double p[3], int64_t cell[3])
-{
-    for (int k = 0; k < 3; k++) {
-        double q = floor(p[k] / c->radius);
-        /* A position no cast can hold (non-finite or absurd) goes to cell 0:
-           it is then merely missed, never undefined behaviour. */
-        cell[k] = q > -1e15 && q < 1e15 ? (int64_t)q : 0;
-    }
-}
-
-static int bucket(const mimic_contact *c, const int64_t cell[3])
-{
-    uint64_t h = (uint64_t)cell[0] * 73856093u ^ (uint64_t)cell[1] * 19349663u ^
-                 (uint64_t)cell[2] * 83492791u;
-    return (int)(h & (uint64_t)(c->nbuckets - 1));
-}
-
 /* The deformed outward unit normal of sample j: (F t1) × (F t2). 0 when the
  * map collapses the tangent plane there. */
 static int normal_of(mimic_contact *c, int j, const double *Wt)
@@ -184,38 +169,24 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
     cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
                 c->base_p ? 1.0 : 0.0, c->P, 3);
     memset(c->have_n, 0, (size_t)ns);
-    /* Hash grid of cell size radius (counting sort into buckets). */
-    memset(c->bucket_start, 0, ((size_t)c->nbuckets + 1) * sizeof(int));
-    for (int i = 0; i < ns; i++) {
-        int64_t cell[3];
-        cell_of(c, c->P + 3 * i, cell);
-        c->bucket_start[bucket(c, cell) + 1]++;
-    }
-    for (int b = 0; b < c->nbuckets; b++) c->bucket_start[b + 1] += c->bucket_start[b];
-    for (int i = 0; i < ns; i++) {
-        int64_t cell[3];
-        cell_of(c, c->P + 3 * i, cell);
-        c->bucket_item[c->bucket_start[bucket(c, cell)]++] = i;
-    }
-    /* each start now holds its bucket's end: shift them back */
-    for (int b = c->nbuckets; b > 0; b--) c->bucket_start[b] = c->bucket_start[b - 1];
-    c->bucket_start[0] = 0;
+    mimic_grid_build(&c->grid, c->P, NULL, NULL, ns, c->radius, NULL);   /* storage reserved */
     double r2 = c->radius * c->radius;
     for (int i = 0; i < ns; i++) {
         if (c->at_rest[i]) continue;
         const double *p = c->P + 3 * i;
         const unsigned char *adj = c->adj + (size_t)c->part[i] * MIMIC_PART_COUNT;
         int64_t cell[3];
-        cell_of(c, p, cell);
+        mimic_grid_cell(&c->grid, p, cell);
         int best = -1;
         double bd = r2;
         for (int dx = -1; dx <= 1; dx++)
             for (int dy = -1; dy <= 1; dy++)
                 for (int dz = -1; dz <= 1; dz++) {
                     int64_t q[3] = {cell[0] + dx, cell[1] + dy, cell[2] + dz};
-                    int b = bucket(c, q);
-                    for (int k = c->bucket_start[b]; k < c->bucket_start[b + 1]; k++) {
-                        int j = c->bucket_item[k];
+                    int first, end;
+                    mimic_grid_find(&c->grid, q, &first, &end);
+                    for (int k = first; k < end; k++) {
+                        int j = c->grid.item[k];
                         if (adj[c->part[j]]) continue;
                         const double *pj = c->P + 3 * j;
                         double d2 = (p[0] - pj[0]) * (p[0] - pj[0]) + (p[1] - pj[1]) * (p[1] - pj[1]) +

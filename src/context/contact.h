@@ -31,6 +31,7 @@
 #ifndef MIMIC_CONTEXT_CONTACT_H
 #define MIMIC_CONTEXT_CONTACT_H
 #include "context/segment.h"
+#include "geometry/grid.h"
 #include "harmonic/mfs.h"
 
 typedef struct mimic_contact_options {
@@ -51,9 +52,7 @@ typedef struct mimic_contact {
     double *P;              /* ns×3 sample positions */
     double *N;              /* ns×3 deformed unit normals (computed on demand) */
     unsigned char *have_n;  /* ns */
-    int nbuckets;
-    int *bucket_start;      /* nbuckets+1 */
-    int *bucket_item;       /* ns */
+    mimic_grid grid;        /* over P, cell size radius */
     unsigned char *at_rest; /* ns: 1 when the sample is inside already in the
                                calibration pose (the model's own overlaps, e.g.
                                armour plates): never pushed */

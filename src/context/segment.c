@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "geometry/bvh.h"
+#include "geometry/grid.h"
 #include "io/ply_write.h"
 #include "util/util.h"
 
@@ -626,20 +627,6 @@ mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const 
 
 /* ------------------------------------------------------------ adjacency */
 
-typedef struct cell_item { long long key; int v; } cell_item;
-static int cmp_cell(const void *a, const void *b) {
-    long long x = ((const cell_item *)a)->key, y = ((const cell_item *)b)->key;
-    return x < y ? -1 : x > y;
-}
-static long long cell_key(long long x, long long y, long long z) {
-    return ((x + (1 << 20)) << 42) | ((y + (1 << 20)) << 21) | (z + (1 << 20));
-}
-/* Cell coordinate of x (>= lo) for cell size r, clamped to the key's range. */
-static long long cell_of(double x, double lo, double r) {
-    double c = floor((x - lo) / r);
-    return c > (1 << 20) - 2 ? (1 << 20) - 2 : (long long)c;
-}
-
 mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
                                    const mimic_skeleton *s, double frac,
                                    unsigned char *adj, mimic_error *err) {
@@ -655,33 +642,23 @@ mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
         adj[a * P + b] = adj[b * P + a] = 1;
     }
     double h = p->height > 0 ? p->height : 1, r = (frac > 0 ? frac : 0.02) * h;
-    double lo[3] = { DBL_MAX, DBL_MAX, DBL_MAX };
-    for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) lo[k] = fmin(lo[k], m->v[3 * (size_t)i + k]);
     /* Cells of size r: neighbours closer than r lie in the 27 cells around. */
-    cell_item *cells = mimic_calloc((size_t)m->nv, sizeof *cells);
-    if (!cells) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    for (int i = 0; i < m->nv; i++) {
-        long long c[3];
-        for (int k = 0; k < 3; k++) c[k] = cell_of(m->v[3 * (size_t)i + k], lo[k], r);
-        cells[i].key = cell_key(c[0], c[1], c[2]);
-        cells[i].v = i;
-    }
-    qsort(cells, (size_t)m->nv, sizeof *cells, cmp_cell);
+    mimic_grid g = {0};
+    mimic_result res = mimic_grid_build(&g, m->v, NULL, NULL, m->nv, r, err);
+    if (res) return res;
     for (int i = 0; i < m->nv; i++) {
         const double *x = m->v + 3 * (size_t)i;
-        long long c[3];
-        for (int k = 0; k < 3; k++) c[k] = cell_of(x[k], lo[k], r);
+        int64_t c[3];
+        mimic_grid_cell(&g, x, c);
         int pi = p->vertex_part[i];
         for (int dx = -1; dx <= 1; dx++)
             for (int dy = -1; dy <= 1; dy++)
                 for (int dz = -1; dz <= 1; dz++) {
-                    cell_item key = { cell_key(c[0] + dx, c[1] + dy, c[2] + dz), 0 };
-                    /* lower bound */
-                    size_t a = 0, b = (size_t)m->nv;
-                    while (a < b) { size_t mid = (a + b) / 2; if (cells[mid].key < key.key) a = mid + 1; else b = mid; }
-                    for (size_t t = a; t < (size_t)m->nv && cells[t].key == key.key; t++) {
-                        int u = cells[t].v, pu = p->vertex_part[u];
+                    int64_t q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+                    int first, end;
+                    mimic_grid_find(&g, q, &first, &end);
+                    for (int t = first; t < end; t++) {
+                        int u = g.item[t], pu = p->vertex_part[u];
                         if (pu == pi || adj[pi * P + pu]) continue;
                         const double *y = m->v + 3 * (size_t)u;
                         double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
@@ -690,6 +667,6 @@ mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
                     }
                 }
     }
-    free(cells);
+    mimic_grid_free(&g);
     return MIMIC_OK;
 }

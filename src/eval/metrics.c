@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "geometry/bvh.h"
+#include "geometry/grid.h"
 #include "geometry/polar.h"
 #include "geometry/union_find.h"
 #include "geometry/winding_number.h"
@@ -186,60 +187,6 @@ mimic_result mimic_eval_penetration(mimic_eval_body *b, const float *pos, int th
     return r;
 }
 
-/* Uniform grid over the welded vertices of one frame: cell keys sorted with
- * the vertex of each entry, so the 27 cells around a vertex are found by
- * binary search. */
-typedef struct grid {
-    uint64_t *key;      /* n sorted cell keys */
-    int *vert;          /* n welded vertices, in key order */
-    int n;
-    double inv, lo[3];
-} grid;
-
-static uint64_t cell_key(const int c[3])
-{
-    return (uint64_t)(c[0] & 0x1fffff) << 42 | (uint64_t)(c[1] & 0x1fffff) << 21 |
-           (uint64_t)(c[2] & 0x1fffff);
-}
-
-static int cmp_pair(const void *a, const void *b)
-{
-    const uint64_t *x = a, *y = b;
-    return x[0] < y[0] ? -1 : x[0] > y[0] ? 1 : (x[1] > y[1]) - (x[1] < y[1]);
-}
-
-static mimic_result grid_build(grid *g, const mimic_eval_body *b, const float *pos, double cell,
-                               mimic_error *err)
-{
-    int n = b->nw;
-    uint64_t *tmp = mimic_calloc(2 * (size_t)n + 2, sizeof(uint64_t));
-    g->key = mimic_calloc((size_t)n + 1, sizeof(uint64_t));
-    g->vert = mimic_calloc((size_t)n + 1, sizeof(int));
-    if (!tmp || !g->key || !g->vert) {
-        free(tmp), free(g->key), free(g->vert);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    }
-    g->n = n;
-    g->inv = 1 / cell;
-    for (int k = 0; k < 3; k++) g->lo[k] = INFINITY;
-    for (int i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++)
-            if (pos[3 * (size_t)b->rep[i] + k] < g->lo[k]) g->lo[k] = pos[3 * (size_t)b->rep[i] + k];
-    for (int i = 0; i < n; i++) {
-        int c[3];
-        for (int k = 0; k < 3; k++) c[k] = (int)floor((pos[3 * (size_t)b->rep[i] + k] - g->lo[k]) * g->inv) + 1;
-        tmp[2 * i] = cell_key(c);
-        tmp[2 * i + 1] = (uint64_t)i;
-    }
-    qsort(tmp, (size_t)n, 2 * sizeof(uint64_t), cmp_pair);
-    for (int i = 0; i < n; i++) {
-        g->key[i] = tmp[2 * i];
-        g->vert[i] = (int)tmp[2 * i + 1];
-    }
-    free(tmp);
-    return MIMIC_OK;
-}
-
 static double dist_w(const mimic_eval_body *b, const float *pos, int a, int c)
 {
     const float *p = pos + 3 * (size_t)b->rep[a], *q = pos + 3 * (size_t)b->rep[c];
@@ -256,29 +203,25 @@ mimic_result mimic_eval_contact_pairs(const mimic_eval_body *b, const float *pos
                                       int **pairs, int *n, mimic_error *err)
 {
     double r = (radius > 0 ? radius : 0.02) * b->height;
-    grid g = {0};
+    mimic_grid g = {0};   /* the welded vertices of this frame */
     *pairs = NULL;
     *n = 0;
-    mimic_result res = grid_build(&g, b, pos, r, err);
+    mimic_result res = mimic_grid_build(&g, NULL, pos, b->rep, b->nw, r, err);
     if (res) return res;
     size_t cap = 1024, cnt = 0;
     int *out = malloc(cap * 2 * sizeof(int));
     if (!out) res = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     for (int a = 0; a < b->nw && !res; a++) {
-        int c0[3];
-        for (int k = 0; k < 3; k++)
-            c0[k] = (int)floor((pos[3 * (size_t)b->rep[a] + k] - g.lo[k]) * g.inv) + 1;
+        const float *pa = pos + 3 * (size_t)b->rep[a];
+        double x[3] = {pa[0], pa[1], pa[2]};
+        int64_t c0[3];
+        mimic_grid_cell(&g, x, c0);
         for (int d = 0; d < 27 && !res; d++) {
-            int c[3] = {c0[0] + d % 3 - 1, c0[1] + d / 3 % 3 - 1, c0[2] + d / 9 - 1};
-            uint64_t key = cell_key(c);
-            int lo = 0, hi = g.n;
-            while (lo < hi) {
-                int mid = (lo + hi) / 2;
-                if (g.key[mid] < key) lo = mid + 1;
-                else hi = mid;
-            }
-            for (int k = lo; k < g.n && g.key[k] == key; k++) {
-                int e = g.vert[k];
+            int64_t c[3] = {c0[0] + d % 3 - 1, c0[1] + d / 3 % 3 - 1, c0[2] + d / 9 - 1};
+            int first, end;
+            mimic_grid_find(&g, c, &first, &end);
+            for (int k = first; k < end; k++) {
+                int e = g.item[k];
                 if (e <= a || !is_pair(b, pos, a, e, r)) continue;
                 if (cnt == cap) {
                     int *grown = cap < (size_t)MIMIC_MAX_COUNT ? realloc(out, cap * 4 * sizeof(int)) : NULL;
@@ -295,7 +238,7 @@ mimic_result mimic_eval_contact_pairs(const mimic_eval_body *b, const float *pos
             }
         }
     }
-    free(g.key), free(g.vert);
+    mimic_grid_free(&g);
     if (res) {
         free(out);
         return res;
