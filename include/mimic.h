@@ -661,8 +661,9 @@ mimic_result mimic_character_add_clips(mimic_character *c, const char *iqm_path,
 /* The whole motion at once: src (frames of the source mesh given to
  * mimic_retarget_create) into out (allocated: the same frames, fps and name,
  * the target's nv). batch: frames per mimic_retarget_frames call (<= 0: 16,
- * the size `mimic retarget` uses); 1: frame by frame (mimic_retarget_frame,
- * whose results the batched product matches to about 1e-7 of the height).
+ * the size `mimic retarget` uses); 1: frame by frame (mimic_retarget_frame;
+ * the harmonic method's batched product differs from it by float rounding,
+ * 3.6e-7 of the height at most on snoutx10k's punch onto mrfixit).
  * progress (may be NULL) is called after each batch with label
  * "retarget". On failure out is empty. */
 mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int batch,
