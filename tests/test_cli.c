@@ -141,7 +141,8 @@ TEST(retarget_frames_and_json)
 }
 
 /* An unrigged target whose calibration pose has a hand on a thigh is warned
- * about, naming the parts. */
+ * about, naming the parts, by the harmonic method (its map glues them); the
+ * skinned method has nothing to warn about. */
 TEST(touching_parts_are_named)
 {
     char a[2048], obj[512], js[512], dst[512];
@@ -153,6 +154,10 @@ TEST(touching_parts_are_named)
     snprintf(a, sizeof a, "convert %s %s", assimp_model("X/BCN_Epileptic.X"), js);
     CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 -o %s",
+             assimp_model("X/BCN_Epileptic.X"), obj, js, dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(strstr(err, "warning") == NULL);
+    snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 --method harmonic -o %s",
              assimp_model("X/BCN_Epileptic.X"), obj, js, dst);
     CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
     CHECK(strstr(err, "warning") != NULL);

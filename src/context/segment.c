@@ -7,7 +7,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include "context/bvh.h"
+#include "geometry/bvh.h"
+#include "geometry/grid.h"
+#include "io/ply_write.h"
 #include "util/util.h"
 
 static const char *const part_names[MIMIC_PART_COUNT] = {
@@ -625,59 +627,16 @@ const unsigned char mimic_part_colors[MIMIC_PART_COUNT][3] = {
     { 130, 220, 110 }, { 210, 120, 220 }, { 30, 100, 40 }, { 100, 30, 110 }
 };
 
-/* Polygons with more than 255 corners go out as their fan triangles (the
- * list count is a uchar). */
 mimic_result mimic_parts_write_ply(const char *path, const mimic_mesh *m, const mimic_parts *p,
                                     mimic_error *err) {
-    int big = 0;
-    for (int f = 0; f < m->npoly; f++)
-        if (m->poly_start[f + 1] - m->poly_start[f] > 255) big = 1;
-    int nfaces = big ? m->ntri : m->npoly;
-    char tmp[4096];
-    if (strlen(path) + 32 > sizeof tmp) return mimic_fail(err, MIMIC_ERR_USAGE, "output path too long");
-    FILE *f = mimic_atomic_open(path, tmp, sizeof tmp, err);
-    if (!f) return MIMIC_ERR_INTERNAL;
-    fprintf(f, "ply\nformat binary_little_endian 1.0\ncomment mimic body parts:");
-    for (int k = 0; k < MIMIC_PART_COUNT; k++) fprintf(f, " %d=%s", k, mimic_part_name(k));
-    fprintf(f, "\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-               "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty int part\n"
-               "element face %d\nproperty list uchar int vertex_indices\nend_header\n",
-            m->nv, nfaces);
-    unsigned char b[19];
-    for (int i = 0; i < m->nv; i++) {
-        for (int k = 0; k < 3; k++) mimic_put_lef32(b + 4 * k, (float)m->v[3 * (size_t)i + k]);
-        memcpy(b + 12, mimic_part_colors[p->vertex_part[i]], 3);
-        mimic_put_le32(b + 15, (uint32_t)p->vertex_part[i]);
-        fwrite(b, 1, 19, f);
-    }
-    for (int t = 0; t < nfaces; t++) {
-        const int *idx = big ? m->tri + 3 * (size_t)t : m->poly_idx + m->poly_start[t];
-        int cnt = big ? 3 : m->poly_start[t + 1] - m->poly_start[t];
-        unsigned char c = (unsigned char)cnt;
-        fwrite(&c, 1, 1, f);
-        for (int k = 0; k < cnt; k++) {
-            mimic_put_le32(b, (uint32_t)idx[k]);
-            fwrite(b, 1, 4, f);
-        }
-    }
-    return mimic_atomic_commit(f, tmp, path, err);
+    char comment[512] = "mimic body parts:";
+    size_t n = strlen(comment);
+    for (int k = 0; k < MIMIC_PART_COUNT && n < sizeof comment; k++)
+        n += (size_t)snprintf(comment + n, sizeof comment - n, " %d=%s", k, mimic_part_name(k));
+    return mimic_write_ply_labels(path, m, p->vertex_part, mimic_part_colors, "part", comment, err);
 }
 
 /* ------------------------------------------------------------ adjacency */
-
-typedef struct cell_item { long long key; int v; } cell_item;
-static int cmp_cell(const void *a, const void *b) {
-    long long x = ((const cell_item *)a)->key, y = ((const cell_item *)b)->key;
-    return x < y ? -1 : x > y;
-}
-static long long cell_key(long long x, long long y, long long z) {
-    return ((x + (1 << 20)) << 42) | ((y + (1 << 20)) << 21) | (z + (1 << 20));
-}
-/* Cell coordinate of x (>= lo) for cell size r, clamped to the key's range. */
-static long long cell_of(double x, double lo, double r) {
-    double c = floor((x - lo) / r);
-    return c > (1 << 20) - 2 ? (1 << 20) - 2 : (long long)c;
-}
 
 mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
                                    const mimic_skeleton *s, double frac,
@@ -694,33 +653,23 @@ mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
         adj[a * P + b] = adj[b * P + a] = 1;
     }
     double h = p->height > 0 ? p->height : 1, r = (frac > 0 ? frac : MIMIC_PARTS_TOUCH) * h;
-    double lo[3] = { DBL_MAX, DBL_MAX, DBL_MAX };
-    for (int i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) lo[k] = fmin(lo[k], m->v[3 * (size_t)i + k]);
     /* Cells of size r: neighbours closer than r lie in the 27 cells around. */
-    cell_item *cells = mimic_calloc((size_t)m->nv, sizeof *cells);
-    if (!cells) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    for (int i = 0; i < m->nv; i++) {
-        long long c[3];
-        for (int k = 0; k < 3; k++) c[k] = cell_of(m->v[3 * (size_t)i + k], lo[k], r);
-        cells[i].key = cell_key(c[0], c[1], c[2]);
-        cells[i].v = i;
-    }
-    qsort(cells, (size_t)m->nv, sizeof *cells, cmp_cell);
+    mimic_grid g = {0};
+    mimic_result res = mimic_grid_build(&g, m->v, NULL, NULL, m->nv, r, err);
+    if (res) return res;
     for (int i = 0; i < m->nv; i++) {
         const double *x = m->v + 3 * (size_t)i;
-        long long c[3];
-        for (int k = 0; k < 3; k++) c[k] = cell_of(x[k], lo[k], r);
+        int64_t c[3];
+        mimic_grid_cell(&g, x, c);
         int pi = p->vertex_part[i];
         for (int dx = -1; dx <= 1; dx++)
             for (int dy = -1; dy <= 1; dy++)
                 for (int dz = -1; dz <= 1; dz++) {
-                    cell_item key = { cell_key(c[0] + dx, c[1] + dy, c[2] + dz), 0 };
-                    /* lower bound */
-                    size_t a = 0, b = (size_t)m->nv;
-                    while (a < b) { size_t mid = (a + b) / 2; if (cells[mid].key < key.key) a = mid + 1; else b = mid; }
-                    for (size_t t = a; t < (size_t)m->nv && cells[t].key == key.key; t++) {
-                        int u = cells[t].v, pu = p->vertex_part[u];
+                    int64_t q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+                    int first, end;
+                    mimic_grid_find(&g, q, &first, &end);
+                    for (int t = first; t < end; t++) {
+                        int u = g.item[t], pu = p->vertex_part[u];
                         if (pu == pi || adj[pi * P + pu]) continue;
                         const double *y = m->v + 3 * (size_t)u;
                         double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
@@ -729,6 +678,6 @@ mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
                     }
                 }
     }
-    free(cells);
+    mimic_grid_free(&g);
     return MIMIC_OK;
 }
