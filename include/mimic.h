@@ -804,6 +804,8 @@ typedef struct mimic_eval_measures {
     double bone_length_dev, volume_change, jerk_ratio;
     double reference_error, reference_error_max;
     int has_bone_length, has_volume, has_jerk, has_reference;
+    double jerk_ratio_reference;    /* jerk over the reference's own (has_reference):
+                                       popping beyond what the exact answer has */
 } mimic_eval_measures;
 
 typedef struct mimic_eval_retarget_options {
@@ -836,6 +838,7 @@ typedef struct mimic_eval_retarget_report {
     int source_vertices, target_vertices;   /* welded */
     double target_rest_penetration;
     int reference;                      /* 1: reference_error against tgt on src's rig */
+    double reference_jerk_ratio;        /* the reference's jerk over the source's (0: none) */
     int nscaled;                        /* proportions: the joints scaled */
     char (*scaled)[MIMIC_NAME_MAX];
     int ran[MIMIC_EVAL_METHODS];        /* 1: methods[m] holds its measures */

@@ -28,8 +28,9 @@ static const char *help =
     "penetration_mean/max, contact_precision/recall/f1, contact_error,\n"
     "bone_length_dev, volume_change, jerk_ratio and, when TARGET shares the source's\n"
     "rig (same joint names, skinned), reference_error against TARGET skinned by the\n"
-    "same clip, with its largest value reference_error_max. Definitions:\n"
-    "src/eval/metrics.h.\n"
+    "same clip, with its largest value reference_error_max and jerk_ratio_reference\n"
+    "(jerk over the reference's own; target.reference_jerk_ratio: the reference's\n"
+    "over the source's). Definitions: src/eval/metrics.h.\n"
     "  --source-as sequence   retarget from what a user without the source's rig has:\n"
     "                         its bind mesh, its joints' positions (a joints file) and\n"
     "                         the clip baked to a vertex cache (rigged: as loaded)\n"
@@ -74,6 +75,7 @@ static cJSON *measures_json(const mimic_eval_measures *m)
     if (m->has_reference) {
         cJSON_AddNumberToObject(o, "reference_error", m->reference_error);
         cJSON_AddNumberToObject(o, "reference_error_max", m->reference_error_max);
+        if (m->jerk_ratio_reference > 0) cJSON_AddNumberToObject(o, "jerk_ratio_reference", m->jerk_ratio_reference);
     }
     return o;
 }
@@ -174,6 +176,7 @@ int eval_retarget(int argc, char **argv)
     cJSON_AddNumberToObject(to, "rest_penetration", e.target_rest_penetration);
     cJSON_AddNumberToObject(to, "vertices", e.target_vertices);
     cJSON_AddBoolToObject(to, "reference", e.reference);
+    if (e.reference_jerk_ratio > 0) cJSON_AddNumberToObject(to, "reference_jerk_ratio", e.reference_jerk_ratio);
     if (inflate != 0) cJSON_AddNumberToObject(to, "inflate", inflate);
     if (reprop) {
         cJSON_AddNumberToObject(to, "legs", legs);

@@ -28,7 +28,9 @@
  *    component's triangles) by their signed volume; mean over frames (0 when
  *    the mesh has no closed component).
  *  - jerk: mean over frames k >= 3 and vertices of
- *    |x(k) − 3x(k−1) + 3x(k−2) − x(k−3)| / h; jerk_ratio = target's / source's.
+ *    |x(k) − 3x(k−1) + 3x(k−2) − x(k−3)| / h; jerk_ratio = target's / source's;
+ *    jerk_ratio_reference = target's / the exact answer's (the reference's own
+ *    ratio to the source is not 1: another body moves its vertices otherwise).
  *  - reference error: mean over frames and vertices of |x − x_ref| / h. */
 #ifndef MIMIC_EVAL_METRICS_H
 #define MIMIC_EVAL_METRICS_H

@@ -236,8 +236,11 @@ static mimic_result measure(work *w, const mimic_character *tgt, const mimic_ani
     me->has_jerk = src_jerk > 0 && tj >= 0;
     me->jerk_ratio = me->has_jerk ? tj / src_jerk : 0;
     me->has_reference = has_ref;
-    if (has_ref)
+    if (has_ref) {
         me->reference_error = mimic_eval_reference_error(&w->ts.body, out, w->ref, nf, &me->reference_error_max);
+        double rj = mimic_eval_jerk(&w->ts.body, w->ref, nf);
+        me->jerk_ratio_reference = rj > 0 && tj >= 0 ? tj / rj : 0;
+    }
     return MIMIC_OK;
 }
 
@@ -408,6 +411,7 @@ mimic_result mimic_eval_retarget(const mimic_character *src, mimic_character *tg
     }
     out->target_vertices = w.ts.body.nw;
     out->reference = has_ref;
+    if (has_ref && sj > 0) out->reference_jerk_ratio = mimic_eval_jerk(&w.ts.body, w.ref, nf) / sj;
     for (int m = 0; m < MIMIC_EVAL_METHODS; m++) {
         if (!w.out[m]) continue;
         if ((r = measure(&w, tgt, motion, w.out[m], step, threads, nbones, carried, sj, has_ref,
