@@ -372,7 +372,7 @@ static void rigid_refine(mimic_skin_fit *f, const double *Y, double *M)
                 for (int k = 0; k < 9; k++) Rp[k] = k % 4 == 0;
             }
             for (int k = 0; k < 9; k += 4) tr += fabs(H[k]);
-            for (int k = 0; k < 9; k++) H[k] += PRIOR * tr * Rp[k];
+            for (int k = 0; k < 9; k++) H[k] += (PRIOR * tr + f->steady) * Rp[k];
             /* Scaled to unit determinant (the rotation is the same), the
              * polar iteration starts near its fixed point: H's scale is
              * that of the normalised moments, ~1e-4 for a hand. */

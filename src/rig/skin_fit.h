@@ -25,6 +25,9 @@ typedef struct mimic_skin_fit {
     double *rhs;        /* a frame's moments Σ w (p', 1) y'ᵀ (4nj × 3), then the
                            affine solve (column-major 4nj × 3) */
     double c[3], h;     /* normalisation: p' = (p - c) / h */
+    double steady;      /* pull of each joint's rotation towards its parent's, in the
+                           normalised moments' units (0 after prepare: a rig's own
+                           frames are read back exactly); see MIMIC_SKIN_FIT_STEADY */
     unsigned char *supported;   /* nj: 1 if the joint's weights sum to 3 or more */
     int *parent;        /* nj parents (roots -1) */
     double lam;         /* coupling weight */
@@ -41,6 +44,15 @@ typedef struct mimic_skin_fit {
     int sweeps;         /* rigid sweeps the last frame took */
     int shared;         /* 1: a copy sharing another fit's data (own scratch) */
 } mimic_skin_fit;
+
+/* The pull (mimic_skin_fit.steady) for transforms read through estimated
+ * weights: a joint that few vertices determine (a finger: moments ~1e-5)
+ * follows its parent unless they say otherwise. snoutx10k → mrfixit, a
+ * sequence onto the rig, 22 clips: the idle clip's jerk 1.35 times the exact
+ * answer's (fingers jittering) → 1.02, mean error 0.322% either way (and
+ * 0.304% → 0.304% the other way); 1e-5: 1.31, 3e-5: 1.17, 1e-4: 1.02 but
+ * 0.333%. */
+#define MIMIC_SKIN_FIT_STEADY 5e-5
 
 /* Prepares the fit for one mesh and skin.
  *   m        the mesh (rest positions `rest`, nv×3 raw; NULL: m->v)

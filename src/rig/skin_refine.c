@@ -47,6 +47,7 @@ mimic_result mimic_skin_refine(mimic_skin *skin, const mimic_mesh *m, const mimi
     for (int it = 0; it < iterations && !r; it++) {
         mimic_skin_fit fit;
         if ((r = mimic_skin_fit_prepare(&fit, m, NULL, skin, s, err))) break;
+        fit.steady = MIMIC_SKIN_FIT_STEADY;   /* the weights are estimates */
         for (int k = 0; k < nf; k++) {
             int f = (int)((long)k * (nframes - 1) / (nf > 1 ? nf - 1 : 1));
             mimic_skin_fit_frame(&fit, frames + (size_t)f * fs, M + (size_t)k * 16 * nj);

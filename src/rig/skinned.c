@@ -273,6 +273,7 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
         info->source_refined = !r;
     }
     if (!r) r = mimic_skin_fit_prepare(&sk->lane[0].fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);
+    if (!r && info->source_auto_skin) sk->lane[0].fit.steady = MIMIC_SKIN_FIT_STEADY;
     if (!r && sk->nlanes > 1) r = mimic_skin_fit_share(&sk->lane[1].fit, &sk->lane[0].fit, err);
     if (!r) r = target_rows(sk, err);
     if (r) goto done;
