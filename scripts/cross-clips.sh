@@ -5,6 +5,9 @@
 # largest per-vertex distance to that reference (% of height), the jerk ratio
 # and the bone-length deviation (%), for mimic (the options given) and for
 # skinning with transferred weights (rigged sources only), then the means.
+# The jerk ratio is the result's over the source's and, in brackets, over the
+# exact answer's (jerk_ratio_reference: the exact answer's own ratio to the
+# source is not 1). MIMIC_METHODS=mimic leaves the skinning baseline out.
 # Usage: scripts/cross-clips.sh [snout-to-mrfixit|mrfixit-to-snout]
 #          [--source-as rigged|sequence] [--target-as rigged|unrigged] [retarget options]
 set -eu
@@ -27,7 +30,7 @@ for clip in "$dir"/*.md5anim.iqm; do
   frames=$(build/mimic bake "$src" --anim "$clip" -o "$tmp/c.pc2" --quiet && \
            build/mimic info "$tmp/c.pc2" --json | sed -E 's/.*"frames":([0-9]+).*/\1/')
   [ "$frames" -ge 2 ] || continue
-  build/mimic eval retarget "$src" "$tgt" --anim "$clip" --json --quiet --methods mimic,lbs "$@" \
+  build/mimic eval retarget "$src" "$tgt" --anim "$clip" --json --quiet --methods "${MIMIC_METHODS:-mimic,lbs}" "$@" \
     > "$tmp/$name.json"
   /usr/bin/env python3 - "$name" "$tmp/$name.json" <<'PY'
 import json, sys
@@ -35,8 +38,8 @@ d = json.load(open(sys.argv[2])); m = d["methods"]
 f = lambda x: "%.2f" % (100 * x) if x is not None else "-"
 g = lambda x: "%.3f" % x if x is not None else "-"
 mi, lb = m["mimic"], m.get("lbs", {})
-print("| %s | %d | %s | %s | %s | %s | %s | %s |" % (sys.argv[1], d["frames"], f(mi["reference_error"]),
-      f(mi["reference_error_max"]), g(mi["jerk_ratio"]), f(mi["bone_length_dev"]),
+print("| %s | %d | %s | %s | %s (%s) | %s | %s | %s |" % (sys.argv[1], d["frames"], f(mi["reference_error"]),
+      f(mi["reference_error_max"]), g(mi["jerk_ratio"]), g(mi.get("jerk_ratio_reference")), f(mi["bone_length_dev"]),
       f(lb.get("reference_error")), g(lb.get("jerk_ratio"))))
 PY
 done
@@ -45,9 +48,12 @@ import glob, json, sys
 rows = [json.load(open(p))["methods"] for p in sorted(glob.glob(sys.argv[1] + "/*.json"))]
 mi = [r["mimic"] for r in rows]
 mean = lambda k: sum(x[k] for x in mi) / len(mi)
-print("\nmimic over %d clips: reference error mean %.3f%%, max %.2f%%; jerk ratio mean %.3f, max %.3f"
-      % (len(mi), 100 * mean("reference_error"), 100 * max(x["reference_error_max"] for x in mi),
-         mean("jerk_ratio"), max(x["jerk_ratio"] for x in mi)))
+print("\nmimic over %d clips: reference error mean %.3f%% (clips %.3f-%.3f), max %.2f%%; jerk ratio mean %.3f, "
+      "max %.3f; over the exact answer's: max %.3f"
+      % (len(mi), 100 * mean("reference_error"), 100 * min(x["reference_error"] for x in mi),
+         100 * max(x["reference_error"] for x in mi), 100 * max(x["reference_error_max"] for x in mi),
+         mean("jerk_ratio"), max(x["jerk_ratio"] for x in mi),
+         max(x.get("jerk_ratio_reference", 0) for x in mi)))
 lb = [r["lbs"] for r in rows if "lbs" in r]
 if lb:
     print("lbs over %d clips: reference error mean %.3f%%" % (len(lb), 100 * sum(x["reference_error"] for x in lb) / len(lb)))
