@@ -12,11 +12,29 @@
  * standing body fits itself only upright. The source's pose is searched the
  * same way: upper arms from horizontal to hanging (mimic_pose_limbs), legs
  * as bound or 8° apart. The non-rigid registration then starts from the
- * best of these, so T-pose, A-pose and arms-down targets all start close. */
+ * best of these, so T-pose, A-pose and arms-down targets all start close.
+ *
+ * The joints are not carried by the surface around each of them: two
+ * characters on one rig (mrfixit, snoutx10k: their joints agree to 0.3% of
+ * the height once scaled) differ in backpacks, visors and boots, and a joint
+ * tied to its surrounding vertices moves with them (1.5-2.0% mean, 5-6% max
+ * with non-rigid ICP's supports; still 1.2-1.6% from Gaussian-smoothed
+ * displacement fields up to 0.4 of the height). Instead the source's
+ * skeleton is aligned as a skeleton: the rigid fit's floor centre is first
+ * moved horizontally by trimmed ICP (the 70% closest pairs both ways: a
+ * backpack shifts the area centroid by 2.3% of the height), then each
+ * joint's subtree (the vertices skinned to it and its descendants) turns
+ * and scales about the joint, as placed by its parent, onto the surface
+ * the registration found for those vertices (trimmed the same way). A
+ * subtree's rotation and scale follow a different pose or proportions (the
+ * forearms of BCN_Epileptic onto human.zae) while averaging over hundreds
+ * of vertices what its surface details add. */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include <lapacke.h>
 
 #include "context/bvh.h"
 #include "context/nicp.h"
@@ -25,6 +43,11 @@
 #define DEFAULT_MAX_RESIDUAL 0.01   /* registration RMS, fraction of height */
 #define DEFAULT_MAX_FIT 0.06        /* rigid fit, fraction of height */
 #define SCORE_SAMPLES 1500
+#define KEEP 0.7                    /* trimmed fits keep the closest 70% of pairs (0.6, 0.8: */
+                                    /* within 0.1% of the height on mrfixit/snoutx10k) */
+#define SHIFT_ITERS 20              /* trimmed ICP steps of the floor shift */
+#define SHIFT_SAMPLES 3000          /* points per side and step */
+#define MIN_SUBTREE 16              /* vertices' worth of weight a subtree's fit needs */
 
 const char *mimic_axis_name(int axis)
 {
@@ -292,6 +315,205 @@ static mimic_result find_pose(const mimic_character *w, int su, const target_fra
     return have ? MIMIC_OK : mimic_fail(err, MIMIC_ERR_INPUT, "no pose of the source fits");
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The value below which a fraction KEEP of the n values v lie (v is sorted). */
+static double trim_threshold(double *v, int n)
+{
+    if (n <= 0) return 0;
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    return v[(int)(KEEP * (n - 1))];
+}
+
+/* Moves the alignment M (posed source → turned target) across the floor,
+ * never up nor turning it: trimmed ICP of the translation perpendicular to
+ * up (su), pairs both ways (closest target point of source samples and the
+ * reverse). The height (scale) and the floor stay those of the rigid fit,
+ * whose heights match exactly; a free rotation or height tilted mrfixit by
+ * 1.5° onto snoutx10k's boots. */
+static mimic_result shift_on_floor(const posed *p, int nsv, const target_frame *t, int ntv, int su,
+                                   double M[16], mimic_error *err)
+{
+    int ss = nsv > SHIFT_SAMPLES ? nsv / SHIFT_SAMPLES : 1, ts = ntv > SHIFT_SAMPLES ? ntv / SHIFT_SAMPLES : 1;
+    int cap = nsv / ss + ntv / ts + 2;
+    double *d = mimic_calloc((size_t)cap, sizeof *d), *tmp = mimic_calloc((size_t)cap, sizeof *tmp);
+    double *off = mimic_calloc(3 * (size_t)cap, sizeof *off);
+    if (!d || !tmp || !off) {
+        free(d);
+        free(tmp);
+        free(off);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (int it = 0; it < SHIFT_ITERS; it++) {
+        double Mi[16];
+        if (!mimic_mat4_invert(Mi, M)) break;
+        int n = 0;
+        /* off: target point minus source point, both in the target's frame. */
+        for (int i = 0; i < nsv; i += ss) {
+            double q[3], c[3];
+            mimic_mat4_apply(M, p->v + 3 * (size_t)i, q);
+            if (!mimic_bvh_closest(&t->bvh, q, 0, c, NULL, NULL, &d[n])) continue;
+            for (int k = 0; k < 3; k++) off[3 * n + k] = c[k] - q[k];
+            n++;
+        }
+        for (int i = 0; i < ntv; i += ts) {
+            double q[3], c[3], cs[3];
+            mimic_mat4_apply(Mi, t->v + 3 * (size_t)i, q);
+            if (!mimic_bvh_closest(&p->bvh, q, 0, c, NULL, NULL, NULL)) continue;
+            mimic_mat4_apply(M, c, cs);
+            double e = 0;
+            for (int k = 0; k < 3; k++) {
+                off[3 * n + k] = t->v[3 * (size_t)i + k] - cs[k];
+                e += off[3 * n + k] * off[3 * n + k];
+            }
+            d[n++] = sqrt(e);
+        }
+        memcpy(tmp, d, (size_t)n * sizeof *d);
+        double thr = trim_threshold(tmp, n), mv[3] = {0, 0, 0};
+        int kept = 0;
+        for (int i = 0; i < n; i++)
+            if (d[i] <= thr) {
+                for (int k = 0; k < 3; k++) mv[k] += off[3 * i + k];
+                kept++;
+            }
+        if (!kept) break;
+        for (int k = 0; k < 3; k++)
+            if (k != su) M[4 * k + 3] += mv[k] / kept;
+    }
+    free(d);
+    free(tmp);
+    free(off);
+    return MIMIC_OK;
+}
+
+/* The similarity S (4×4) about centre c, S(x) = c + s R (x - c), that best
+ * maps the points a onto b (n×3) with weights w, least squares over the
+ * pairs whose flag is set (Umeyama's rotation with the centre fixed).
+ * Returns 0 when they do not determine it. */
+static int similarity_about(const double c[3], const double *a, const double *b, const double *w,
+                            const unsigned char *use, int n, double S[16])
+{
+    double H[9] = {0}, aa = 0;
+    for (int i = 0; i < n; i++) {
+        if (!use[i]) continue;
+        double x[3], y[3];
+        for (int k = 0; k < 3; k++) {
+            x[k] = a[3 * (size_t)i + k] - c[k];
+            y[k] = b[3 * (size_t)i + k] - c[k];
+        }
+        for (int r = 0; r < 3; r++)
+            for (int q = 0; q < 3; q++) H[3 * r + q] += w[i] * y[r] * x[q];
+        aa += w[i] * (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    }
+    double U[9], Vt[9], D[3], sup[2], R[9];
+    if (!(aa > 0) || LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, H, 3, D, U, 3, Vt, 3, sup)) return 0;
+    double dU = U[0] * (U[4] * U[8] - U[5] * U[7]) - U[1] * (U[3] * U[8] - U[5] * U[6]) + U[2] * (U[3] * U[7] - U[4] * U[6]);
+    double dV = Vt[0] * (Vt[4] * Vt[8] - Vt[5] * Vt[7]) - Vt[1] * (Vt[3] * Vt[8] - Vt[5] * Vt[6]) +
+                Vt[2] * (Vt[3] * Vt[7] - Vt[4] * Vt[6]);
+    double sg[3] = {1, 1, dU * dV < 0 ? -1 : 1};
+    for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) {
+            R[3 * r + q] = 0;
+            for (int k = 0; k < 3; k++) R[3 * r + q] += U[3 * r + k] * sg[k] * Vt[3 * k + q];
+        }
+    double s = (D[0] * sg[0] + D[1] * sg[1] + D[2] * sg[2]) / aa;
+    if (!(s > 0) || !isfinite(s)) return 0;
+    mimic_mat4_identity(S);
+    for (int r = 0; r < 3; r++) {
+        double acc = c[r];
+        for (int q = 0; q < 3; q++) {
+            S[4 * r + q] = s * R[3 * r + q];
+            acc -= s * R[3 * r + q] * c[q];
+        }
+        S[4 * r + 3] = acc;
+    }
+    return 1;
+}
+
+/* Articulated alignment (see the top of the file). sk: the posed source's
+ * joints (canonical frame), src the posed source's vertices (nv×3) with
+ * skin, dst the registered positions of the same vertices, M the rigid
+ * alignment. Parents first; each joint is placed by its parent's transform,
+ * then its own transform is its parent's followed by the trimmed similarity
+ * about it that takes its subtree's vertices onto their registered places.
+ * Fills pos (m×3, the target's turned frame). */
+static mimic_result articulate(const mimic_skeleton *sk, const mimic_skin *skin, const double *src,
+                               const double *dst, int nv, const double M[16], double *pos,
+                               mimic_error *err)
+{
+    int m = sk->njoints;
+    double *T = mimic_calloc(16 * (size_t)m, sizeof *T), *w = mimic_calloc((size_t)nv, sizeof *w);
+    double *a = mimic_calloc(3 * (size_t)nv, sizeof *a), *d = mimic_calloc((size_t)nv, sizeof *d);
+    double *tmp = mimic_calloc((size_t)nv, sizeof *tmp);
+    unsigned char *done = mimic_calloc((size_t)m, 1), *use = mimic_calloc((size_t)nv, 1);
+    unsigned char *in = mimic_calloc((size_t)m, 1);
+    mimic_result r = MIMIC_OK;
+    if (!T || !w || !a || !d || !tmp || !done || !use || !in) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto out;
+    }
+    for (int left = m, pass = 0; left > 0 && pass <= m; pass++)
+        for (int j = 0; j < m; j++) {
+            int par = sk->joints[j].parent;
+            if (done[j] || (par >= 0 && (par >= m || !done[par]))) continue;
+            const double *Tp = par >= 0 ? T + 16 * (size_t)par : M;
+            mimic_mat4_apply(Tp, sk->joints[j].pos, pos + 3 * (size_t)j);
+            memcpy(T + 16 * (size_t)j, Tp, 16 * sizeof *T);
+            done[j] = 1;
+            left--;
+            if (par < 0) continue; /* a root's subtree is the body: the rigid fit's */
+            for (int q = 0; q < m; q++) {
+                int k = q, steps = 0;
+                while (k >= 0 && k < m && k != j && steps++ < m) k = sk->joints[k].parent;
+                in[q] = k == j;
+            }
+            double W = 0;
+            for (int i = 0; i < nv; i++) {
+                w[i] = 0;
+                for (int e = skin->start[i]; e < skin->start[i + 1]; e++)
+                    if (in[skin->joint[e]]) w[i] += skin->weight[e];
+                use[i] = w[i] > 0;
+                W += w[i];
+                if (use[i]) mimic_mat4_apply(Tp, src + 3 * (size_t)i, a + 3 * (size_t)i);
+            }
+            if (W < MIN_SUBTREE) continue;
+            const double *c = pos + 3 * (size_t)j;
+            double S[16];
+            int ok = similarity_about(c, a, dst, w, use, nv, S);
+            for (int it = 0; it < 2 && ok; it++) {
+                int n = 0;
+                for (int i = 0; i < nv; i++) {
+                    if (!w[i]) continue;
+                    double z[3];
+                    mimic_mat4_apply(S, a + 3 * (size_t)i, z);
+                    d[i] = sqrt((z[0] - dst[3 * (size_t)i]) * (z[0] - dst[3 * (size_t)i]) +
+                                (z[1] - dst[3 * (size_t)i + 1]) * (z[1] - dst[3 * (size_t)i + 1]) +
+                                (z[2] - dst[3 * (size_t)i + 2]) * (z[2] - dst[3 * (size_t)i + 2]));
+                    tmp[n++] = d[i];
+                }
+                double thr = trim_threshold(tmp, n);
+                for (int i = 0; i < nv; i++) use[i] = w[i] > 0 && d[i] <= thr;
+                double S2[16];
+                if (similarity_about(c, a, dst, w, use, nv, S2)) memcpy(S, S2, sizeof S);
+            }
+            if (ok) mimic_mat4_mul(T + 16 * (size_t)j, S, Tp);
+        }
+out:
+    free(T);
+    free(w);
+    free(a);
+    free(d);
+    free(tmp);
+    free(done);
+    free(use);
+    free(in);
+    return r;
+}
+
 mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
                                 const mimic_place_options *opt, mimic_skeleton *out,
                                 mimic_place_report *rep, mimic_error *err)
@@ -328,12 +550,14 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     posed p = {0};
     mimic_nicp reg = {0};
     mimic_skeleton sk = {0}, placed = {0};
+    double *pos = NULL;
     int axis = -1, have_t = 0, have_p = 0;
     if ((r = find_up(&w, su, &tgt->mesh, axis_of_up(o.up), &t, &axis, err))) goto done;
     have_t = 1;
     double M[16];
     if ((r = find_pose(&w, su, &t, tgt->mesh.nv, &p, M, &rp.rigid_fit, err))) goto done;
     have_p = 1;
+    if ((r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
     rp.up_axis = axis;
     rp.up = up_of_axis(axis);
     rp.arm_deg = p.arm;
@@ -355,17 +579,30 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         for (int k = 0; k < 3; k++) sk.joints[j].pos[k] = p.g[16 * j + 4 * k + 3];
     mimic_nicp_options no = {.init = M};
     mimic_up cu = su == 2 ? MIMIC_UP_Z : MIMIC_UP_Y;
-    if ((r = mimic_nicp_register(&sm, cu, &sk, &tm, cu, NULL, &no, &reg, err)) ||
-        (r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &placed, err)))
-        goto done;
+    if ((r = mimic_nicp_register(&sm, cu, &sk, &tm, cu, NULL, &no, &reg, err))) goto done;
     rp.residual = reg.rms / reg.height;
-    rp.joints = placed.njoints;
-    /* Back into the target's own frame (R is a rotation: its transpose). */
+    placed.njoints = m;
+    placed.joints = mimic_calloc((size_t)m, sizeof *placed.joints);
+    pos = mimic_calloc(3 * (size_t)m, sizeof *pos);
+    if (!placed.joints || !pos) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    if ((r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, pos, err))) goto done;
+    rp.joints = m;
+    /* Back into the target's own frame (R is a rotation: its transpose),
+     * with identity rotations as a joints file's. */
     for (int j = 0; j < m; j++) {
         mimic_joint *q = &placed.joints[j];
-        double c[3] = {q->pos[0], q->pos[1], q->pos[2]};
-        for (int i = 0; i < 3; i++) q->pos[i] = t.R[i] * c[0] + t.R[3 + i] * c[1] + t.R[6 + i] * c[2];
+        const double *c = pos + 3 * (size_t)j;
+        memcpy(q->name, src->skel.joints[j].name, sizeof q->name);
+        q->parent = src->skel.joints[j].parent;
         q->no_deform = src->skel.joints[j].no_deform;
+        for (int i = 0; i < 3; i++) q->pos[i] = t.R[i] * c[0] + t.R[3 + i] * c[1] + t.R[6 + i] * c[2];
+        mimic_mat4_identity(q->pre);
+        mimic_mat4_identity(q->bind_global);
+        mimic_mat4_identity(q->inv_bind);
+        mimic_mat4_identity(q->rest_local);
     }
     for (int j = 0; j < m; j++) {
         mimic_joint *q = &placed.joints[j];
@@ -395,6 +632,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     placed = (mimic_skeleton){0};
 done:
     if (rep) *rep = rp;
+    free(pos);
     mimic_skeleton_free(&placed);
     mimic_skeleton_free(&sk);
     mimic_nicp_free(&reg);
