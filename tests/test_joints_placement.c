@@ -93,40 +93,42 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
     free(truth);
 }
 
-/* snoutx10k's joints into mrfixit: measured mean 1.55 / 1.60 / 1.48% and
- * max 5.15 / 5.05 / 5.14% of the height for the T-pose, A-pose and arms
- * down (the largest errors are along the depth axis, SpineTwist and the
- * neck: the two rigs sit differently inside their bodies; the other
- * direction's errors are the same with the sign flipped). */
+/* snoutx10k's joints into mrfixit: measured mean 1.27 / 1.39 / 1.28% and
+ * max 3.12 / 2.77 / 2.93% of the height for the T-pose, A-pose and arms
+ * down (before the articulated alignment: 1.55 / 1.60 / 1.48%, 5.2%). The
+ * two rigs agree to 0.3% once scaled; what is left comes from the
+ * surfaces (snoutx10k's backpack, mrfixit's visor and boots) turning the
+ * subtrees of the neck, the ears and the legs; the other direction's errors
+ * are the same with the sign flipped. */
 TEST(every_pose_and_orientation)
 {
     mimic_character s = {0}, m = {0};
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
     if (!asan()) {
-        one_case(&s, &m, 0, -1, ID, 4, 0.018, 0.06);
-        one_case(&s, &m, 45, 8, ID, 4, 0.018, 0.06);
-        one_case(&s, &m, 80, -1, ID, 4, 0.018, 0.06);
-        one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.018, 0.06);
+        one_case(&s, &m, 0, -1, ID, 4, 0.015, 0.036);
+        one_case(&s, &m, 45, 8, ID, 4, 0.015, 0.036);
+        one_case(&s, &m, 80, -1, ID, 4, 0.015, 0.036);
+        one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.015, 0.036);
     }
-    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.018, 0.06);
+    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.015, 0.036);
     mimic_character_free(&s);
     mimic_character_free(&m);
 }
 
 /* The other way, mrfixit's joints into snoutx10k, arms down (measured mean
- * 1.95%, max 6.14%), and from mrfixit given as a mesh with a joints file
- * (automatic weights posing it; measured 1.89%, 6.09%). */
+ * 1.53%, max 3.51%; before: 1.95%, 6.14%), and from mrfixit given as a mesh
+ * with a joints file (automatic weights posing it; measured 1.59%, 3.13%). */
 TEST(other_way_and_unrigged_source)
 {
     if (asan()) return; /* every_pose_and_orientation runs the same code under ASan */
     mimic_character s = {0}, m = {0}, mu = {0};
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
-    one_case(&m, &s, 80, -1, ID, 4, 0.022, 0.07);
+    one_case(&m, &s, 80, -1, ID, 4, 0.018, 0.042);
     CHECK_OK(mimic_character_unrigged_copy(&m, &mu, &e_));
     CHECK(mu.skin.nv == 0);
-    one_case(&mu, &s, 45, 8, ID, 4, 0.022, 0.07);
+    one_case(&mu, &s, 45, 8, ID, 4, 0.018, 0.042);
     mimic_character_free(&s);
     mimic_character_free(&m);
     mimic_character_free(&mu);
