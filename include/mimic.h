@@ -455,6 +455,9 @@ typedef struct mimic_place_options {
     double max_fit;         /* the same for the rigid fit's symmetric mean surface
                                distance (mimic_place_report.rigid_fit; 0: 0.06):
                                a mesh unlike the source's */
+    int articulated;        /* 1: joints from the source's skeleton aligned bone by
+                               bone (src/rig/place_joints.c) instead of each carried
+                               by its surrounding surface */
 } mimic_place_options;
 
 typedef struct mimic_place_report {

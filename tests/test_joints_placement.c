@@ -64,14 +64,15 @@ static const double Z_TO_NZ[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1};   /* +z up → -
 /* One case: src's joints into tgt posed (arm, thigh) and turned by R;
  * expects the up axis `axis` and errors below the bounds. */
 static void one_case(const mimic_character *src, const mimic_character *tgt, double arm, double thigh,
-                     const double R[9], int axis, double mean_bound, double max_bound)
+                     const double R[9], int axis, double mean_bound, double max_bound, int articulated)
 {
     mimic_character t;
     double *truth = calloc(3 * (size_t)tgt->skel.njoints, sizeof *truth);
     posed_target(tgt, arm, thigh, R, &t, truth);
     mimic_skeleton placed = {0};
     mimic_place_report rep;
-    CHECK_OK(mimic_place_joints(src, &t, NULL, &placed, &rep, &e_));
+    mimic_place_options po = {.articulated = articulated};
+    CHECK_OK(mimic_place_joints(src, &t, &po, &placed, &rep, &e_));
     CHECK(rep.up_axis == axis);
     CHECK(rep.up == mimic_up_make(axis / 2, axis % 2 ? -1 : 1));
     CHECK(rep.joints == 75 && placed.njoints == 75);
@@ -93,42 +94,47 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
     free(truth);
 }
 
-/* snoutx10k's joints into mrfixit: measured mean 1.27 / 1.39 / 1.28% and
- * max 3.12 / 2.77 / 2.93% of the height for the T-pose, A-pose and arms
- * down (before the articulated alignment: 1.55 / 1.60 / 1.48%, 5.2%). The
- * two rigs agree to 0.3% once scaled; what is left comes from the
- * surfaces (snoutx10k's backpack, mrfixit's visor and boots) turning the
- * subtrees of the neck, the ears and the legs; the other direction's errors
- * are the same with the sign flipped. */
+/* snoutx10k's joints into mrfixit: measured mean 1.55 / 1.60 / 1.48% and
+ * max 5.15 / 5.05 / 5.14% of the height for the T-pose, A-pose and arms
+ * down (the largest errors are along the depth axis, SpineTwist and the
+ * neck: the two rigs agree to 0.3% of the height once scaled, but the
+ * surfaces around them differ, snoutx10k's backpack, mrfixit's visor and
+ * boots; the other direction's errors are the same with the sign flipped).
+ * With the articulated alignment: 1.27 / 1.39 / 1.28%, max 3.12 / 2.77 /
+ * 2.93%; the other way, arms down, 1.53%, 3.51%. */
 TEST(every_pose_and_orientation)
 {
     mimic_character s = {0}, m = {0};
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
     if (!asan()) {
-        one_case(&s, &m, 0, -1, ID, 4, 0.015, 0.036);
-        one_case(&s, &m, 45, 8, ID, 4, 0.015, 0.036);
-        one_case(&s, &m, 80, -1, ID, 4, 0.015, 0.036);
-        one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.015, 0.036);
+        one_case(&s, &m, 0, -1, ID, 4, 0.017, 0.055, 0);
+        one_case(&s, &m, 45, 8, ID, 4, 0.017, 0.055, 0);
+        one_case(&s, &m, 80, -1, ID, 4, 0.017, 0.055, 0);
+        one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.017, 0.055, 0);
     }
-    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.015, 0.036);
+    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
+    if (!asan()) {
+        one_case(&s, &m, 0, -1, ID, 4, 0.015, 0.036, 1);
+        one_case(&m, &s, 80, -1, ID, 4, 0.018, 0.042, 1);
+    }
     mimic_character_free(&s);
     mimic_character_free(&m);
 }
 
 /* The other way, mrfixit's joints into snoutx10k, arms down (measured mean
- * 1.53%, max 3.51%; before: 1.95%, 6.14%), and from mrfixit given as a mesh
- * with a joints file (automatic weights posing it; measured 1.59%, 3.13%). */
+ * 1.95%, max 6.14%), and from mrfixit given as a mesh with a joints file
+ * (automatic weights posing it; measured 1.89%, 6.09%). */
 TEST(other_way_and_unrigged_source)
 {
     if (asan()) return; /* every_pose_and_orientation runs the same code under ASan */
     mimic_character s = {0}, m = {0}, mu = {0};
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &s, &e_));
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &m, &e_));
-    one_case(&m, &s, 80, -1, ID, 4, 0.018, 0.042);
+    one_case(&m, &s, 80, -1, ID, 4, 0.021, 0.065, 0);
     CHECK_OK(mimic_character_unrigged_copy(&m, &mu, &e_));
     CHECK(mu.skin.nv == 0);
-    one_case(&mu, &s, 45, 8, ID, 4, 0.018, 0.042);
+    one_case(&mu, &s, 45, 8, ID, 4, 0.021, 0.065, 0);
     mimic_character_free(&s);
     mimic_character_free(&m);
     mimic_character_free(&mu);

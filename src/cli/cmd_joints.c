@@ -9,7 +9,8 @@
 
 static const char *help =
     "usage: mimic joints SOURCE TARGET -o JOINTS.json [--source-joints J]\n"
-    "                    [--up UP] [--target-up UP] [--max-residual R] [--quiet]\n\n"
+    "                    [--up UP] [--target-up UP] [--max-residual R] [--articulated]\n"
+    "                    [--quiet]\n\n"
     "Places SOURCE's joints inside TARGET, a mesh: SOURCE is re-posed through its\n"
     "rig (or automatic weights from its joints) into the pose TARGET stands in\n"
     "(T-pose, A-pose, arms down: the best fit), TARGET's up axis found the same\n"
@@ -19,7 +20,9 @@ static const char *help =
     "  --source-joints J   joints file of an unrigged SOURCE mesh\n"
     "  --target-up UP     TARGET's up axis (default: searched among ±x, ±y, ±z)\n"
     "  --max-residual R    fail when the registered surface is farther than R\n"
-    "                      (RMS, fraction of TARGET's height) from TARGET's (0.01)\n";
+    "                      (RMS, fraction of TARGET's height) from TARGET's (0.01)\n"
+    "  --articulated       joints from SOURCE's skeleton aligned bone by bone to the\n"
+    "                      registered surface, not each carried by its own surface\n";
 
 int cmd_joints(int argc, char **argv)
 {
@@ -40,7 +43,8 @@ int cmd_joints(int argc, char **argv)
             po.max_residual = cli_num("--max-residual", v);
             if (!(po.max_residual > 0 && po.max_residual < 1))
                 return cli_usage("joints", "--max-residual must be in (0, 1)");
-        } else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
+        } else if (!strcmp(argv[i], "--articulated")) po.articulated = 1;
+        else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("joints", "unknown option %s", argv[i]);
         else if (!in[0]) in[0] = argv[i];
         else if (!in[1]) in[1] = argv[i];

@@ -14,7 +14,9 @@
  * as bound or 8° apart. The non-rigid registration then starts from the
  * best of these, so T-pose, A-pose and arms-down targets all start close.
  *
- * The joints are not carried by the surface around each of them: two
+ * By default each joint is carried by the surface around it (the
+ * registration's transforms of its support, context/nicp.h). With
+ * `articulated` the joints are not carried that way, since two
  * characters on one rig (mrfixit, snoutx10k: their joints agree to 0.3% of
  * the height once scaled) differ in backpacks, visors and boots, and a joint
  * tied to its surrounding vertices moves with them (1.5-2.0% mean, 5-6% max
@@ -26,9 +28,15 @@
  * joint's subtree (the vertices skinned to it and its descendants) turns
  * and scales about the joint, as placed by its parent, onto the surface
  * the registration found for those vertices (trimmed the same way). A
- * subtree's rotation and scale follow a different pose or proportions (the
- * forearms of BCN_Epileptic onto human.zae) while averaging over hundreds
- * of vertices what its surface details add. */
+ * subtree's rotation and scale follow a different pose or proportions
+ * (BCN_Epileptic's hands onto human.zae: within 1.2% of the supports'
+ * placement, the skeleton alone 7% away) while averaging over hundreds of
+ * vertices what its surface details add. Measured on mrfixit/snoutx10k
+ * (tests/test_joints_placement.c): 1.27-1.59% mean, 2.8-3.5% max (supports:
+ * 1.48-1.96%, 5.0-6.2%); but on BCN_Epileptic onto human.zae it leaves
+ * both elbows and hands outside the arms (a whole arm's rotation about the
+ * shoulder does not bend at the elbow as the body does), so it is not the
+ * default. */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -557,7 +565,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     double M[16];
     if ((r = find_pose(&w, su, &t, tgt->mesh.nv, &p, M, &rp.rigid_fit, err))) goto done;
     have_p = 1;
-    if ((r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
+    if (o.articulated && (r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
     rp.up_axis = axis;
     rp.up = up_of_axis(axis);
     rp.arm_deg = p.arm;
@@ -588,7 +596,14 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    if ((r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, pos, err))) goto done;
+    if (o.articulated) {
+        if ((r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, pos, err))) goto done;
+    } else {
+        mimic_skeleton carried = {0};
+        if ((r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &carried, err))) goto done;
+        for (int j = 0; j < m; j++) memcpy(pos + 3 * (size_t)j, carried.joints[j].pos, 3 * sizeof *pos);
+        mimic_skeleton_free(&carried);
+    }
     rp.joints = m;
     /* Back into the target's own frame (R is a rotation: its transpose),
      * with identity rotations as a joints file's. */
