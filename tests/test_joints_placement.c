@@ -100,8 +100,8 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
  * neck: the two rigs agree to 0.3% of the height once scaled, but the
  * surfaces around them differ, snoutx10k's backpack, mrfixit's visor and
  * boots; the other direction's errors are the same with the sign flipped).
- * With the articulated alignment: 1.27 / 1.39 / 1.28%, max 3.12 / 2.77 /
- * 2.93%; the other way, arms down, 1.53%, 3.51%. */
+ * With the articulated alignment (mimic_place_options.articulated), T-pose:
+ * 1.19%, max 2.73%; the other way, arms down, 1.30%, 2.91%. */
 TEST(every_pose_and_orientation)
 {
     mimic_character s = {0}, m = {0};
@@ -115,8 +115,8 @@ TEST(every_pose_and_orientation)
     }
     one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
     if (!asan()) {
-        one_case(&s, &m, 0, -1, ID, 4, 0.015, 0.036, 1);
-        one_case(&m, &s, 80, -1, ID, 4, 0.018, 0.042, 1);
+        one_case(&s, &m, 0, -1, ID, 4, 0.014, 0.033, 1);
+        one_case(&m, &s, 80, -1, ID, 4, 0.015, 0.035, 1);
     }
     mimic_character_free(&s);
     mimic_character_free(&m);

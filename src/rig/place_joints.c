@@ -16,27 +16,28 @@
  *
  * By default each joint is carried by the surface around it (the
  * registration's transforms of its support, context/nicp.h). With
- * `articulated` the joints are not carried that way, since two
- * characters on one rig (mrfixit, snoutx10k: their joints agree to 0.3% of
- * the height once scaled) differ in backpacks, visors and boots, and a joint
- * tied to its surrounding vertices moves with them (1.5-2.0% mean, 5-6% max
- * with non-rigid ICP's supports; still 1.2-1.6% from Gaussian-smoothed
- * displacement fields up to 0.4 of the height). Instead the source's
- * skeleton is aligned as a skeleton: the rigid fit's floor centre is first
- * moved horizontally by trimmed ICP (the 70% closest pairs both ways: a
- * backpack shifts the area centroid by 2.3% of the height), then each
- * joint's subtree (the vertices skinned to it and its descendants) turns
- * and scales about the joint, as placed by its parent, onto the surface
- * the registration found for those vertices (trimmed the same way). A
- * subtree's rotation and scale follow a different pose or proportions
- * (BCN_Epileptic's hands onto human.zae: within 1.2% of the supports'
- * placement, the skeleton alone 7% away) while averaging over hundreds of
- * vertices what its surface details add. Measured on mrfixit/snoutx10k
- * (tests/test_joints_placement.c): 1.27-1.59% mean, 2.8-3.5% max (supports:
- * 1.48-1.96%, 5.0-6.2%); but on BCN_Epileptic onto human.zae it leaves
- * both elbows and hands outside the arms (a whole arm's rotation about the
- * shoulder does not bend at the elbow as the body does), so it is not the
- * default. */
+ * `articulated` the source's skeleton is also aligned as a skeleton, since
+ * two characters on one rig (mrfixit, snoutx10k: their joints agree to 0.3%
+ * of the height once scaled) differ in backpacks, visors and boots, and a
+ * joint tied to its surrounding vertices moves with them (1.5-2.0% mean,
+ * 5-6% max with the supports; still 1.2-1.6% from Gaussian-smoothed
+ * displacement fields up to 0.4 of the height). The rigid fit's floor
+ * centre is first moved horizontally by trimmed ICP (the 70% closest pairs
+ * both ways: a backpack shifts the area centroid by 2.3% of the height;
+ * the skeleton so placed is within 0.8-1.0% mean, 1.6% max, on those two,
+ * but 7% off at BCN_Epileptic's hands onto human.zae, whose proportions
+ * differ). Then each joint, placed by its parent's transform, turns and
+ * scales its transform onto the surface the registration found for its
+ * vertices (trimmed the same way): (a) its whole subtree's vertices, robust
+ * to surface details (1.27% mean, 3.1% max) but an arm turned as one about
+ * the shoulder puts the elbow on the chord, outside human.zae's arm; (b)
+ * its own vertices only, which bend at the elbow but swing far children
+ * (IK goals under the spine, the ears) with a small region's rotation
+ * (2.0%, 5.7%). The supports, (a) and (b) fail in different places, so
+ * each coordinate keeps the middle of the three: 1.18-1.32% mean,
+ * 2.6-2.9% max on mrfixit/snoutx10k (tests/test_joints_placement.c), and
+ * on human.zae 33 joints inside the body with their bones, as the
+ * supports' 35 but a thumb's base and BCN's ponytail root. */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -447,10 +448,11 @@ static int similarity_about(const double c[3], const double *a, const double *b,
  * skin, dst the registered positions of the same vertices, M the rigid
  * alignment. Parents first; each joint is placed by its parent's transform,
  * then its own transform is its parent's followed by the trimmed similarity
- * about it that takes its subtree's vertices onto their registered places.
- * Fills pos (m×3, the target's turned frame). */
+ * about it that takes its subtree's vertices (own: only those skinned to
+ * the joint itself) onto their registered places. Fills pos (m×3, the
+ * target's turned frame). */
 static mimic_result articulate(const mimic_skeleton *sk, const mimic_skin *skin, const double *src,
-                               const double *dst, int nv, const double M[16], double *pos,
+                               const double *dst, int nv, const double M[16], int own, double *pos,
                                mimic_error *err)
 {
     int m = sk->njoints;
@@ -483,7 +485,7 @@ static mimic_result articulate(const mimic_skeleton *sk, const mimic_skin *skin,
             for (int i = 0; i < nv; i++) {
                 w[i] = 0;
                 for (int e = skin->start[i]; e < skin->start[i + 1]; e++)
-                    if (in[skin->joint[e]]) w[i] += skin->weight[e];
+                    if (own ? skin->joint[e] == j : in[skin->joint[e]]) w[i] += skin->weight[e];
                 use[i] = w[i] > 0;
                 W += w[i];
                 if (use[i]) mimic_mat4_apply(Tp, src + 3 * (size_t)i, a + 3 * (size_t)i);
@@ -597,7 +599,22 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         goto done;
     }
     if (o.articulated) {
-        if ((r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, pos, err))) goto done;
+        /* Three estimates that fail differently; each coordinate (in the
+         * turned target frame) keeps the middle one. */
+        double *own = mimic_calloc(3 * (size_t)m, sizeof *own);
+        mimic_skeleton carried = {0};
+        if (!own) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, 0, pos, err);
+        if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, 1, own, err);
+        if (!r) r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &carried, err);
+        for (int j = 0; j < m && !r; j++)
+            for (int k = 0; k < 3; k++) {
+                double x = pos[3 * j + k], y = own[3 * j + k], z = carried.joints[j].pos[k];
+                pos[3 * j + k] = fmax(fmin(x, y), fmin(fmax(x, y), z));
+            }
+        free(own);
+        mimic_skeleton_free(&carried);
+        if (r) goto done;
     } else {
         mimic_skeleton carried = {0};
         if ((r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &carried, err))) goto done;
