@@ -112,12 +112,12 @@ TEST(every_pose_and_orientation)
         one_case(&s, &m, 45, 8, ID, 4, 0.017, 0.055, 0);
         one_case(&s, &m, 80, -1, ID, 4, 0.017, 0.055, 0);
         one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.017, 0.055, 0);
-    }
-    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
-    if (!asan()) {
+        one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
         one_case(&s, &m, 0, -1, ID, 4, 0.014, 0.033, 1);
         one_case(&m, &s, 80, -1, ID, 4, 0.015, 0.035, 1);
     }
+    /* Under ASan too: the articulated path runs the supports' as well. */
+    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.014, 0.033, 1);
     mimic_character_free(&s);
     mimic_character_free(&m);
 }
