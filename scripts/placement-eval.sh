@@ -66,7 +66,7 @@ for pose in 0 45,8 80; do
   for clip in "${all[@]}"; do
     name=$(basename "$clip" .md5anim.iqm)
     $mimic retarget "$snout" "$base.z.obj" --anim "$clip" -o "$tmp/placed.pc2" --quiet \
-      --target-joints "$base.z.placed.json" || continue
+      --target-joints "$base.z.placed.json" 2>/dev/null || continue  # 1-frame clips
     $mimic retarget "$snout" "$base.z.obj" --anim "$clip" -o "$tmp/true.pc2" --quiet \
       --target-joints "$base.z.true.json"
     python3 - "$name" "$pose" "$base.z.obj" "$tmp/placed.pc2" "$tmp/true.pc2" <<'PY'

@@ -34,8 +34,8 @@
  * its own vertices only, which bend at the elbow but swing far children
  * (IK goals under the spine, the ears) with a small region's rotation
  * (2.0%, 5.7%). The supports, (a) and (b) fail in different places, so
- * each coordinate keeps the middle of the three: 1.18-1.32% mean,
- * 2.6-2.9% max on mrfixit/snoutx10k (tests/test_joints_placement.c), and
+ * each coordinate keeps the middle of the three: 1.16-1.35% mean,
+ * 2.5-2.9% max on mrfixit/snoutx10k (scripts/placement-eval.sh), and
  * on human.zae 33 joints inside the body with their bones, as the
  * supports' 35 but a thumb's base and BCN's ponytail root. */
 #include <float.h>
