@@ -57,6 +57,7 @@
 #define SHIFT_ITERS 20              /* trimmed ICP steps of the floor shift */
 #define SHIFT_SAMPLES 3000          /* points per side and step */
 #define MIN_SUBTREE 16              /* vertices' worth of weight a subtree's fit needs */
+#define SHORT_BONE 0.005            /* fraction of the height: a bone too short to place */
 
 const char *mimic_axis_name(int axis)
 {
@@ -524,6 +525,39 @@ out:
     return r;
 }
 
+/* Bones shorter than SHORT_BONE of the height in the source (joints that
+ * coincide: a rig's hips and thigh roots, a hand and its IK goal) keep the
+ * source's offset under the rigid alignment M: placed independently, their
+ * direction would be noise, and the skinned method turns each target bone
+ * onto the source's (a hips bone of 0.1% of the height turned half round,
+ * dragging the hips 30% of the height). pos: m×3, parents first is not
+ * assumed. h: the posed source's height. */
+static void keep_short_bones(const mimic_skeleton *sk, const double M[16], double h, double *pos)
+{
+    int m = sk->njoints;
+    for (int pass = 0; pass < m; pass++) {
+        int changed = 0;
+        for (int j = 0; j < m; j++) {
+            int par = sk->joints[j].parent;
+            if (par < 0 || par >= m) continue;
+            double off[3], l = 0, want[3];
+            for (int k = 0; k < 3; k++) {
+                off[k] = sk->joints[j].pos[k] - sk->joints[par].pos[k];
+                l += off[k] * off[k];
+            }
+            if (sqrt(l) >= SHORT_BONE * h) continue;
+            for (int k = 0; k < 3; k++)
+                want[k] = pos[3 * (size_t)par + k] + M[4 * k] * off[0] + M[4 * k + 1] * off[1] + M[4 * k + 2] * off[2];
+            for (int k = 0; k < 3; k++)
+                if (pos[3 * (size_t)j + k] != want[k]) {
+                    pos[3 * (size_t)j + k] = want[k];
+                    changed = 1;
+                }
+        }
+        if (!changed) break;
+    }
+}
+
 mimic_result mimic_place_joints(const mimic_character *src, const mimic_character *tgt,
                                 const mimic_place_options *opt, mimic_skeleton *out,
                                 mimic_place_report *rep, mimic_error *err)
@@ -622,6 +656,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         mimic_skeleton_free(&carried);
     }
     rp.joints = m;
+    keep_short_bones(&sk, M, p.height, pos);
     /* Back into the target's own frame (R is a rotation: its transpose),
      * with identity rotations as a joints file's. */
     for (int j = 0; j < m; j++) {
