@@ -47,6 +47,7 @@ run_dir() {  # run_dir DIR PREFIX: every test program of DIR; none is a failure
 }
 run_dir build/tests ""
 run exports scripts/check-exports.sh
+run layers scripts/check-layers.sh
 if [ "${ASAN:-1}" != 0 ]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   MIMIC_ASAN=1 run_dir build-asan/tests asan/

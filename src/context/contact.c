@@ -9,7 +9,7 @@
 
 /* Defaults of mimic_contact_options and the base's ramp (fractions of the
  * target height: the basis's normalized units): the values the tables in
- * synthesis/retarget.c and synthesis/correction.c were measured with, not
+ * synthesis/retarget.c and rig/correction.c were measured with, not
  * chosen by them. A sweep afterwards (harmonic method, snoutx10k's taunt on
  * mrfixit onto mrfixit inflated by 3%, frames 8–24 step 2; penetration
  * beyond the target's rest / distance to the target skinned by the clip,

@@ -10,7 +10,7 @@
 #include "mimic.h"
 #include "rig/pose_transfer.h"
 #include "rig/skin_fit.h"
-#include "synthesis/correction.h"
+#include "rig/correction.h"
 
 /* What one thread needs to turn a source frame into a target frame. */
 typedef struct mimic_skinned_lane {
@@ -46,7 +46,7 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
 /* One source frame (source nv×3, raw order) → target frame (target nv×3);
  * fit_out (source nv×3, may be NULL): the source re-skinned by the
  * transforms read from the frame. With the contact response, frames must
- * come in order (synthesis/correction.h). */
+ * come in order (rig/correction.h). */
 mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, float *tgt_out,
                                  float *fit_out, mimic_error *err);
 

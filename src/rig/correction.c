@@ -1,5 +1,5 @@
 /* The skinned method's contact response; see correction.h. */
-#include "synthesis/correction.h"
+#include "rig/correction.h"
 
 #include <cblas.h>
 #include <lapacke.h>
@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "context/segment.h"
+#include "geometry/normals.h"
 #include "harmonic/singularities.h"
 #include "util/util.h"
 
@@ -113,17 +114,7 @@ static void frame_samples(mimic_correction *c, const float *frame)
 {
     const mimic_mesh *m = c->mesh;
     int nw = m->nwelded > 0 ? m->nwelded : m->nv;
-    memset(c->vn, 0, 3 * (size_t)nw * sizeof(double));
-    for (int t = 0; t < m->ntri; t++) {
-        const int *f = m->tri + 3 * t;
-        const float *a = frame + 3 * (size_t)f[0], *b = frame + 3 * (size_t)f[1], *d = frame + 3 * (size_t)f[2];
-        double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        for (int k = 0; k < 3; k++) {
-            int w = m->nwelded > 0 ? m->weld[f[k]] : f[k];
-            for (int e = 0; e < 3; e++) c->vn[3 * (size_t)w + e] += n[e];
-        }
-    }
+    mimic_normal_sums(NULL, frame, m->tri, m->ntri, m->nwelded > 0 ? m->weld : NULL, nw, c->vn);
     const mimic_harmonic_basis *b = &c->basis;
     for (int i = 0; i < c->ns; i++) {
         int v = b->coll[i], w = m->nwelded > 0 ? m->weld[v] : v;
