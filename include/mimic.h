@@ -82,6 +82,13 @@ MIMIC_API mimic_result mimic_fail(mimic_error *err, mimic_result code, const cha
 #define MIMIC_DEFAULT_GRAPH_MAX_EDGE 1     /* fraction of the height */
 #define MIMIC_DEFAULT_BONE_POINTS 8        /* Jacobian points per bone besides its joints */
 #define MIMIC_DEFAULT_REFINE_ITERATIONS 2
+#define MIMIC_DEFAULT_HEAT 2               /* bone heat c in H = c / d² (automatic weights;
+                                              1.5..3 within 2% on the cube2 rigs) */
+#define MIMIC_DEFAULT_MAX_INFLUENCES 4     /* automatic weights kept per vertex */
+#define MIMIC_DEFAULT_PLACE_RESIDUAL 0.01  /* joint placement fails above this registration
+                                              RMS (fraction of the target's height) */
+#define MIMIC_DEFAULT_PLACE_FIT 0.06       /* …or this rigid-fit surface distance */
+#define MIMIC_DEFAULT_GLB_MAX_ERROR 1e-3   /* GLB morph compression (fraction of height) */
 
 /* ------------------------------------------------------------------ mesh */
 
@@ -356,7 +363,7 @@ MIMIC_API mimic_result mimic_write_mdd(const char *path, const mimic_anim *a, mi
 typedef struct mimic_glb_options {
     int components;         /* PCA morph targets; 0: chosen automatically */
     double max_error;       /* relative to height, used when components == 0
-                               (0: 1e-3) */
+                               (0: MIMIC_DEFAULT_GLB_MAX_ERROR) */
     int one_per_frame;      /* 1: one morph target per frame instead of PCA */
     mimic_up up;            /* the data's up axis, turned to glTF's +y by
                                mimic_reorient_f (Z: (x, y, z) -> (x, z, -y));
@@ -463,9 +470,8 @@ MIMIC_API mimic_result mimic_bake_clip(const mimic_character *c, const mimic_cli
 /* ------------------------------------------------------------------ rigging */
 
 typedef struct mimic_auto_skin_options {
-    double heat;          /* c in H = c / d^2 (bone heat); 0: default (2; measured: 1.5..3
-                             within 2% on the cube2 rigs) */
-    int max_influences;   /* kept per vertex, renormalised; 0: 4 */
+    double heat;          /* c in H = c / d^2 (bone heat); 0: MIMIC_DEFAULT_HEAT */
+    int max_influences;   /* kept per vertex, renormalised; 0: MIMIC_DEFAULT_MAX_INFLUENCES */
     int threads;          /* 0: MIMIC_DEFAULT_THREADS */
 } mimic_auto_skin_options;
 
@@ -492,9 +498,11 @@ typedef struct mimic_place_options {
     mimic_up up;            /* the target's up axis when known; UNKNOWN: searched
                                among the six signed axes */
     double max_residual;    /* the registration RMS, fraction of the target's
-                               height, above which placement fails (0: 0.01) */
+                               height, above which placement fails (0:
+                               MIMIC_DEFAULT_PLACE_RESIDUAL) */
     double max_fit;         /* the same for the rigid fit's symmetric mean surface
-                               distance (mimic_place_report.rigid_fit; 0: 0.06):
+                               distance (mimic_place_report.rigid_fit; 0:
+                               MIMIC_DEFAULT_PLACE_FIT):
                                a mesh unlike the source's */
     int articulated;        /* 1: joints from the source's skeleton aligned bone by
                                bone (src/rig/place_joints.c) instead of each carried

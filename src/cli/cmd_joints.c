@@ -20,7 +20,7 @@ static const char *help =
     "  --source-joints J   joints file of an unrigged SOURCE mesh\n"
     "  --target-up UP     TARGET's up axis (default: searched among ±x, ±y, ±z)\n"
     "  --max-residual R    fail when the registered surface is farther than R\n"
-    "                      (RMS, fraction of TARGET's height) from TARGET's (0.01)\n"
+    "                      (RMS, fraction of TARGET's height) from TARGET's (" CLI_STR(MIMIC_DEFAULT_PLACE_RESIDUAL) ")\n"
     "  --articulated       joints from SOURCE's skeleton aligned bone by bone to the\n"
     "                      registered surface, not each carried by its own surface\n";
 

@@ -181,7 +181,7 @@ static mimic_result encode_pca(const mimic_anim *a, const mimic_glb_options *opt
     if (opt && opt->components > 0) {
         k = opt->components < rank ? opt->components : rank;
     } else {
-        double rel = opt && opt->max_error > 0 ? opt->max_error : 1e-3;
+        double rel = opt && opt->max_error > 0 ? opt->max_error : MIMIC_DEFAULT_GLB_MAX_ERROR;
         double tol = rel * extent_max(a->pos, a->nv);
         double tail = 0;   /* Σ λ_c for c ≥ k, summed from the smallest */
         for (int c = s - 1; c >= 0; c--) tail += lam[c];

@@ -46,7 +46,6 @@
 #include "rig/auto_skin.h"
 #include "util/util.h"
 
-#define DEFAULT_HEAT 2.0
 #define COT_MIN 1e-3    /* keeps obtuse and sliver triangles' edges coupled */
 #define COT_MAX 1e3
 #define MAX_TESTS 16    /* nearest bones tried for visibility per vertex */
@@ -283,8 +282,8 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     if (!m || m->nv <= 0 || !m->weld || m->nwelded <= 0)
         return mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: the mesh has no vertices");
     if (!s || s->njoints <= 0) return mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: no joints");
-    double heat = opt && opt->heat > 0 ? opt->heat : DEFAULT_HEAT;
-    int kmax = opt && opt->max_influences > 0 ? opt->max_influences : 4;
+    double heat = opt && opt->heat > 0 ? opt->heat : MIMIC_DEFAULT_HEAT;
+    int kmax = opt && opt->max_influences > 0 ? opt->max_influences : MIMIC_DEFAULT_MAX_INFLUENCES;
     int threads = opt && opt->threads > 0 ? opt->threads : MIMIC_DEFAULT_THREADS;
     if (threads > 64) threads = 64;
     const double *P = verts ? verts : m->v;

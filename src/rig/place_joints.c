@@ -49,8 +49,8 @@
 #include "context/nicp.h"
 #include "util/util.h"
 
-#define DEFAULT_MAX_RESIDUAL 0.01   /* registration RMS, fraction of height */
-#define DEFAULT_MAX_FIT 0.06        /* rigid fit, fraction of height */
+#define DEFAULT_MAX_RESIDUAL MIMIC_DEFAULT_PLACE_RESIDUAL
+#define DEFAULT_MAX_FIT MIMIC_DEFAULT_PLACE_FIT
 #define SCORE_SAMPLES 1500
 #define KEEP 0.7                    /* trimmed fits keep the closest 70% of pairs (0.6, 0.8: */
                                     /* within 0.1% of the height on mrfixit/snoutx10k) */
