@@ -275,6 +275,12 @@ mimic_result mimic_read_off(const char *path, mimic_mesh *out, mimic_error *err)
 mimic_result mimic_read_obj_dir(const char *dir, mimic_character *out, mimic_error *err);
 mimic_result mimic_read_iqm(const char *path, mimic_character *out, mimic_error *err);
 mimic_result mimic_read_md2(const char *path, mimic_character *out, mimic_error *err);
+/* mimic_read_assimp reads in a child process first (fork), so that a file on
+ * which assimp loops or crashes is an error (MIMIC_ERR_INPUT: "assimp did not
+ * finish reading it…", "assimp crashed…"), not a hang or a crash of the
+ * caller. The child's limit is MIMIC_IMPORT_SECONDS of CPU time (environment,
+ * at least 0.01), by default 30 s plus 1 s per MB of the file, and ten
+ * times that plus 60 s of wall time. */
 mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err);
 mimic_result mimic_read_pc2(const char *path, mimic_anim *out, mimic_error *err);
 mimic_result mimic_read_mdd(const char *path, mimic_anim *out, mimic_error *err);

@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "io/assimp_read.h"
 #include "io/ogre_skeleton.h"
 #include "util/util.h"
 
@@ -770,7 +771,7 @@ static const struct aiScene *import_ogre_quietly(const char *path) {
     return sc;
 }
 
-mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err) {
+mimic_result mimic_read_assimp_direct(const char *path, mimic_character *out, mimic_error *err) {
     memset(out, 0, sizeof *out);
     if (is_off(path))
         return mimic_fail(err, MIMIC_ERR_INPUT,

@@ -1,0 +1,137 @@
+/* mimic_read_assimp: assimp's import, bounded in time. assimp 5.2 loops
+ * forever on some malformed SMD and Collada files and crashes on others
+ * (fuzz/upstream/), and a reader must neither hang nor crash its caller on a
+ * bad file, so the whole read (assimp, then mimic's conversion) runs first
+ * in a child process with a CPU-time limit and passes back only its result
+ * and message. When the child read the file the parent reads it again
+ * itself: assimp is deterministic, so that read ends too, and nothing of the
+ * scene or the character has to cross between the processes (a second import
+ * is the price). */
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/time.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include "io/assimp_read.h"
+#include "util/util.h"
+
+/* What the child passes back. */
+typedef struct verdict {
+    int rc;
+    char msg[sizeof ((mimic_error *)0)->msg];
+} verdict;
+
+/* The child's CPU seconds: MIMIC_IMPORT_SECONDS when it is a positive
+ * number, else 30 and 1 more per MB of the file (the largest test files
+ * import in well under a second). */
+static double import_limit(const char *path)
+{
+    const char *s = getenv("MIMIC_IMPORT_SECONDS");
+    if (s && *s) {
+        char *end;
+        double x = strtod(s, &end);
+        if (!*end && x >= 0.01 && x < 1e6) return x;
+    }
+    struct stat st;
+    double mb = stat(path, &st) == 0 ? (double)st.st_size / 1e6 : 0;
+    return 30 + mb;
+}
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* In the child: a crash or the CPU limit ends it by its signal (the caller's
+ * or a sanitizer's handlers would report it as their own), then the read. */
+static _Noreturn void child(int fd, const char *path, double limit)
+{
+    static const int fatal[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGPROF};
+    for (size_t i = 0; i < sizeof fatal / sizeof fatal[0]; i++) signal(fatal[i], SIG_DFL);
+    /* ITIMER_PROF counts the process's CPU time (fork starts it at zero). */
+    double whole = floor(limit);
+    struct itimerval it = {{0, 0}, {(time_t)whole, (suseconds_t)((limit - whole) * 1e6)}};
+    setitimer(ITIMER_PROF, &it, NULL);
+    mimic_character c;
+    mimic_error e = {{0}};
+    verdict v = {0};
+    v.rc = (int)mimic_read_assimp_direct(path, &c, &e);
+    if (v.rc) memcpy(v.msg, e.msg, sizeof v.msg);
+    else mimic_character_free(&c);
+    /* _exit: the parent's atexit handlers and stdio buffers are its own. */
+    _exit(write(fd, &v, sizeof v) == (ssize_t)sizeof v ? 0 : 1);
+}
+
+mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_error *err)
+{
+    memset(out, 0, sizeof *out);
+    double limit = import_limit(path);
+    int p[2];
+    if (pipe(p) != 0)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "cannot make a pipe for assimp: %s", strerror(errno));
+    fcntl(p[0], F_SETFD, FD_CLOEXEC);
+    fcntl(p[1], F_SETFD, FD_CLOEXEC);
+    pid_t pid = fork();
+    if (pid < 0) {
+        int e = errno;
+        close(p[0]);
+        close(p[1]);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "cannot start assimp's process: %s", strerror(e));
+    }
+    if (pid == 0) {
+        close(p[0]);
+        child(p[1], path, limit);
+    }
+    close(p[1]);
+    /* A child that waits rather than computes never meets its CPU limit: the
+     * wall clock bounds it too, generously (the machine may be busy). */
+    verdict v;
+    size_t got = 0;
+    int late = 0;
+    double deadline = now() + 10 * limit + 60;
+    while (got < sizeof v) {
+        double left = deadline - now();
+        if (left <= 0) {
+            late = 1;
+            break;
+        }
+        struct pollfd pf = {.fd = p[0], .events = POLLIN};
+        int k = poll(&pf, 1, (int)(left * 1000) + 1);
+        if (k < 0 && errno != EINTR) break;
+        if (k <= 0) continue;
+        ssize_t n = read(p[0], (char *)&v + got, sizeof v - got);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;   /* the child ended without a verdict */
+        got += (size_t)n;
+    }
+    close(p[0]);
+    if (got < sizeof v) kill(pid, SIGKILL);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (late || (got < sizeof v && WIFSIGNALED(status) && WTERMSIG(status) == SIGPROF))
+        return mimic_fail(err, MIMIC_ERR_INPUT,
+                          "assimp did not finish reading it in %.3g s%s (a malformed file? "
+                          "MIMIC_IMPORT_SECONDS sets the limit)",
+                          late ? 10 * limit + 60 : limit, late ? "" : " of CPU time");
+    if (got < sizeof v) {
+        if (WIFSIGNALED(status))
+            return mimic_fail(err, MIMIC_ERR_INPUT, "assimp crashed reading it (%s)",
+                              strsignal(WTERMSIG(status)));
+        return mimic_fail(err, MIMIC_ERR_INPUT, "assimp stopped reading it (exit status %d)",
+                          WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    }
+    if (v.rc) {
+        v.msg[sizeof v.msg - 1] = 0;
+        return mimic_fail(err, (mimic_result)v.rc, "%s", v.msg);
+    }
+    return mimic_read_assimp_direct(path, out, err);
+}
