@@ -55,7 +55,7 @@ $(BUILD)/tests/test_fuzz_replay: tests/test_fuzz_replay.c tests/check.h fuzz/fuz
 
 # libFuzzer (clang) on every hand-written parser: build-fuzz/fuzz_NAME from
 # fuzz/fuzz_NAME.c, run by scripts/fuzz.sh for FUZZ_SECONDS each from
-# fuzz/corpus/NAME/ (FUZZ_TARGETS="obj ply" picks some).
+# fuzz/corpus/NAME/ (FUZZ_TARGETS="obj ply" picks some); --wrap: see fuzz/fuzz.h.
 FUZZ_SECONDS ?= 60
 FUZZ_TARGETS ?= $(FUZZ_SRC:fuzz/fuzz_%.c=%)
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -65,7 +65,7 @@ fuzz-build:
 	  OPT="-O1 -g -fsanitize=fuzzer-no-link $(FUZZ_SAN)" $(FUZZ_TARGETS:%=build-fuzz/fuzz_%)
 build-fuzz/fuzz_%: fuzz/fuzz_%.c fuzz/fuzz.h build-fuzz/libmimic.a
 	@echo "  LD  $@"
-	@$(CC) $(CFLAGS) -fsanitize=fuzzer -o $@ $< build-fuzz/libmimic.a $(LDLIBS)
+	@$(CC) $(CFLAGS) -fsanitize=fuzzer -Wl,--wrap=mimic_read_file -o $@ $< build-fuzz/libmimic.a $(LDLIBS)
 fuzz: fuzz-build
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) scripts/fuzz.sh $(FUZZ_TARGETS)
 

@@ -34,6 +34,9 @@ int fuzz_ply(const uint8_t *data, size_t size);
  * time, which was most of an execution. */
 static char fuzz_path_[96];
 static int fuzz_fd_ = -1;
+/* The input being run, for the in-memory read below. */
+static const uint8_t *fuzz_data_;
+static size_t fuzz_size_;
 
 /* Removes the input file (at exit, and when the extension changes). */
 static inline void fuzz_cleanup(void)
@@ -64,8 +67,43 @@ static inline const char *fuzz_write(const uint8_t *data, size_t size, const cha
         perror(fuzz_path_);
         exit(3);
     }
+    fuzz_data_ = data;
+    fuzz_size_ = size;
     return fuzz_path_;
 }
+
+#ifndef MIMIC_FUZZ_REPLAY
+/* The libFuzzer binaries link with -Wl,--wrap=mimic_read_file: every
+ * hand-written reader gets its bytes through mimic_read_file, and handing it
+ * this process's input from memory (as it would read it from the file)
+ * saves the open, fstat, read and close that were most of an execution.
+ * Other paths, and assimp, which opens the file itself, read the file. */
+mimic_result __real_mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
+                                    unsigned char **buf, size_t *len, mimic_error *err);
+mimic_result __wrap_mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
+                                    unsigned char **buf, size_t *len, mimic_error *err);
+mimic_result __wrap_mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
+                                    unsigned char **buf, size_t *len, mimic_error *err)
+{
+    if (fuzz_fd_ < 0 || strcmp(path, fuzz_path_) != 0)
+        return __real_mimic_read_file(path, max_bytes, allow_empty, buf, len, err);
+    *buf = NULL;
+    *len = 0;
+    const char *why = fuzz_size_ > max_bytes ? "file too large"
+                      : !fuzz_size_ && !allow_empty ? "file is empty" : NULL;
+    unsigned char *b = why ? NULL : malloc(fuzz_size_ + 1);
+    if (!b) {
+        snprintf(err->msg, sizeof err->msg, "%s", why ? why : "out of memory");
+        err->side = -1;
+        return why ? MIMIC_ERR_INPUT : MIMIC_ERR_INTERNAL;
+    }
+    if (fuzz_size_) memcpy(b, fuzz_data_, fuzz_size_);
+    b[fuzz_size_] = 0;
+    *buf = b;
+    *len = fuzz_size_;
+    return MIMIC_OK;
+}
+#endif
 
 /* An error is clean when it is one of the documented codes with a message. */
 static inline int fuzz_result_ok(mimic_result r, const mimic_error *e)
