@@ -9,7 +9,9 @@
  * says otherwise: a file it loops on is an error, not a hang. A child that
  * crashed or was stopped by a sanitizer breaks the contract, so that a fault
  * in mimic's conversion, which the child runs first, is not taken for a
- * refusal (assimp's own crashes are found too, and sorted out by hand). */
+ * refusal (assimp's own crashes are found too, and sorted out by hand). The
+ * guard's messages are matched at the start: assimp's own ("assimp: ...")
+ * quote the input. */
 #include "fuzz.h"
 
 static const char *const exts[] = {"x", "dae", "gltf", "glb", "fbx", "smd", "b3d",
@@ -27,7 +29,7 @@ int fuzz_assimp(const uint8_t *data, size_t size)
     mimic_load_options o = {.fps = size & 1 ? 30 : 0};
     mimic_result r = mimic_load(path, &o, &c, &e);
     int ok = fuzz_result_ok(r, &e) && (r || fuzz_character_ok(&c)) &&
-             !strstr(e.msg, "assimp crashed") && !strstr(e.msg, "assimp stopped");
+             strncmp(e.msg, "assimp crashed", 14) != 0 && strncmp(e.msg, "assimp stopped", 14) != 0;
     mimic_character_free(&c);
     return ok ? (int)r : -1;
 }
