@@ -14,10 +14,11 @@ for t in $targets; do
   bin=build-fuzz/fuzz_$t
   [ -x "$bin" ] || { echo "fuzz.sh: $bin is missing (make fuzz-build)" >&2; exit 1; }
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/crashes/$t"
-  # assimp (not ours, not instrumented) hangs, leaks and crashes on some
-  # malformed files: its harness runs in a forked worker that goes on past a
-  # finding (each one is kept in crashes/ to be sorted out), without leak
-  # checks (mimic's readers are leak-checked by the replay under ASan).
+  # assimp (not ours, not instrumented) leaks and crashes on some malformed
+  # files (its hangs end in mimic_read_assimp's child, src/io/assimp_guard.c,
+  # after 1 s of CPU time): its harness runs in a forked worker that goes on
+  # past a finding (each one is kept in crashes/ to be sorted out), without
+  # leak checks (mimic's readers are leak-checked by the replay under ASan).
   extra="-detect_leaks=1"
   [ "$t" = assimp ] && extra="-detect_leaks=0 -fork=1 -ignore_timeouts=1 -ignore_crashes=1 -ignore_ooms=1"
   # Inputs grow up to 4 KiB (the seeds are smaller); 10 s per input is a hang.
@@ -37,7 +38,7 @@ for t in $targets; do
   cov=$(grep -o 'cov: [0-9]* ft: [0-9]*' <<<"$last")
   found=$(find "build-fuzz/crashes/$t" -type f | wc -l)
   echo "fuzz $t: ${execs:-?} executions, ${eps:-?} exec/s, ${cov:-?}, $found findings in build-fuzz/crashes/$t, exit $rc"
-  # assimp's findings are its own hangs so far (fuzz/upstream/assimp/): they
+  # assimp's findings are its own faults so far (fuzz/upstream/assimp/): they
   # are listed, sorted out by hand, and do not fail the run.
   if [ "$t" = assimp ]; then
     [ "$found" -ne 0 ] && echo "fuzz assimp: see build-fuzz/crashes/assimp/ (reproduce: $bin FILE)"
