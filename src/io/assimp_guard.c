@@ -93,10 +93,13 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
     }
     close(p[1]);
     /* A child that waits rather than computes never meets its CPU limit: the
-     * wall clock bounds it too, generously (the machine may be busy). */
+     * wall clock bounds it too, generously (the machine may be busy). The
+     * child's exit is looked for every 0.1 s besides the pipe's end: a
+     * process another thread forks meanwhile holds the pipe open too. */
     verdict v;
     size_t got = 0;
-    int late = 0;
+    int late = 0, status = 0;
+    pid_t ended = 0;
     double deadline = now() + 10 * limit + 60;
     while (got < sizeof v) {
         double left = deadline - now();
@@ -105,18 +108,25 @@ mimic_result mimic_read_assimp(const char *path, mimic_character *out, mimic_err
             break;
         }
         struct pollfd pf = {.fd = p[0], .events = POLLIN};
-        int k = poll(&pf, 1, (int)(left * 1000) + 1);
+        int k = poll(&pf, 1, left < 0.1 ? (int)(left * 1000) + 1 : 100);
         if (k < 0 && errno != EINTR) break;
-        if (k <= 0) continue;
+        if (k <= 0) {
+            /* Its verdict, if any, was in the pipe before it ended (-1: a
+             * caller that ignores SIGCHLD; the pipe tells). */
+            if (ended == pid) break;
+            ended = waitpid(pid, &status, WNOHANG);
+            continue;
+        }
         ssize_t n = read(p[0], (char *)&v + got, sizeof v - got);
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) break;   /* the child ended without a verdict */
         got += (size_t)n;
     }
     close(p[0]);
-    if (got < sizeof v) kill(pid, SIGKILL);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (ended != pid) {
+        if (got < sizeof v) kill(pid, SIGKILL);
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    }
     if (late || (got < sizeof v && WIFSIGNALED(status) && WTERMSIG(status) == SIGPROF))
         return mimic_fail(err, MIMIC_ERR_INPUT,
                           "assimp did not finish reading it in %.3g s%s (a malformed file? "
