@@ -19,8 +19,10 @@ for t in $targets; do
   # after 1 s of CPU time): its harness runs in a forked worker that goes on
   # past a finding (each one is kept in crashes/ to be sorted out), without
   # leak checks (mimic's readers are leak-checked by the replay under ASan).
+  # Its inputs get 30 s of wall time: a bounded hang is 1 s of the child's
+  # CPU time, which a niced process on a busy machine gets slowly.
   extra="-detect_leaks=1"
-  [ "$t" = assimp ] && extra="-detect_leaks=0 -fork=1 -ignore_timeouts=1 -ignore_crashes=1 -ignore_ooms=1"
+  [ "$t" = assimp ] && extra="-detect_leaks=0 -fork=1 -ignore_timeouts=1 -ignore_crashes=1 -ignore_ooms=1 -timeout=30"
   # Inputs grow up to 4 KiB (the seeds are smaller); 10 s per input is a hang.
   nice -n 19 "$bin" -max_total_time="$secs" ${FUZZ_RUNS:+-runs=$FUZZ_RUNS} -max_len=4096 \
     -timeout=10 $extra -print_final_stats=1 \
