@@ -3,9 +3,10 @@
  * same entry points. Every entry point returns the reader's mimic_result when
  * it behaved (MIMIC_OK with a consistent result, or an error with a message)
  * and -1 when it broke its contract; crashes, leaks and undefined behaviour
- * are left to the sanitizers. The readers take a path, so the input is
+ * are left to the sanitizers. The readers take a path: assimp's input is
  * written to /dev/shm/mimic-fuzz-PID-NAME.EXT first (tmpfs: no disk I/O per
- * execution; removed at exit); the joint map is parsed from memory. */
+ * execution; removed at exit), the other readers get theirs from memory
+ * through that path (fuzz_input), and the joint map is parsed from memory. */
 #ifndef MIMIC_FUZZ_H
 #define MIMIC_FUZZ_H
 #include <fcntl.h>
@@ -34,9 +35,6 @@ int fuzz_ply(const uint8_t *data, size_t size);
  * time, which was most of an execution. */
 static char fuzz_path_[96];
 static int fuzz_fd_ = -1;
-/* The input being run, for the in-memory read below. */
-static const uint8_t *fuzz_data_;
-static size_t fuzz_size_;
 
 /* Removes the input file (at exit, and when the extension changes). */
 static inline void fuzz_cleanup(void)
@@ -67,17 +65,45 @@ static inline const char *fuzz_write(const uint8_t *data, size_t size, const cha
         perror(fuzz_path_);
         exit(3);
     }
+    return fuzz_path_;
+}
+
+/* The input for a reader that reads its file through mimic_read_file (all
+ * but assimp), and the path to give it. In the libFuzzer binaries it stays
+ * in memory (the wrap below hands it over; the path names no file and only
+ * carries the extension): writing the file was a third of an execution on
+ * this VM. The replay writes the file, as fuzz_write. */
+#ifndef MIMIC_FUZZ_REPLAY
+/* The input being run and the path it goes by. */
+static const uint8_t *fuzz_data_;
+static size_t fuzz_size_;
+static char fuzz_mem_path_[96];
+#endif
+static inline const char *fuzz_input(const uint8_t *data, size_t size, const char *name,
+                                     const char *ext)
+{
+#ifdef MIMIC_FUZZ_REPLAY
+    return fuzz_write(data, size, name, ext);
+#else
+    static const char *last_name, *last_ext;
+    if (name != last_name || ext != last_ext) {
+        snprintf(fuzz_mem_path_, sizeof fuzz_mem_path_, "/dev/shm/mimic-fuzz-%ld-%s-memory.%s",
+                 (long)getpid(), name, ext);
+        last_name = name;
+        last_ext = ext;
+    }
     fuzz_data_ = data;
     fuzz_size_ = size;
-    return fuzz_path_;
+    return fuzz_mem_path_;
+#endif
 }
 
 #ifndef MIMIC_FUZZ_REPLAY
 /* The libFuzzer binaries link with -Wl,--wrap=mimic_read_file: every
  * hand-written reader gets its bytes through mimic_read_file, and handing it
- * this process's input from memory (as it would read it from the file)
- * saves the open, fstat, read and close that were most of an execution.
- * Other paths, and assimp, which opens the file itself, read the file. */
+ * fuzz_input's bytes from memory (as it would read them from a file) saves
+ * the open, fstat, read and close that were most of an execution. Other
+ * paths are read from their files. */
 mimic_result __real_mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
                                     unsigned char **buf, size_t *len, mimic_error *err);
 mimic_result __wrap_mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
@@ -85,7 +111,7 @@ mimic_result __wrap_mimic_read_file(const char *path, size_t max_bytes, int allo
 mimic_result __wrap_mimic_read_file(const char *path, size_t max_bytes, int allow_empty,
                                     unsigned char **buf, size_t *len, mimic_error *err)
 {
-    if (fuzz_fd_ < 0 || strcmp(path, fuzz_path_) != 0)
+    if (!fuzz_data_ || strcmp(path, fuzz_mem_path_) != 0)
         return __real_mimic_read_file(path, max_bytes, allow_empty, buf, len, err);
     *buf = NULL;
     *len = 0;

@@ -6,7 +6,7 @@
 
 int fuzz_iqm(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "iqm", "iqm");
+    const char *path = fuzz_input(data, size, "iqm", "iqm");
     mimic_character c = {0};
     mimic_error e = {{0}};
     mimic_load_options o = {.fps = size & 1 ? 30 : 0};

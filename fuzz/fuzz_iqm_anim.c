@@ -5,7 +5,7 @@
 
 int fuzz_iqm_anim(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "iqm_anim", "iqm");
+    const char *path = fuzz_input(data, size, "iqm_anim", "iqm");
     mimic_joint joints[3] = {{.parent = -1}, {.parent = 0}, {.parent = 1}};
     mimic_skeleton skel = {3, joints};
     mimic_clip *clips = NULL;

@@ -4,7 +4,7 @@
 
 int fuzz_joints(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "joints", "json");
+    const char *path = fuzz_input(data, size, "joints", "json");
     mimic_skeleton s = {0};
     mimic_up up = MIMIC_UP_UNKNOWN;
     mimic_error e = {{0}};

@@ -3,7 +3,7 @@
 
 int fuzz_mdd(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "mdd", "mdd");
+    const char *path = fuzz_input(data, size, "mdd", "mdd");
     mimic_anim a = {0};
     mimic_error e = {{0}};
     mimic_result r = mimic_read_mdd(path, &a, &e);

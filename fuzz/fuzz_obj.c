@@ -3,7 +3,7 @@
 
 int fuzz_obj(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "obj", "obj");
+    const char *path = fuzz_input(data, size, "obj", "obj");
     mimic_mesh m = {0};
     mimic_error e = {{0}};
     mimic_result r = mimic_read_obj(path, &m, &e);

@@ -3,7 +3,7 @@
 
 int fuzz_off(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "off", "off");
+    const char *path = fuzz_input(data, size, "off", "off");
     mimic_mesh m = {0};
     mimic_error e = {{0}};
     mimic_result r = mimic_read_off(path, &m, &e);

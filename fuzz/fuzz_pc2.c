@@ -3,7 +3,7 @@
 
 int fuzz_pc2(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "pc2", "pc2");
+    const char *path = fuzz_input(data, size, "pc2", "pc2");
     mimic_anim a = {0};
     mimic_error e = {{0}};
     mimic_result r = mimic_read_pc2(path, &a, &e);

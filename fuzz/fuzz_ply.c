@@ -3,7 +3,7 @@
 
 int fuzz_ply(const uint8_t *data, size_t size)
 {
-    const char *path = fuzz_write(data, size, "ply", "ply");
+    const char *path = fuzz_input(data, size, "ply", "ply");
     mimic_mesh m = {0};
     mimic_error e = {{0}};
     mimic_result r = mimic_read_ply(path, &m, &e);
