@@ -10,8 +10,7 @@ int fuzz_joints(const uint8_t *data, size_t size)
     mimic_error e = {{0}};
     mimic_result r = mimic_read_joints(path, &s, &up, &e);
     int ok = fuzz_result_ok(r, &e) &&
-             (r || (fuzz_skeleton_ok(&s) && (up == MIMIC_UP_UNKNOWN || up == MIMIC_UP_Y ||
-                                             up == MIMIC_UP_Z)));
+             (r || (fuzz_skeleton_ok(&s) && up >= MIMIC_UP_UNKNOWN && up <= MIMIC_UP_NEG_Z));
     mimic_skeleton_free(&s);
     return ok ? (int)r : -1;
 }

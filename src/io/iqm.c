@@ -12,6 +12,7 @@
  *   anims         {name, first_frame, num_frames, framerate, flags}
  *   frames        num_frames × num_framechannels uint16
  * Every count and offset is checked against the file size before use. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -100,6 +101,15 @@ static int iqm_floats(const unsigned char *p, int n, double *out) {
         out[i] = mimic_lef32(p + 4 * i);
         if (!isfinite(out[i])) return 0;
     }
+    return 1;
+}
+
+/* 1 if every v[i] is a finite number a float can hold: the tracks store
+ * floats, and a larger double would become infinite (a cast out of range is
+ * undefined in C). */
+static int fit_floats(const double *v, int n) {
+    for (int i = 0; i < n; i++)
+        if (!(fabs(v[i]) <= FLT_MAX)) return 0;
     return 1;
 }
 
@@ -223,7 +233,7 @@ static mimic_result iqm_clips(const iqm_file *f, mimic_clip **out, int *nout, mi
                         fd += 2;
                     }
                 }
-                if (!mimic_all_finite_d(v, 10) || !quat_normalize(v + 3)) {
+                if (!fit_floats(v, 10) || !quat_normalize(v + 3)) {
                     r = mimic_fail(err, MIMIC_ERR_INPUT,
                                    "IQM anim '%s' frame %u joint %u has an invalid transform",
                                    name, (unsigned)k, (unsigned)p);
