@@ -202,6 +202,25 @@ TEST(assimp_invalid) {
     CHECK(tried == 6);
 }
 
+/* A folder of OBJ frames: a coordinate an OBJ holds as a double but a frame
+ * (floats) cannot is refused, naming the file, rather than cast. */
+TEST(obj_dir_beyond_float) {
+    const char *dir = tmp("frames");
+    CHECK(mkdir(dir, 0700) == 0);
+    static const char *const frames[2] = {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+                                          "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n"};
+    for (int k = 0; k < 2; k++) {
+        char path[600];
+        snprintf(path, sizeof path, "%s/f%d.obj", dir, k);
+        FILE *f = fopen(path, "w");
+        CHECK(f && fputs(frames[k], f) >= 0 && fclose(f) == 0);
+    }
+    mimic_character c;
+    mimic_error e = {{0}};
+    CHECK(mimic_read_obj_dir(dir, &c, &e) == MIMIC_ERR_INPUT);
+    CHECK(strcmp(e.msg, "f1.obj: vertex 2: coordinate 1e+39 is beyond a float's range") == 0);
+}
+
 int main(void) {
     mimic_error e = {{0}};
     if (mimic_read_md2(assimp_model("MD2/sydney.md2"), &sydney, &e) != MIMIC_OK || sydney.nanims < 2) {
@@ -218,6 +237,7 @@ int main(void) {
     RUN(fuzz_md2);
     RUN(fuzz_md2_faerie);
     RUN(assimp_invalid);
+    RUN(obj_dir_beyond_float);
     mimic_character_free(&sydney);
     DONE("test_fuzz_readers");
 }

@@ -2,6 +2,8 @@
  * natural order of the names), and its writer frame_00000.obj, … */
 #include <dirent.h>
 #include <errno.h>
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -98,9 +100,17 @@ mimic_result mimic_read_obj_dir(const char *dir, mimic_character *out, mimic_err
             mimic_mesh_free(m);
             goto done;
         }
+        /* Frames are floats: a larger coordinate would become infinite (the
+         * cast is undefined behaviour beyond FLT_MAX). */
         float *dst = c.anims[0].pos + (size_t)k * 3 * c.mesh.nv;
-        for (size_t i = 0; i < 3 * (size_t)m->nv; i++) dst[i] = (float)m->v[i];
+        for (size_t i = 0; i < 3 * (size_t)m->nv && !rc; i++) {
+            if (!(fabs(m->v[i]) <= FLT_MAX))
+                rc = mimic_fail(err, MIMIC_ERR_INPUT, "%s: vertex %zu: coordinate %g is beyond "
+                                "a float's range", names[k], i / 3 + 1, m->v[i]);
+            dst[i] = rc ? 0 : (float)m->v[i];
+        }
         if (k > 0) mimic_mesh_free(m);
+        if (rc) goto done;
     }
     /* Named after the directory's base name (trailing slashes ignored). */
     size_t end = strlen(dir);
