@@ -385,6 +385,54 @@ TEST(apose_calibration_needs_joints)
     CHECK(out[0] == 0);
 }
 
+/* An unrigged target standing arms down (mrfixit posed through its rig and
+ * written out): its rest is re-posed onto the source's, the IK goals that
+ * hang the hands from the spine scaling by the characters' size, not by
+ * their arms-down length. Against mrfixit skinned by the same clip:
+ * measured 2.79% mean, calibration disagreement 0.0002° (before: 5.8% and
+ * 168°, the chest turned round by the mirrored IK goals; the T-pose target
+ * gives 0.20%, the rest is the hands' automatic weights beside the thighs). */
+TEST(arms_down_target)
+{
+    char a[2048], obj[512], js[512], dst[512], ref[512];
+    const char *mrfixit = assimp_model("IQM/mrfixit.iqm"), *taunt = cube2_model("snoutx10k/taunt.md5anim.iqm");
+    snprintf(obj, sizeof obj, "%s/down.obj", test_tmpdir());
+    snprintf(js, sizeof js, "%s/down.json", test_tmpdir());
+    snprintf(dst, sizeof dst, "%s/down.pc2", test_tmpdir());
+    snprintf(ref, sizeof ref, "%s/down_ref.pc2", test_tmpdir());
+    snprintf(a, sizeof a, "convert %s %s --pose 80 --quiet", mrfixit, obj);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "convert %s %s --pose 80 --quiet", mrfixit, js);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "bake %s --anim %s -o %s --quiet", mrfixit, taunt, ref);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    snprintf(a, sizeof a, "retarget %s %s --target-joints %s --anim %s -o %s --json --quiet",
+             cube2_model("snoutx10k/snoutx10k.iqm"), obj, js, taunt, dst);
+    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    cJSON *o = cJSON_Parse(out);
+    const cJSON *d = o ? cJSON_GetObjectItem(o, "calibration_pose_disagreement_deg") : NULL;
+    CHECK(cJSON_IsNumber(d) && d->valuedouble < 0.01);
+    cJSON_Delete(o);
+    mimic_anim x = {0}, r = {0};
+    CHECK_OK(mimic_read_pc2(dst, &x, &e_));
+    CHECK_OK(mimic_read_pc2(ref, &r, &e_));
+    CHECK(x.frames == r.frames && x.nv == r.nv && x.nv == 1861);
+    if (x.frames == r.frames && x.nv == r.nv && x.frames > 0) {
+        double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30}, h = 0, sum = 0;
+        for (int i = 0; i < r.nv; i++)
+            for (int k = 0; k < 3; k++) lo[k] = fmin(lo[k], r.pos[3 * i + k]), hi[k] = fmax(hi[k], r.pos[3 * i + k]);
+        for (int k = 0; k < 3; k++) h = fmax(h, hi[k] - lo[k]);
+        for (size_t i = 0; i < (size_t)x.frames * x.nv; i++)
+            sum += sqrt(pow(x.pos[3 * i] - r.pos[3 * i], 2) + pow(x.pos[3 * i + 1] - r.pos[3 * i + 1], 2) +
+                        pow(x.pos[3 * i + 2] - r.pos[3 * i + 2], 2));
+        double mean = sum / ((double)x.frames * x.nv) / h;
+        if (getenv("VERBOSE")) fprintf(stderr, "arms-down target: %.4g of the height\n", mean);
+        CHECK(mean < 0.035);
+    }
+    mimic_anim_free(&x);
+    mimic_anim_free(&r);
+}
+
 /* The help prints the header's defaults (one table: MIMIC_DEFAULT_*). */
 TEST(help_states_the_header_defaults)
 {
@@ -417,5 +465,6 @@ int main(void)
     RUN(eval_self_json);
     RUN(apose_calibration_needs_joints);
     RUN(help_states_the_header_defaults);
+    RUN(arms_down_target);
     DONE("cli");
 }

@@ -129,7 +129,14 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
             /* A bone of (near) zero length at rest has no length to scale:
              * its offset in a frame (an IK goal leaving its link) is copied
              * at the characters' size ratio. */
-            if (norm3(ds) > 1e-4 * hs && norm3(dt) > 1e-4 * ht) pt->len_ratio[t] = norm3(dt) / norm3(ds);
+            /* A link through a helper (an IK chain's goal, hung from the
+             * spine) is no bone: its rest length is the pose's (an arms-down
+             * mrfixit's hands 0.42 of the T-pose's distance from the spine),
+             * so it scales by the characters' size ratio. */
+            int helper = tskel->joints[t].no_deform || tskel->joints[a].no_deform ||
+                         sskel->joints[s].no_deform || sskel->joints[pt->src_parent[t]].no_deform;
+            if (helper) pt->len_ratio[t] = hs > 0 ? ht / hs : 1;
+            else if (norm3(ds) > 1e-4 * hs && norm3(dt) > 1e-4 * ht) pt->len_ratio[t] = norm3(dt) / norm3(ds);
             else if (norm3(ds) <= 1e-4 * hs && norm3(dt) <= 1e-4 * ht) pt->len_ratio[t] = -(hs > 0 ? ht / hs : 1);
         }
     }
@@ -137,7 +144,11 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
      * rotation taking the target's rest bone directions onto the source's
      * (Kabsch over the children, with the normal of the two longest
      * non-parallel ones so that two bones fix all three axes; one bone: the
-     * smallest rotation). A joint with no such bone takes its ancestor's. */
+     * smallest rotation). A joint with no such bone takes its ancestor's.
+     * Bones to helpers (IK goals, poles: joints either side marks as moving
+     * no vertex) count only where no bone to a deforming joint starts there:
+     * an arms-down mrfixit's spine IK goals, 43° from the source's and
+     * mirrored, turned its chest 168° round. */
     for (int t = 0; t < mt; t++) {
         double *A = pt->A + 9 * t;
         int a = pt->tanc[t];
@@ -147,9 +158,13 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
         if (pt->src_of[t] < 0) continue;
         double H[9] = {0}, best[2][2][3];
         double bl[2] = {0, 0};
-        int nc = 0;
+        int nc = 0, deforming = 0;
+#define HELPER(c) (tskel->joints[c].no_deform || sskel->joints[pt->src_of[c]].no_deform)
+        for (int c = t + 1; c < mt; c++)
+            if (pt->tanc[c] == t && pt->src_of[c] >= 0 && pt->len_ratio[c] > 0 && !HELPER(c)) deforming = 1;
         for (int c = t + 1; c < mt; c++) {
             if (pt->tanc[c] != t || pt->src_of[c] < 0 || !(pt->len_ratio[c] > 0)) continue;
+            if (deforming && HELPER(c)) continue;
             double ds[3], dt[3];
             for (int k = 0; k < 3; k++) {
                 ds[k] = pt->sj0[3 * pt->src_of[c] + k] - pt->sj0[3 * pt->src_of[t] + k];
@@ -174,6 +189,7 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
                 bl[1] = l;
             }
         }
+#undef HELPER
         if (nc == 0) continue;
         if (bl[1] > 0) {
             double ns[3], nt[3];
@@ -189,8 +205,11 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
             min_rotation(best[0][1], best[0][0], A);
         }
     }
+    /* The disagreement over bones that move vertices: a link to a helper
+     * has no direction of its own (the IK goals above). */
     for (int t = 0; t < mt; t++) {
         if (pt->src_of[t] < 0 || !(pt->len_ratio[t] > 0)) continue;
+        if (tskel->joints[t].no_deform || sskel->joints[pt->src_of[t]].no_deform) continue;
         int a = pt->tanc[t];
         double ds[3], dt[3], adt[3];
         for (int k = 0; k < 3; k++) {
