@@ -659,18 +659,28 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     keep_short_bones(&sk, M, p.height, pos);
     /* Back into the target's own frame (R is a rotation: its transpose),
      * with identity rotations as a joints file's. */
+    /* A rigged source says which joints are helpers by their weights (a
+     * rig's load does not mark them): the placed joints keep that, so the
+     * target's skin and the pose transfer treat them as the source's. */
+    unsigned char *weighted = NULL;
+    if (src->skin.nv == src->mesh.nv && src->skin.start && (weighted = mimic_calloc((size_t)m + 1, 1)))
+        for (int i = 0; i < src->skin.nv; i++)
+            for (int k = src->skin.start[i]; k < src->skin.start[i + 1]; k++)
+                if (src->skin.joint[k] >= 0 && src->skin.joint[k] < m && src->skin.weight[k] > 0)
+                    weighted[src->skin.joint[k]] = 1;
     for (int j = 0; j < m; j++) {
         mimic_joint *q = &placed.joints[j];
         const double *c = pos + 3 * (size_t)j;
         memcpy(q->name, src->skel.joints[j].name, sizeof q->name);
         q->parent = src->skel.joints[j].parent;
-        q->no_deform = src->skel.joints[j].no_deform;
+        q->no_deform = src->skel.joints[j].no_deform || (weighted && !weighted[j]);
         for (int i = 0; i < 3; i++) q->pos[i] = t.R[i] * c[0] + t.R[3 + i] * c[1] + t.R[6 + i] * c[2];
         mimic_mat4_identity(q->pre);
         mimic_mat4_identity(q->bind_global);
         mimic_mat4_identity(q->inv_bind);
         mimic_mat4_identity(q->rest_local);
     }
+    free(weighted);
     for (int j = 0; j < m; j++) {
         mimic_joint *q = &placed.joints[j];
         for (int k = 0; k < 3; k++) {
