@@ -50,7 +50,7 @@ TEST(penetration_rest_and_pushed) {
     for (int i = 0; i < 3 * nv; i++) pos[i] = (float)s.c.mesh.v[i];
     CHECK_OK(mimic_eval_penetration(&s.b, pos, 2, &again, &e_));
     CHECK_NEAR(again, rest, 1e-12);
-    CHECK(rest < 0.01);
+    CHECK(rest == 0);   /* measured: no vertex of the rest pose inside another part */
     /* Chest: the centroid of the torso's vertices; the hand is moved so that
      * its centroid lands there (the hand is far smaller than the chest). */
     double hc[3] = {0}, tc[3] = {0};
@@ -69,6 +69,7 @@ TEST(penetration_rest_and_pushed) {
     if (getenv("VERBOSE"))
         fprintf(stderr, "  mrfixit rest penetration %.4f%%, hand in chest %.4f%% (hand %.4f%%)\n",
                 100 * rest, 100 * pushed, 100 * hand_share);
+    /* measured: the rise is the hand's share exactly (14.23%) */
     CHECK(pushed - rest > 0.8 * hand_share);
     CHECK(pushed - rest <= hand_share + 0.01);  /* only the hand moved; its wrist may graze */
     free(pos);
@@ -98,10 +99,17 @@ TEST(contacts_and_jerk_self) {
     CHECK_NEAR(cs.source_pairs, cs.target_pairs, 0);
     CHECK_NEAR(F, 1, 1e-12);
     CHECK_NEAR(E, 0, 1e-12);
-    /* Brute force on one frame: the grid finds every pair. */
-    int *pairs, n;
-    const float *p0 = a.pos + (size_t)(frames / 2) * 3 * a.nv;
-    CHECK_OK(mimic_eval_contact_pairs(&s.b, p0, 0, &pairs, &n, &e_));
+    /* Brute force on the frame with the most pairs (the middle one has none):
+     * the grid finds every pair. */
+    int *pairs = NULL, n = -1, best = 0;
+    for (int f = 0; f < frames; f++) {
+        int *pf, nf;
+        CHECK_OK(mimic_eval_contact_pairs(&s.b, a.pos + (size_t)f * 3 * a.nv, 0, &pf, &nf, &e_));
+        if (nf > n) free(pairs), pairs = pf, n = nf, best = f;
+        else free(pf);
+    }
+    CHECK(n > 0);
+    const float *p0 = a.pos + (size_t)best * 3 * a.nv;
     long brute = 0;
     double r = 0.02 * s.b.height;
     for (int i = 0; i < s.b.nw; i++)
@@ -114,7 +122,7 @@ TEST(contacts_and_jerk_self) {
     CHECK(n == brute);
     if (getenv("VERBOSE"))
         fprintf(stderr, "  punch: %.0f pairs over %d frames, frame %d: %d\n", cs.source_pairs,
-                frames, frames / 2, n);
+                frames, best, n);
     free(pairs);
     double j = mimic_eval_jerk(&s.b, a.pos, a.frames);
     CHECK(j > 0);
@@ -165,15 +173,18 @@ TEST(lbs_same_rig) {
         mimic_joint_carrier_apply(&car, out, jc + (size_t)f * 3 * m);
     }
     /* Transferred weights equal the source's where the closest point is the
-     * vertex itself; float skinning rounding: 1e-5 h. */
-    CHECK(worst < 1e-4 * h);
+     * vertex itself; float skinning rounding: measured 3.2e-5 h (2.9e-5 h
+     * over ASan's 6 frames). */
+    CHECK(worst < 4.5e-5 * h);
     double dev = mimic_eval_bone_length_dev(jl, frames, m, rest, bones, nb);
     double carried = mimic_eval_bone_length_dev(jc, frames, m, rest, bones, nb);
     if (getenv("VERBOSE"))
         fprintf(stderr, "  lbs same rig: max vertex error %.2e h, bone dev %.2e, carried %.4f\n",
                 worst / h, dev, carried);
-    CHECK(dev < 1e-3);      /* bone lengths of a clip of rigid bones; md5 tracks carry float positions */
-    CHECK(carried < 0.03);  /* the carrier's floor: 0.025 here (blended finger vertices) */
+    /* bone lengths of a clip of rigid bones; md5 tracks carry float
+     * positions: measured 1.87e-6 (1.96e-6 over ASan's 6 frames) */
+    CHECK(dev < 2.8e-6);
+    CHECK(carried < 0.03);  /* the carrier's floor: measured 0.0249 (blended finger vertices) */
     free(out), free(ref), free(g), free(jl), free(jc), free(rest), free(bones);
     mimic_joint_carrier_free(&car);
     mimic_lbs_baseline_free(&lbs);
@@ -208,9 +219,10 @@ TEST(volume_of_closed_cube) {
     CHECK_NEAR(fabs(b.rest_volume[0]), 1, 1e-12);
     float pos[24];
     for (int i = 0; i < 24; i++) pos[i] = (float)(1.1 * v[i / 3][i % 3]);
-    CHECK_NEAR(mimic_eval_volume_change(&b, pos), 1.1 * 1.1 * 1.1 - 1, 1e-6);
+    /* the float positions round 1.1: measured 8.65e-8 off */
+    CHECK_NEAR(mimic_eval_volume_change(&b, pos), 1.1 * 1.1 * 1.1 - 1, 1.3e-7);
     for (int i = 0; i < 24; i++) pos[i] = (float)(v[i / 3][i % 3] + 3);
-    CHECK_NEAR(mimic_eval_volume_change(&b, pos), 0, 1e-5);
+    CHECK_NEAR(mimic_eval_volume_change(&b, pos), 0, 1e-12);   /* measured 3.3e-16 */
     double pen;
     CHECK_OK(mimic_eval_penetration(&b, NULL, 1, &pen, &e_));
     CHECK(pen == 0);    /* one part: nothing is "another part" */
@@ -256,7 +268,7 @@ TEST(inflate_moves_along_normals) {
     CHECK(apart == 0);
     /* a corner's area-weighted normal can lean away from a sliver's plane,
      * but on a body surface almost every corner moves out of it */
-    CHECK(outward > 0.97 * o.mesh.ntri);
+    CHECK(outward > 0.985 * o.mesh.ntri);   /* measured 3483 of 3520 (37 not; the bar 52) */
     free(first);
     free(seen);
     mimic_character_free(&c);
@@ -299,8 +311,9 @@ TEST(proportions_scale_limbs) {
         int jh = mimic_skeleton_find(&o.skel, hand[ci]), jw = mimic_skeleton_find(&o.skel, wrist[ci]);
         CHECK(js >= 0 && jt >= 0 && jf >= 0 && ju >= 0 && jh >= 0 && jw >= 0);
         if (js < 0 || jt < 0 || jf < 0 || ju < 0 || jh < 0 || jw < 0) return;
-        CHECK_NEAR(bone_len(&c.skel, js) / bone_len(&o.skel, js), 1.2, 1e-9);
-        CHECK_NEAR(bone_len(&c.skel, jf) / bone_len(&o.skel, jf), 0.85, 1e-9);
+        /* double rounding: measured 2.2e-16 */
+        CHECK_NEAR(bone_len(&c.skel, js) / bone_len(&o.skel, js), 1.2, 1e-15);
+        CHECK_NEAR(bone_len(&c.skel, jf) / bone_len(&o.skel, jf), 0.85, 1e-15);
         for (int k = 0; k < 3; k++) {
             CHECK_NEAR(c.skel.joints[jt].pos[k], o.skel.joints[jt].pos[k], 1e-12);
             CHECK_NEAR(c.skel.joints[ju].pos[k], o.skel.joints[ju].pos[k], 1e-12);
@@ -318,21 +331,23 @@ TEST(proportions_scale_limbs) {
         CHECK(sc.components == so.components);
         CHECK(sc.boundary_edges == so.boundary_edges);
         CHECK(sc.nonmanifold_edges == so.nonmanifold_edges);
-        /* the legs grew: the height along the up axis grows by the leg share */
+        /* the legs grew: the height along the up axis grows by the leg share,
+         * measured 7.19% (snoutx10k) and 9.57% (BCN_Epileptic) */
+        static const double grown[2] = {1.0719, 1.0957};
         double ho = mimic_height(o.mesh.v, o.mesh.nv, o.up), hc = mimic_height(c.mesh.v, c.mesh.nv, c.up);
-        CHECK(hc > 1.05 * ho && hc < 1.2 * ho);
+        CHECK_NEAR(hc / ho, grown[ci], 0.02);
         /* the new rig's bind pose gives back its bind mesh */
         float *pos = mimic_calloc(3 * (size_t)c.mesh.nv, sizeof(float));
         for (int j = 0; j < n; j++) memcpy(G + 16 * j, c.skel.joints[j].bind_global, 16 * sizeof(double));
         mimic_skin_positions(&c, G, pos);
         double e = 0;
         for (int i = 0; i < 3 * c.mesh.nv; i++) e = fmax(e, fabs(pos[i] - c.mesh.v[i]));
-        CHECK(e < 1e-5 * hc);
+        CHECK(e < 4e-8 * hc);   /* float skinning: measured 2.8e-8 (snoutx10k), 0 */
         /* and its rest pose (from rest_local) is that bind pose */
         mimic_pose_globals(&c.skel, NULL, 0, Gn);
         dmax = 0;
         for (int k = 0; k < 16 * n; k++) dmax = fmax(dmax, fabs(G[k] - Gn[k]));
-        CHECK(dmax < 1e-9 * hc);
+        CHECK(dmax < 1e-15 * hc);   /* double rounding: measured 3.4e-16 */
         free(pos);
         free(G);
         free(Gn);
