@@ -73,14 +73,14 @@ static void check_edges(const mimic_context_graph *g, const side *s, double max_
         mimic_bvh_closest(&b, g->node_pos + 3 * i, 0, NULL, NULL, NULL, &dist);
         if (dist > worst) worst = dist;
     }
-    CHECK(worst < 1e-9 * h);
+    CHECK(worst < 1e-15 * h);   /* rounding: measured 2.4e-16 h */
     mimic_bvh_free(&b);
 }
 
 /* Source = target: the identity map's weights (linear terms x, y, z) make
- * the rows reproduce the source's rest Laplacian coordinates up to the
- * self-registration's error, and the volume rows their own rest coordinates
- * with identity Jacobians exactly. */
+ * the rows reproduce the source's rest Laplacian coordinates up to rounding
+ * (the self-registration puts every node where it was), and the volume rows
+ * their own rest coordinates with identity Jacobians exactly. */
 TEST(graph_self) {
     side s;
     if (!load_side(&s, assimp_model("IQM/mrfixit.iqm"))) { CHECK(0); return; }
@@ -122,11 +122,11 @@ TEST(graph_self) {
         fprintf(stderr, "  self: %d nodes, %d edges, %d spatial rows, %d volume rows, rel. error %.2e, "
                         "volume %.2e, %.2f s\n", g.nnodes, g.nedges, g.nr_spatial, g.nr_volume,
                 sqrt(es / ns), ev, g.build_s);
-    CHECK(sqrt(es / ns) < 0.05);    /* self-registration: nodes moved by ~1e-3 h */
-    CHECK(ev < 1e-12);
+    CHECK(sqrt(es / ns) < 3e-14);   /* rounding: measured 1.0e-14 (1.07e-14 under ASan) */
+    CHECK(ev == 0);                 /* measured */
     /* Near edges of the rest pose under the identity map: each row's target
        is the source's offset between the two nodes (T = 1), which the
-       target's nodes (the self-registration: ~1e-3 h off) nearly have. */
+       target's nodes (the self-registration's) have up to rounding. */
     {
         int cap = 4 * g.nnear;
         double *Kx = mimic_calloc((size_t)cap * nb, sizeof(double)), *y = mimic_calloc(3 * (size_t)cap, sizeof(double));
@@ -142,7 +142,7 @@ TEST(graph_self) {
         if (getenv("VERBOSE")) fprintf(stderr, "  near: %d nodes, %d rows within 0.3 h, rel. error %.2e\n", g.nnear, nr, nr ? sqrt(e / n) : 0);
         CHECK(g.nnear == (s.basis.nc < 1536 ? s.basis.nc : 1536));
         CHECK(nr > 0);
-        CHECK(nr > 0 && sqrt(e / n) < 0.05);
+        CHECK(nr > 0 && sqrt(e / n) < 5e-14);   /* measured 2.1e-14 */
         CHECK(mimic_context_graph_near_rows(&g, rest, 1e-6, Kx, y, cap) == 0);
         free(Kx), free(y);
     }
@@ -177,8 +177,8 @@ TEST(graph_cross) {
         mimic_bvh_closest(&bt, g.tnode_pos + 3 * i, 0, NULL, NULL, NULL, &d);
         worst = fmax(worst, d);
     }
-    CHECK(worst < 1e-6 * b.basis.height);
-    CHECK(fabs(g.T - 1) < 0.1);
+    CHECK(worst < 1e-15 * b.basis.height);   /* rounding: measured 2.2e-16 h */
+    CHECK_NEAR(g.T, 0.98884, 0.005);         /* measured 0.98884 */
     if (getenv("VERBOSE"))
         fprintf(stderr, "  cross: %d edges, %d rows, T %.4f, %.2f s\n", g.nedges, g.nr_spatial, g.T, g.build_s);
     mimic_bvh_free(&bt);
