@@ -72,7 +72,8 @@ static int *file_fan(const mimic_mesh *m)
 
 typedef struct subject {
     const char *path, *joints, *anim;   /* joints file, .iqm clip: NULL if none */
-    int joints_inside;                  /* measured on the original */
+    int joints_inside, grid_inside;     /* measured on the original */
+    double pushed;                      /* penetration with the hand pushed in, measured */
 } subject;
 
 static void load_variant(const subject *s, int variant, mimic_character *c)
@@ -138,8 +139,8 @@ static void check_subject(const subject *s, int retarget)
     }
     CHECK(inside[ORIGINAL] == s->joints_inside);
     for (int v = 1; v < NVARIANT; v++) CHECK(inside[v] == inside[ORIGINAL]);
-    CHECK(dmax < 1e-9);
-    CHECK(grid_inside > 10);
+    CHECK(dmax < 5e-15);   /* rounding: measured 0, 1.6e-15 on human */
+    CHECK(grid_inside == s->grid_inside);
     CHECK(negated == inside[ORIGINAL] + grid_inside);
     free(fan);
 
@@ -183,7 +184,7 @@ static void check_subject(const subject *s, int retarget)
         mimic_eval_body_free(&b);
         if (v) CHECK(pen[v] == pen[0]);
     }
-    CHECK(pen[0] > 0.005);
+    CHECK_NEAR(pen[0], s->pushed, 0.3 * s->pushed);
     free(pushed);
 
     /* Retarget onto itself, both sides the variant: 3 frames of the clip. */
@@ -203,7 +204,7 @@ static void check_subject(const subject *s, int retarget)
             mimic_retarget_destroy(rt);
             double d = 0;
             for (size_t i = 0; i < 3 * fs; i++) d = fmax(d, fabs(out[v][i] - out[0][i]));
-            CHECK(d <= 1e-6 * h);
+            CHECK(d == 0);   /* measured: the same triangles give the same floats */
             if (getenv("VERBOSE"))
                 fprintf(stderr, "  %s, %s: %d joints matched, max difference %.3g of the height\n",
                         s->path, variant_name[v], info.matched, d / h);
@@ -224,22 +225,26 @@ static void check_subject(const subject *s, int retarget)
     free(wf);
 }
 
-/* Joints inside, measured on the bind meshes (IK goals and sockets lie
- * outside the cube2 rigs). */
+/* Joints and grid points inside and the pushed hand's penetration, measured
+ * on the bind meshes (IK goals and sockets lie outside the cube2 rigs). */
 TEST(bcn_epileptic)
 {
-    check_subject(&(subject){assimp_model("X/BCN_Epileptic.X"), NULL, NULL, 54},
+    check_subject(&(subject){assimp_model("X/BCN_Epileptic.X"), NULL, NULL, 54, 148, 0.08777},
                   !getenv("MIMIC_ASAN"));
 }
-TEST(mrfixit) { check_subject(&(subject){assimp_model("IQM/mrfixit.iqm"), NULL, NULL, 70}, 1); }
+TEST(mrfixit) { check_subject(&(subject){assimp_model("IQM/mrfixit.iqm"), NULL, NULL, 70, 42, 0.14229}, 1); }
 TEST(snoutx10k)
 {
     check_subject(&(subject){cube2_model("snoutx10k/snoutx10k.iqm"), NULL,
-                             cube2_model("snoutx10k/punch.md5anim.iqm"), 48},
+                             cube2_model("snoutx10k/punch.md5anim.iqm"), 48, 45, 0.09823},
                   !getenv("MIMIC_ASAN"));
 }
 /* Unrigged: inside/outside and the joints of its joints file. */
-TEST(human) { check_subject(&(subject){assimp_model("Collada/human.zae"), "data/human.joints.json", NULL, 46}, 0); }
+TEST(human)
+{
+    check_subject(&(subject){assimp_model("Collada/human.zae"), "data/human.joints.json", NULL, 46, 55,
+                             0.11444}, 0);
+}
 
 /* A unit cube with three faces reversed, a tetrahedron wound inward and a
  * flat quad: each shell comes out outward (volumes +1 and +1/6), and the
