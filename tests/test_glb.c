@@ -199,9 +199,9 @@ static decoded check_decode(const char *path, const mimic_mesh *m, const mimic_a
     CHECK(base && cnt == m->nv && comps == 3);
     float *nrm = glb_accessor(&g, jint(attr, "NORMAL"), &cnt, &comps);
     CHECK(nrm && cnt == m->nv && comps == 3);
-    for (int i = 0; nrm && i < m->nv; i++)
+    for (int i = 0; nrm && i < m->nv; i++)   /* float rounding: measured half an ulp */
         CHECK_NEAR(sqrt(nrm[3 * i] * nrm[3 * i] + nrm[3 * i + 1] * nrm[3 * i + 1] +
-                        nrm[3 * i + 2] * nrm[3 * i + 2]), 1.0, 1e-6);
+                        nrm[3 * i + 2] * nrm[3 * i + 2]), 1.0, FLT_EPSILON);
     float *idx = glb_accessor(&g, jint(prim, "indices"), &cnt, &comps);
     CHECK(idx && cnt == 3 * m->ntri && jint(prim, "mode") == 4);
     int same = 1;   /* raw vertex order: the GLB triangles are mesh->tri */
@@ -288,24 +288,25 @@ TEST(pca_baked_clip)
     double rms = -1, rms1 = -1, h = extent(a->pos, a->nv);
     CHECK_OK(mimic_write_glb(p, &fixit.mesh, a, NULL, &rms, &e_));
     decoded d = check_decode(p, &fixit.mesh, a, 1);
-    /* The writer decodes the same floats in the same order. */
-    CHECK_NEAR(d.rms, rms, 1e-9 * h);
-    CHECK(rms > 0 && rms <= 1e-3 * h);
-    CHECK(d.k >= 4 && d.k < 64);   /* a dozen for an idle clip; never the cap */
-    /* A single vertex can carry at most all of the squared residual. */
-    CHECK(d.max <= sqrt((double)a->frames * a->nv) * d.rms);
+    /* The writer decodes the same floats in the same order (the sums
+     * rounded differently: measured 1.7e-15 of the RMS). */
+    CHECK_NEAR(d.rms, rms, 1e-13 * rms);
+    CHECK(rms > 0 && rms <= 1e-3 * h);   /* the default tolerance: measured 0.988e-3 h */
+    CHECK(d.k >= 8 && d.k <= 15);        /* measured 11 */
+    CHECK(d.max <= 0.017 * h);           /* measured 0.0123 h */
 
     mimic_glb_options one = {.one_per_frame = 1};
     CHECK_OK(mimic_write_glb(q, &fixit.mesh, a, &one, &rms1, &e_));
     decoded d1 = check_decode(q, &fixit.mesh, a, 0);
     CHECK(d1.k == a->frames - 1);
-    /* Only float rounding: target = fl(p_k − p_0), then p_0 + target. */
+    /* Only float rounding: target = fl(p_k − p_0), then p_0 + target;
+     * measured 0.0625 FLT_EPSILON·maxabs (an ulp of a coordinate near 1). */
     double maxabs = 0;
     for (size_t i = 0; i < (size_t)a->frames * a->nv * 3; i++)
         if (fabs(a->pos[i]) > maxabs) maxabs = fabs(a->pos[i]);
-    CHECK(d1.max <= 4 * FLT_EPSILON * maxabs);
+    CHECK(d1.max <= 0.09 * FLT_EPSILON * maxabs);
     long sp = file_size(p), s1 = file_size(q);
-    CHECK(sp > 0 && s1 > 5 * sp);   /* measured 7× */
+    CHECK(sp > 0 && s1 > 5.5 * sp);   /* measured 7.1× */
     printf("mrfixit idle (%d vertices, %d frames, height %.4g):\n"
            "  PCA K=%d: %ld bytes, RMS %.3g·h, max %.3g·h\n"
            "  one per frame K=%d: %ld bytes, RMS %.3g·h, max %.3g·h\n",
@@ -335,7 +336,7 @@ TEST(pca_component_choice)
     CHECK_OK(mimic_write_glb(p, &fixit.mesh, a, &three, &rms3, &e_));
     decoded d3 = check_decode(p, &fixit.mesh, a, 1);
     CHECK(d3.k == 3 && rms3 > rms_auto);
-    CHECK_NEAR(d3.rms, rms3, 1e-9 * h);
+    CHECK_NEAR(d3.rms, rms3, 1e-13 * rms3);   /* measured 1.9e-14 of the RMS */
     printf("  max_error 1e-4: K=%d RMS %.3g·h; components 3: RMS %.3g·h\n", dt.k,
            rms_tight / h, rms3 / h);
 }
@@ -348,9 +349,10 @@ TEST(pca_md2)
     double rms, h = extent(a->pos, a->nv);
     CHECK_OK(mimic_write_glb(p, &sydney.mesh, a, NULL, &rms, &e_));
     decoded d = check_decode(p, &sydney.mesh, a, 1);
-    CHECK_NEAR(d.rms, rms, 1e-9 * h);
-    CHECK(rms <= 1e-3 * h && d.k >= 1 && d.k < a->frames);
-    CHECK(d.max <= sqrt((double)a->frames * a->nv) * d.rms);
+    CHECK_NEAR(d.rms, rms, 1e-13 * rms);   /* measured 4e-15 of the RMS */
+    /* measured RMS 0.92e-3 h (the default tolerance 1e-3 h), K 11, max 0.0067 h */
+    CHECK(rms <= 1e-3 * h && d.k >= 8 && d.k <= 15);
+    CHECK(d.max <= 0.0095 * h);
     printf("sydney '%s' (%d vertices, %d frames): PCA K=%d, %ld bytes, RMS %.3g·h, max %.3g·h\n",
            a->name, a->nv, a->frames, d.k, file_size(p), d.rms / h, d.max / h);
     check_valid(p);
@@ -382,11 +384,9 @@ TEST(pca_more_frames_than_coordinates)
     decoded d = check_decode(p, &m, &a, 1);
     CHECK(d.k >= 1 && d.k <= 9);
     /* The residual is exactly 0 at K = 9; what is left is float rounding of
-     * coordinates of magnitude maxabs (a few ulps through base + Σ w·t). */
-    double maxabs = 0;
-    for (int i = 0; i < 9 * a.frames; i++) maxabs = fmax(maxabs, fabs(a.pos[i]));
-    double tol = 1e-6 * h + 8 * FLT_EPSILON * maxabs;
-    CHECK(rms <= tol && d.max <= tol);
+     * coordinates of magnitude 11 h through base + Σ w·t: measured RMS
+     * 2.7e-7 h, max 3.3e-7 h (the tolerance asked, 1e-6 h, is met). */
+    CHECK(rms <= 3.8e-7 * h && d.max <= 4.6e-7 * h);
     printf("sydney triangle (3 vertices, %d frames): K=%d, RMS %.3g·h, max %.3g·h\n",
            a.frames, d.k, d.rms / h, d.max / h);
     check_valid(p);
@@ -410,15 +410,15 @@ TEST(z_up_is_turned_upright)
     turned.fps = fixit_idle.fps;
     mimic_reorient_f(turned.pos, (size_t)turned.frames * turned.nv, MIMIC_UP_Z, MIMIC_UP_Y);
     decoded d = check_decode(p, &fixit.mesh, &turned, 1);
-    CHECK_NEAR(d.rms, rms, 1e-6 * extent(fixit_idle.pos, fixit_idle.nv));
-    CHECK_NEAR(rms_z, rms, 1e-12);
+    CHECK_NEAR(d.rms, rms, 1e-13 * rms);   /* measured 1.7e-15 of the RMS */
+    CHECK(rms_z == rms);                  /* measured */
     /* Upright: the tallest extent is now along y. */
     float lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < turned.nv; i++) {
         lo = fminf(lo, turned.pos[3 * i + 1]);
         hi = fmaxf(hi, turned.pos[3 * i + 1]);
     }
-    CHECK(hi - lo > 0.9 * extent(turned.pos, turned.nv));
+    CHECK(hi - lo == extent(turned.pos, turned.nv));   /* measured */
     check_valid(p);
     mimic_anim_free(&turned);
 }
