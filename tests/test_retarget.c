@@ -99,7 +99,7 @@ TEST(rigid_motion_is_exact)
 }
 
 /* A batch gives the frames one call at a time gives (the kernel products are
- * summed in another order: float rounding). */
+ * summed in another order: float rounding, a few ulps of the coordinates). */
 TEST(batch_equals_stream)
 {
     mimic_character c;
@@ -118,7 +118,7 @@ TEST(batch_equals_stream)
     CHECK_OK(mimic_retarget_frames(rt, n, src, all, &e_));
     double h = mimic_height(c.mesh.v, c.mesh.nv, c.up), dmax = 0;
     for (size_t i = 0; i < fs * n; i++) dmax = fmax(dmax, fabs(one[i] - all[i]));
-    CHECK(dmax < 1e-5 * h);
+    CHECK(dmax < 3.5e-7 * h);   /* measured 2.4e-7 h (plain and ASan) */
     mimic_retarget_info info;
     mimic_retarget_get_info(rt, &info);
     CHECK(info.frames == 2 * n);
