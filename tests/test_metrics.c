@@ -314,12 +314,12 @@ TEST(proportions_scale_limbs) {
         /* double rounding: measured 2.2e-16 */
         CHECK_NEAR(bone_len(&c.skel, js) / bone_len(&o.skel, js), 1.2, 1e-15);
         CHECK_NEAR(bone_len(&c.skel, jf) / bone_len(&o.skel, jf), 0.85, 1e-15);
-        for (int k = 0; k < 3; k++) {
-            CHECK_NEAR(c.skel.joints[jt].pos[k], o.skel.joints[jt].pos[k], 1e-12);
-            CHECK_NEAR(c.skel.joints[ju].pos[k], o.skel.joints[ju].pos[k], 1e-12);
+        for (int k = 0; k < 3; k++) {   /* measured: the roots exact, the hand 2.2e-16 off */
+            CHECK_NEAR(c.skel.joints[jt].pos[k], o.skel.joints[jt].pos[k], 0);
+            CHECK_NEAR(c.skel.joints[ju].pos[k], o.skel.joints[ju].pos[k], 0);
             /* the skinned hand stays at the wrist, 0.85 of the way along the arm */
             CHECK_NEAR(c.skel.joints[jh].pos[k] - c.skel.joints[jw].pos[k],
-                       0.85 * (o.skel.joints[jh].pos[k] - o.skel.joints[jw].pos[k]), 1e-9);
+                       0.85 * (o.skel.joints[jh].pos[k] - o.skel.joints[jw].pos[k]), 1e-15);
         }
         mimic_mesh_stats so, sc;
         CHECK_OK(mimic_mesh_stats_compute(&o.mesh, &so, &e_));
