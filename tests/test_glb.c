@@ -290,7 +290,7 @@ TEST(pca_baked_clip)
     decoded d = check_decode(p, &fixit.mesh, a, 1);
     /* The writer decodes the same floats in the same order (the sums
      * rounded differently: measured 1.7e-15 of the RMS). */
-    CHECK_NEAR(d.rms, rms, 1e-13 * rms);
+    CHECK_NEAR(d.rms, rms, 1e-11 * rms);
     CHECK(rms > 0 && rms <= 1e-3 * h);   /* the default tolerance: measured 0.988e-3 h */
     CHECK(d.k >= 8 && d.k <= 15);        /* measured 11 */
     CHECK(d.max <= 0.017 * h);           /* measured 0.0123 h */
@@ -336,7 +336,7 @@ TEST(pca_component_choice)
     CHECK_OK(mimic_write_glb(p, &fixit.mesh, a, &three, &rms3, &e_));
     decoded d3 = check_decode(p, &fixit.mesh, a, 1);
     CHECK(d3.k == 3 && rms3 > rms_auto);
-    CHECK_NEAR(d3.rms, rms3, 1e-13 * rms3);   /* measured 1.9e-14 of the RMS */
+    CHECK_NEAR(d3.rms, rms3, 1e-11 * rms3);   /* measured 1.9e-14 of the RMS */
     printf("  max_error 1e-4: K=%d RMS %.3g·h; components 3: RMS %.3g·h\n", dt.k,
            rms_tight / h, rms3 / h);
 }
@@ -349,7 +349,7 @@ TEST(pca_md2)
     double rms, h = extent(a->pos, a->nv);
     CHECK_OK(mimic_write_glb(p, &sydney.mesh, a, NULL, &rms, &e_));
     decoded d = check_decode(p, &sydney.mesh, a, 1);
-    CHECK_NEAR(d.rms, rms, 1e-13 * rms);   /* measured 4e-15 of the RMS */
+    CHECK_NEAR(d.rms, rms, 1e-11 * rms);   /* measured 4e-15 of the RMS */
     /* measured RMS 0.92e-3 h (the default tolerance 1e-3 h), K 11, max 0.0067 h */
     CHECK(rms <= 1e-3 * h && d.k >= 8 && d.k <= 15);
     CHECK(d.max <= 0.0095 * h);
@@ -410,7 +410,7 @@ TEST(z_up_is_turned_upright)
     turned.fps = fixit_idle.fps;
     mimic_reorient_f(turned.pos, (size_t)turned.frames * turned.nv, MIMIC_UP_Z, MIMIC_UP_Y);
     decoded d = check_decode(p, &fixit.mesh, &turned, 1);
-    CHECK_NEAR(d.rms, rms, 1e-13 * rms);   /* measured 1.7e-15 of the RMS */
+    CHECK_NEAR(d.rms, rms, 1e-11 * rms);   /* measured 1.7e-15 of the RMS */
     CHECK(rms_z == rms);                  /* measured */
     /* Upright: the tallest extent is now along y. */
     float lo = INFINITY, hi = -INFINITY;

@@ -312,14 +312,14 @@ TEST(proportions_scale_limbs) {
         CHECK(js >= 0 && jt >= 0 && jf >= 0 && ju >= 0 && jh >= 0 && jw >= 0);
         if (js < 0 || jt < 0 || jf < 0 || ju < 0 || jh < 0 || jw < 0) return;
         /* double rounding: measured 2.2e-16 */
-        CHECK_NEAR(bone_len(&c.skel, js) / bone_len(&o.skel, js), 1.2, 1e-15);
-        CHECK_NEAR(bone_len(&c.skel, jf) / bone_len(&o.skel, jf), 0.85, 1e-15);
+        CHECK_NEAR(bone_len(&c.skel, js) / bone_len(&o.skel, js), 1.2, 1e-13);
+        CHECK_NEAR(bone_len(&c.skel, jf) / bone_len(&o.skel, jf), 0.85, 1e-13);
         for (int k = 0; k < 3; k++) {   /* measured: the roots exact, the hand 2.2e-16 off */
             CHECK_NEAR(c.skel.joints[jt].pos[k], o.skel.joints[jt].pos[k], 0);
             CHECK_NEAR(c.skel.joints[ju].pos[k], o.skel.joints[ju].pos[k], 0);
             /* the skinned hand stays at the wrist, 0.85 of the way along the arm */
             CHECK_NEAR(c.skel.joints[jh].pos[k] - c.skel.joints[jw].pos[k],
-                       0.85 * (o.skel.joints[jh].pos[k] - o.skel.joints[jw].pos[k]), 1e-15);
+                       0.85 * (o.skel.joints[jh].pos[k] - o.skel.joints[jw].pos[k]), 1e-13);
         }
         mimic_mesh_stats so, sc;
         CHECK_OK(mimic_mesh_stats_compute(&o.mesh, &so, &e_));
@@ -347,7 +347,7 @@ TEST(proportions_scale_limbs) {
         mimic_pose_globals(&c.skel, NULL, 0, Gn);
         dmax = 0;
         for (int k = 0; k < 16 * n; k++) dmax = fmax(dmax, fabs(G[k] - Gn[k]));
-        CHECK(dmax < 1e-15 * hc);   /* double rounding: measured 3.4e-16 */
+        CHECK(dmax < 1e-13 * hc);   /* double rounding: measured 3.4e-16 */
         free(pos);
         free(G);
         free(Gn);

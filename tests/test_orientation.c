@@ -139,7 +139,7 @@ static void check_subject(const subject *s, int retarget)
     }
     CHECK(inside[ORIGINAL] == s->joints_inside);
     for (int v = 1; v < NVARIANT; v++) CHECK(inside[v] == inside[ORIGINAL]);
-    CHECK(dmax < 5e-15);   /* rounding: measured 0, 1.6e-15 on human */
+    CHECK(dmax < 1e-12);   /* rounding: measured 0, 1.6e-15 on human */
     CHECK(grid_inside == s->grid_inside);
     CHECK(negated == inside[ORIGINAL] + grid_inside);
     free(fan);

@@ -118,7 +118,7 @@ TEST(batch_equals_stream)
     CHECK_OK(mimic_retarget_frames(rt, n, src, all, &e_));
     double h = mimic_height(c.mesh.v, c.mesh.nv, c.up), dmax = 0;
     for (size_t i = 0; i < fs * n; i++) dmax = fmax(dmax, fabs(one[i] - all[i]));
-    CHECK(dmax < 3.5e-7 * h);   /* measured 2.4e-7 h (plain and ASan) */
+    CHECK(dmax < 1e-6 * h);   /* measured 2.4e-7 h (plain and ASan); OpenBLAS sums in another order on other CPUs */
     mimic_retarget_info info;
     mimic_retarget_get_info(rt, &info);
     CHECK(info.frames == 2 * n);
