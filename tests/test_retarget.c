@@ -156,7 +156,7 @@ TEST(jacobians_alone_reproduce_the_analysis)
     }
     fprintf(stderr, "Jacobians alone: max |retarget − analysis| %.3g of height\n", dmax / h);
     /* the solve is in double; float output and the 1e-12 ridge: ~1e-6 */
-    CHECK(dmax < 1e-5 * h);
+    CHECK(dmax < 3e-7 * h);   /* measured 6.0e-8 h (rounding through two solves) */
     CHECK(moved > 0.005);   /* the frames compared do move */
     free(out);
     free(fit);
