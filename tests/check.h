@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <sys/wait.h>
 #include "mimic.h"
 
 static int check_failed_;   /* failures inside the current test */
@@ -69,5 +70,26 @@ static inline const char *test_tmpdir(void) {
         if (!mkdtemp(dir)) { perror("mkdtemp"); exit(3); }
     }
     return dir;
+}
+/* The mimic binary of this build (build-asan/ under MIMIC_ASAN). */
+static inline const char *test_mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
+
+/* Runs "mimic ARGS": stdout into out, stderr into err (both NUL-ended);
+ * returns the exit code, -1 when it did not exit. */
+static inline int test_run_mimic(const char *args, char *out, size_t nout, char *err, size_t nerr) {
+    char cmd[4096], ef[512];
+    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
+    snprintf(cmd, sizeof cmd, "%s %s 2>%s", test_mimic(), args, ef);
+    FILE *p = popen(cmd, "r");
+    if (!p) return -1;
+    size_t n = fread(out, 1, nout - 1, p);
+    out[n] = 0;
+    while (fgetc(p) != EOF) {}
+    int st = pclose(p);
+    FILE *e = fopen(ef, "r");
+    size_t m = e ? fread(err, 1, nerr - 1, e) : 0;
+    err[m] = 0;
+    if (e) fclose(e);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 #endif

@@ -8,7 +8,6 @@
 
 #include "check.h"
 
-static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
 
 static void write_text(const char *path, const char *text)
 {
@@ -286,7 +285,7 @@ TEST(resume_after_failure_with_cache_hit)
     CHECK(mimic_batch_run(&b, &bad, res, &err) == MIMIC_ERR_USAGE);
     /* The Slurm script over the shards. */
     char script[1200];
-    CHECK_OK(mimic_batch_slurm_script(&b, mimic(), cache, 2, "--time=5 --mem=1G", script, sizeof script, &e_));
+    CHECK_OK(mimic_batch_slurm_script(&b, test_mimic(), cache, 2, "--time=5 --mem=1G", script, sizeof script, &e_));
     buf = read_all(script, &len);
     CHECK(buf != NULL);
     if (buf) {
@@ -296,28 +295,10 @@ TEST(resume_after_failure_with_cache_hit)
         CHECK(strstr((char *)buf, "/lib.csv'") != NULL);
         free(buf);
     }
-    CHECK(mimic_batch_slurm_script(&b, mimic(), cache, 5, NULL, script, sizeof script, &err) == MIMIC_ERR_USAGE);
+    CHECK(mimic_batch_slurm_script(&b, test_mimic(), cache, 5, NULL, script, sizeof script, &err) == MIMIC_ERR_USAGE);
     mimic_batch_free(&b);
 }
 
-/* Runs "mimic ARGS", stderr into errbuf; returns the exit code. */
-static int run(const char *args, char *out, size_t nout, char *errbuf, size_t nerr)
-{
-    char cmd[4096], ef[512];
-    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
-    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
-    FILE *p = popen(cmd, "r");
-    if (!p) return -1;
-    size_t n = fread(out, 1, nout - 1, p);
-    out[n] = 0;
-    while (fgetc(p) != EOF) {}
-    int st = pclose(p);
-    FILE *e = fopen(ef, "r");
-    size_t m = e ? fread(errbuf, 1, nerr - 1, e) : 0;
-    errbuf[m] = 0;
-    if (e) fclose(e);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 static char out[1 << 16], err[1 << 16];
 
@@ -326,14 +307,14 @@ TEST(cli_lines_and_exit_codes)
     char dir[1024], path[1100], args[2400];
     snprintf(dir, sizeof dir, "%s/cli", test_tmpdir());
     mkdir(dir, 0777);
-    CHECK(run("batch --help", out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic("batch --help", out, sizeof out, err, sizeof err) == 0);
     CHECK(strstr(out, "usage: mimic batch MANIFEST") != NULL);
-    CHECK(run("batch", out, sizeof out, err, sizeof err) == 1);
-    CHECK(run("batch x.csv --shard 4/4", out, sizeof out, err, sizeof err) == 1);
+    CHECK(test_run_mimic("batch", out, sizeof out, err, sizeof err) == 1);
+    CHECK(test_run_mimic("batch x.csv --shard 4/4", out, sizeof out, err, sizeof err) == 1);
     snprintf(path, sizeof path, "%s/bad.csv", dir);
     write_text(path, "source,target,output,options\ns.iqm,t.obj,o.pc2,refine=x\n");
     snprintf(args, sizeof args, "batch %s", path);
-    CHECK(run(args, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(args, out, sizeof out, err, sizeof err) == 2);
     char want[2400];
     snprintf(want, sizeof want, "mimic: %s: line 2: option refine: bad value 'x'\n", path);
     CHECK(!strcmp(err, want));
@@ -353,7 +334,7 @@ TEST(cli_lines_and_exit_codes)
     snprintf(path, sizeof path, "%s/one.csv", dir);
     write_text(path, text);
     snprintf(args, sizeof args, "batch %s --json --quiet", path);
-    CHECK(run(args, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(args, out, sizeof out, err, sizeof err) == 2);
     snprintf(want, sizeof want, "mimic: %s: line 2: %s/nope.iqm: ", path, dir);
     CHECK(strncmp(err, want, strlen(want)) == 0);
     cJSON *o = cJSON_Parse(out);

@@ -7,26 +7,7 @@
 
 #include "check.h"
 
-static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
 
-/* Runs "mimic ARGS", capturing stdout and stderr; returns the exit code. */
-static int run(const char *args, char *out, size_t nout, char *errbuf, size_t nerr)
-{
-    char cmd[4096], ef[512];
-    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
-    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
-    FILE *p = popen(cmd, "r");
-    if (!p) return -1;
-    size_t n = fread(out, 1, nout - 1, p);
-    out[n] = 0;
-    while (fgetc(p) != EOF) {}
-    int st = pclose(p);
-    FILE *e = fopen(ef, "r");
-    size_t m = e ? fread(errbuf, 1, nerr - 1, e) : 0;
-    errbuf[m] = 0;
-    if (e) fclose(e);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 static int lines(const char *s)
 {
@@ -47,53 +28,53 @@ TEST(help_for_every_command)
 {
     static const char *cmds[] = {"info", "bake", "convert", "retarget", "eval self", "render",
                                  "view", "joints", "segment", "skin", "eval skin"};
-    CHECK(run("--help", out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic("--help", out, sizeof out, err, sizeof err) == 0);
     CHECK(strstr(out, "usage: mimic") != NULL);
     for (size_t i = 0; i < sizeof cmds / sizeof *cmds; i++) {
         char a[64];
         snprintf(a, sizeof a, "%s --help", cmds[i]);
-        CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+        CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
         CHECK(strstr(out, "usage: mimic") != NULL);
     }
-    CHECK(run("frobnicate", out, sizeof out, err, sizeof err) == 1);
-    CHECK(run("bake", out, sizeof out, err, sizeof err) == 1);
+    CHECK(test_run_mimic("frobnicate", out, sizeof out, err, sizeof err) == 1);
+    CHECK(test_run_mimic("bake", out, sizeof out, err, sizeof err) == 1);
 }
 
 TEST(bad_input_is_one_line_and_exit_2)
 {
     char a[1024];
     snprintf(a, sizeof a, "info %s", assimp_model("invalid/empty.obj"));
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(lines(err) == 1);
     CHECK(strncmp(err, "mimic: ", 7) == 0);
-    CHECK(run("info /nonexistent/file.obj", out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic("info /nonexistent/file.obj", out, sizeof out, err, sizeof err) == 2);
     CHECK(lines(err) == 1 && strstr(err, "/nonexistent/file.obj") != NULL);
     /* An unknown clip: the error names what there is, and nothing is written. */
     char dst[512];
     snprintf(dst, sizeof dst, "%s/nope.pc2", test_tmpdir());
     snprintf(a, sizeof a, "bake %s --clip nope -o %s", assimp_model("IQM/mrfixit.iqm"), dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(strstr(err, "idle") != NULL);
     CHECK(!exists(dst));
     /* A vertex cache of another mesh. */
     snprintf(a, sizeof a, "bake %s --anim %s -o %s", assimp_model("IQM/mrfixit.iqm"),
              assimp_model("MD2/sydney.md2"), dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(strstr(err, "vertices") != NULL && lines(err) == 1);
     CHECK(!exists(dst));
     /* A target with no joints. */
     snprintf(a, sizeof a, "retarget %s %s -o %s", assimp_model("IQM/mrfixit.iqm"),
              assimp_model("MD2/sydney.md2"), dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(strstr(err, "joints") != NULL && lines(err) == 1);
     CHECK(!exists(dst));
     /* Usage errors are exit 1. */
     snprintf(a, sizeof a, "retarget %s %s -o %s --frames 5:2", assimp_model("IQM/mrfixit.iqm"),
              assimp_model("IQM/mrfixit.iqm"), dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 1);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 1);
     /* A sub-command's usage error points to its own help. */
     snprintf(a, sizeof a, "eval self %s --near-edge 3", assimp_model("IQM/mrfixit.iqm"));
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 1);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 1);
     CHECK(strstr(err, "near-edge") != NULL && strstr(err, "'mimic eval self --help'") != NULL);
 }
 
@@ -101,7 +82,7 @@ TEST(info_json_contract)
 {
     char a[1024];
     snprintf(a, sizeof a, "info %s --json", assimp_model("X/BCN_Epileptic.X"));
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     cJSON *o = cJSON_Parse(out);
     CHECK(o != NULL);
     if (!o) return;
@@ -125,7 +106,7 @@ TEST(retarget_frames_and_json)
     snprintf(dst, sizeof dst, "%s/part.mdd", test_tmpdir());
     snprintf(a, sizeof a, "retarget %s %s --frames 10:20 -o %s --json --quiet",
              assimp_model("IQM/mrfixit.iqm"), assimp_model("IQM/mrfixit.iqm"), dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     cJSON *o = cJSON_Parse(out);
     CHECK(o && cJSON_GetObjectItem(o, "frames")->valueint == 10);
     CHECK(o && cJSON_GetObjectItem(o, "target_vertices")->valueint == 1861);
@@ -133,7 +114,7 @@ TEST(retarget_frames_and_json)
           cJSON_IsNumber(cJSON_GetObjectItem(o, "contact_rows")));
     cJSON_Delete(o);
     snprintf(a, sizeof a, "info %s --json", dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     o = cJSON_Parse(out);
     CHECK(o && cJSON_GetObjectItem(o, "frames")->valueint == 10);
     CHECK(o && cJSON_GetObjectItem(o, "vertices_raw")->valueint == 1861);
@@ -150,16 +131,16 @@ TEST(touching_parts_are_named)
     snprintf(js, sizeof js, "%s/bcn.json", test_tmpdir());
     snprintf(dst, sizeof dst, "%s/bcn.pc2", test_tmpdir());
     snprintf(a, sizeof a, "convert %s %s", assimp_model("X/BCN_Epileptic.X"), obj);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "convert %s %s", assimp_model("X/BCN_Epileptic.X"), js);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 -o %s",
              assimp_model("X/BCN_Epileptic.X"), obj, js, dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     CHECK(strstr(err, "warning") == NULL);
     snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 --method harmonic -o %s",
              assimp_model("X/BCN_Epileptic.X"), obj, js, dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     CHECK(strstr(err, "warning") != NULL);
     CHECK(strstr(err, "hand_l-thigh_l") != NULL);
 }
@@ -192,7 +173,7 @@ static void check_refused(const char *args, const char *culprit, const char *wha
     char a[4096], dst[512], head[600];
     snprintf(dst, sizeof dst, "%s/refused.pc2", test_tmpdir());
     snprintf(a, sizeof a, "retarget %s -o %s --quiet", args, dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     snprintf(head, sizeof head, "mimic: %s: ", culprit);
     CHECK(lines(err) == 1 && !strncmp(err, head, strlen(head)) && strstr(err, what));
     if (lines(err) != 1 || strncmp(err, head, strlen(head)) || !strstr(err, what))
@@ -222,15 +203,15 @@ TEST(errors_name_the_file_at_fault)
     snprintf(rev, sizeof rev, "%s/fault_inward.obj", d);
     snprintf(dst, sizeof dst, "%s/fault_out.pc2", d);
     snprintf(a, sizeof a, "convert %s %s", bcn, obj);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "convert %s %s", bcn, js);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "bake %s -o %s --quiet", bcn, pc2);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "bake %s -o %s --quiet", assimp_model("IQM/mrfixit.iqm"), other);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "convert %s %s --mesh %s", other, folder, assimp_model("IQM/mrfixit.iqm"));
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     write_joints(js, cm, 100, 0, 0);      /* centimetres on a mesh in metres */
     write_joints(js, turned, 1, 1, 0);    /* z-up joints on a y-up mesh */
     write_joints(js, renamed, 1, 0, 1);
@@ -286,12 +267,12 @@ TEST(errors_name_the_file_at_fault)
     CHECK(strstr(err, "--joint-map") != NULL);
     snprintf(a, sizeof a, "retarget %s %s --target-joints %s --joint-map %s --frames 0:2 -o %s --quiet",
              bcn, obj, renamed, map, dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     CHECK(exists(dst));
     /* Faces wound inward: once "only 0 joints matched inside both meshes". */
     snprintf(a, sizeof a, "retarget %s %s --target-joints %s --frames 0:2 -o %s --json --quiet",
              bcn, rev, js, dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     cJSON *o = cJSON_Parse(out);
     CHECK(o && cJSON_GetObjectItem(o, "joints_matched")->valueint == 54);
     cJSON_Delete(o);
@@ -306,12 +287,12 @@ TEST(render_a_retarget)
     snprintf(a, sizeof a, "render %s %s --anim %s --frames 0:4 --color error --sheet 2 -o %s --quiet",
              cube2_model("snoutx10k/snoutx10k.iqm"), assimp_model("IQM/mrfixit.iqm"),
              cube2_model("snoutx10k/punch.md5anim.iqm"), png);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     CHECK(exists(png));
     /* Without a shared rig and clip there is nothing to compare with. */
     snprintf(a, sizeof a, "render %s %s --frames 0:2 --color error -o %s.2.png",
              assimp_model("X/BCN_Epileptic.X"), assimp_model("X/BCN_Epileptic.X"), png);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(strstr(err, "--reference") != NULL);
 }
 
@@ -324,7 +305,7 @@ TEST(joints_placed_by_registration)
     snprintf(js, sizeof js, "%s/human.joints.json", test_tmpdir());
     snprintf(a, sizeof a, "joints %s %s -o %s --quiet", assimp_model("X/BCN_Epileptic.X"),
              assimp_model("Collada/human.zae"), js);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     mimic_skeleton mine = {0}, shipped = {0};
     mimic_up up;
     CHECK_OK(mimic_read_joints(js, &mine, &up, &e_));
@@ -353,7 +334,7 @@ TEST(eval_self_json)
     ASAN_SKIP("100 frames × 15K vertices: too slow at -O1");
     char a[1024];
     snprintf(a, sizeof a, "eval self %s --json --quiet", assimp_model("X/BCN_Epileptic.X"));
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     cJSON *o = cJSON_Parse(out);
     cJSON *c = o ? cJSON_GetArrayItem(cJSON_GetObjectItem(o, "clips"), 0) : NULL;
     CHECK(c != NULL);
@@ -377,7 +358,7 @@ TEST(apose_calibration_needs_joints)
     char a[1024];
     const char *m = assimp_model("MD2/sydney.md2");
     snprintf(a, sizeof a, "eval self %s --calibration apose --quiet", m);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(lines(err) == 1);
     char want[1024];
     snprintf(want, sizeof want, "mimic: %s: --calibration apose needs joints", m);
@@ -401,14 +382,14 @@ TEST(arms_down_target)
     snprintf(dst, sizeof dst, "%s/down.pc2", test_tmpdir());
     snprintf(ref, sizeof ref, "%s/down_ref.pc2", test_tmpdir());
     snprintf(a, sizeof a, "convert %s %s --pose 80 --quiet", mrfixit, obj);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "convert %s %s --pose 80 --quiet", mrfixit, js);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "bake %s --anim %s -o %s --quiet", mrfixit, taunt, ref);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "retarget %s %s --target-joints %s --anim %s -o %s --json --quiet",
              cube2_model("snoutx10k/snoutx10k.iqm"), obj, js, taunt, dst);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     cJSON *o = cJSON_Parse(out);
     const cJSON *d = o ? cJSON_GetObjectItem(o, "calibration_pose_disagreement_deg") : NULL;
     CHECK(cJSON_IsNumber(d) && d->valuedouble < 0.01);
@@ -436,7 +417,7 @@ TEST(arms_down_target)
 /* The help prints the header's defaults (one table: MIMIC_DEFAULT_*). */
 TEST(help_states_the_header_defaults)
 {
-    CHECK(run("retarget --help", out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic("retarget --help", out, sizeof out, err, sizeof err) == 0);
     char want[6][128];
     snprintf(want[0], sizeof want[0], "per character (default %d)", MIMIC_DEFAULT_SINGULARITIES);
     snprintf(want[1], sizeof want[1], "fraction of height (%g)", MIMIC_DEFAULT_OFFSET);

@@ -161,26 +161,7 @@ TEST(not_a_body)
     mimic_character_free(&t);
 }
 
-static const char *mimic(void) { return getenv("MIMIC_ASAN") ? "build-asan/mimic" : "build/mimic"; }
 
-/* Runs "mimic ARGS", stdout into out, stderr into err; returns the exit code. */
-static int run(const char *args, char *out, size_t nout, char *err, size_t nerr)
-{
-    char cmd[4096], ef[512];
-    snprintf(ef, sizeof ef, "%s/stderr.txt", test_tmpdir());
-    snprintf(cmd, sizeof cmd, "%s %s 2>%s", mimic(), args, ef);
-    FILE *p = popen(cmd, "r");
-    if (!p) return -1;
-    size_t n = fread(out, 1, nout - 1, p);
-    out[n] = 0;
-    while (fgetc(p) != EOF) {}
-    int st = pclose(p);
-    FILE *e = fopen(ef, "r");
-    size_t m = e ? fread(err, 1, nerr - 1, e) : 0;
-    err[m] = 0;
-    if (e) fclose(e);
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
 
 /* mimic retarget onto a mesh alone places its joints: reported in --json,
  * kept by --save-target-joints; a spider is refused in one line. */
@@ -193,11 +174,11 @@ TEST(retarget_places_joints)
     snprintf(js, sizeof js, "%s/mrfixit_down.json", test_tmpdir());
     snprintf(pc2, sizeof pc2, "%s/out.pc2", test_tmpdir());
     snprintf(a, sizeof a, "convert %s %s --pose 80", assimp_model("IQM/mrfixit.iqm"), obj);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     snprintf(a, sizeof a, "retarget %s %s --anim %s --frames 0:4 -o %s --json --quiet "
              "--save-target-joints %s", cube2_model("snoutx10k/snoutx10k.iqm"), obj,
              cube2_model("snoutx10k/taunt.md5anim.iqm"), pc2, js);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 0);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     cJSON *o = cJSON_Parse(out), *pl = cJSON_GetObjectItem(o, "target_joints_placed");
     CHECK(pl != NULL);
     if (pl) {
@@ -216,7 +197,7 @@ TEST(retarget_places_joints)
     snprintf(pc2, sizeof pc2, "%s/spider.pc2", test_tmpdir());
     snprintf(a, sizeof a, "retarget %s %s -o %s", assimp_model("IQM/mrfixit.iqm"),
              assimp_model("OBJ/spider.obj"), pc2);
-    CHECK(run(a, out, sizeof out, err, sizeof err) == 2);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 2);
     CHECK(strstr(err, "spider.obj: ") && strstr(err, "--target-joints") && strchr(err, '\n') == strrchr(err, '\n'));
     struct stat st;
     CHECK(stat(pc2, &st) != 0);
