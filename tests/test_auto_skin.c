@@ -344,6 +344,24 @@ static void quality(const char *model, const char *const *clips, int nclips, dou
                                               100 * e.clips[k].mean, 100 * e.clips[k].max);
     printf("  %s pooled: mean %.3f%%, max %.2f%%\n", model, 100 * e.mean, 100 * e.max);
     CHECK(e.mean > 0 && e.mean <= bar);
+    /* The same through the path an unrigged character takes (a joints file
+     * whose helpers say "deform": false, its skeleton's helper links cut
+     * except pivots): the same quality. */
+    mimic_character u;
+    mimic_skin w;
+    CHECK_OK(mimic_character_unrigged_copy(&c, &u, &e_));
+    CHECK_OK(mimic_retarget_auto_weights(&u, 2, &w, &e_));
+    double sum = 0, max = 0, all = 0;
+    size_t n = 0, total = 0;
+    for (int k = 0; k < c.nclips; k++) {
+        CHECK_OK(mimic_skin_distance(&c, &w, &c.clips[k], e.height, &sum, &max, &n, &e_));
+        all += sum;
+        total += n;
+    }
+    printf("  %s pooled, as a joints file: mean %.3f%%\n", model, 100 * all / (double)total);
+    CHECK(total > 0 && fabs(all / (double)total - e.mean) <= 0.02 * e.mean);
+    mimic_skin_free(&w);
+    mimic_character_free(&u);
     mimic_skin_eval_free(&e);
     mimic_character_free(&c);
 }
@@ -355,7 +373,7 @@ TEST(quality_mrfixit) {
 
 TEST(quality_snoutx10k) {
     const char *clips[] = {"snoutx10k/pain.md5anim.iqm", "snoutx10k/taunt.md5anim.iqm"};
-    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0026);   /* measured 0.205% pooled */
+    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0023);   /* measured 0.186% pooled */
 }
 
 /* The rigged GLB: valid glTF, and it reads back through assimp with the

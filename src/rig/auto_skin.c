@@ -28,7 +28,12 @@
  *    influences (mean error on punch+forward: mrfixit 0.34% → 0.24%,
  *    snoutx10k 1.1% → 0.6%);
  *  - a vertex whose nearest points on two bones coincide at the joint where
- *    one ends and the next turns away goes to the one ending there;
+ *    one ends and the next turns away goes to the one ending there, or,
+ *    when that one bridges weightless helpers (snoutx10k's hips to each
+ *    thigh), to the side of the plane bisecting the turn that it lies on
+ *    (the artist's thigh starts above the hip joint there; mrfixit, whose
+ *    hip pivots deform, binds its flanks to the hips: all clips snoutx10k
+ *    0.377% → 0.327%, mrfixit unchanged at 0.295%);
  *  - bones bridge weightless helper joints when they stay inside the body,
  *    leaf bones continue their parent's direction, pivots hand their bones
  *    to their parent and twins are points (mimic_auto_skin_bones; all 34
@@ -54,7 +59,7 @@
 #define RIGID_RATIO 1.5     /* …and 1.5 times the next joint's moves with it… */
 #define RIGID_PIECE 0.25    /* …when it holds at most a quarter of the vertices */
 
-typedef struct bone { double a[3], b[3]; int owner; } bone;
+typedef struct bone { double a[3], b[3]; int owner, bridge; } bone;
 
 /* Squared distance from p to segment a→b (a point when a == b); q: the
  * closest point. */
@@ -82,14 +87,17 @@ static int is_leaf(const mimic_skeleton *s, int j) {
     return 1;
 }
 
-static void put_bone(double *seg, int *owner, int *nb, const double *a, const double *b, int o) {
+static void put_bone(double *seg, int *owner, unsigned char *bridge, int *nb, const double *a,
+                     const double *b, int o, int is_bridge) {
     memcpy(seg + 6 * *nb, a, 3 * sizeof(double));
     memcpy(seg + 6 * *nb + 3, b, 3 * sizeof(double));
+    if (bridge) bridge[*nb] = (unsigned char)is_bridge;
     owner[(*nb)++] = o;
 }
 
 int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
-                          const mimic_bvh *bvh, double eps, double *seg, int *owner) {
+                          const mimic_bvh *bvh, double eps, double *seg, int *owner,
+                          unsigned char *bridge) {
     int n = s->njoints, nb = 0;
     double pivot = 100 * eps;
 #define DEF(j) (!def || def[j])
@@ -125,7 +133,7 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
         for (int c = p + 1; c < n && !twin; c++) {
             if (s->joints[c].parent != p) continue;
             if (!DEF(c) && (any_def || !is_leaf(s, c))) continue;
-            put_bone(seg, owner, &nb, jp + 3 * p, jp + 3 * c, o);
+            put_bone(seg, owner, bridge, &nb, jp + 3 * p, jp + 3 * c, o, 0);
             made = 1;
         }
         /* A deforming joint under non-deforming helpers (snoutx10k's thigh
@@ -137,7 +145,7 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
         if (bvh && a >= 0 && !DEF(a)) {
             while (a >= 0 && !DEF(a)) a = s->joints[a].parent;
             if (a >= 0 && !mimic_bvh_segment_hits(bvh, jp + 3 * a, jp + 3 * p, eps))
-                put_bone(seg, owner, &nb, jp + 3 * a, jp + 3 * p, a);
+                put_bone(seg, owner, bridge, &nb, jp + 3 * a, jp + 3 * p, a, 1);
         }
         if (made) continue;
         /* A leaf (or a joint with no usable child): its bone continues the
@@ -156,7 +164,7 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
                 for (int k = 0; k < 3; k++) end[k] += len * d[k];
             }
         }
-        put_bone(seg, owner, &nb, jp + 3 * p, end, p);
+        put_bone(seg, owner, bridge, &nb, jp + 3 * p, end, p, 0);
     }
 #undef DEF
     return nb;
@@ -176,6 +184,27 @@ static int ends_at_joint(const bone *x, const bone *y) {
     }
     if (r && uu > 0 && vv > 0 && uv > COLLINEAR_COS * sqrt(uu * vv)) return 0;
     return r;
+}
+
+/* For bone e ending where bone s starts, at an angle: whether p lies on
+ * s's side of the plane that bisects the turn (through the joint, normal
+ * the sum of their unit directions). */
+static int past_bisector(const bone *e, const bone *s, const double p[3]) {
+    double u[3], v[3], lu = 0, lv = 0, a = 0, b = 0;
+    for (int k = 0; k < 3; k++) {
+        u[k] = e->b[k] - e->a[k];
+        v[k] = s->b[k] - s->a[k];
+        lu += u[k] * u[k];
+        lv += v[k] * v[k];
+    }
+    lu = sqrt(lu);
+    lv = sqrt(lv);
+    if (!(lu > 0) || !(lv > 0)) return 0;
+    for (int k = 0; k < 3; k++) {
+        a += (p[k] - e->b[k]) * u[k] / lu;
+        b -= (p[k] - s->a[k]) * v[k] / lv;
+    }
+    return a > b;
 }
 
 /* Per welded vertex: the nearest bone, and the nearest one it sees. */
@@ -214,7 +243,8 @@ static void *vis_run(void *arg) {
                    that ends one bone and starts the next is nearest to both
                    at the joint itself. Where the bones turn (a waist vertex
                    above the hip joint) it stays with the bone ending there,
-                   the pelvis, not the thigh; along a straight chain (a knee
+                   the pelvis, not the thigh (a bridge: by the bisecting
+                   plane, see the file comment); along a straight chain (a knee
                    ring) and in other ties the two share the heat, as in
                    Baran's paper (measured on the cube2 rigs against sharing
                    or a bisecting plane everywhere). */
@@ -222,8 +252,11 @@ static void *vis_run(void *arg) {
                     if (b != best && d2[b] >= 0 && d2[b] <= d2[best] * (1 + 1e-6) &&
                         J->bones[b].owner != J->bones[best].owner) {
                         int side = ends_at_joint(&J->bones[best], &J->bones[b]);
+                        const bone *e = side > 0 ? &J->bones[best] : &J->bones[b];
+                        const bone *s = side > 0 ? &J->bones[b] : &J->bones[best];
                         if (side == 0) J->tie_b[i] = b;
-                        else if (side < 0) J->vis_b[i] = b;
+                        else J->vis_b[i] = e->bridge && past_bisector(e, s, p) ? (int)(s - J->bones)
+                                                                                : (int)(e - J->bones);
                         break;
                     }
                 break;
@@ -300,6 +333,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     int nb = 0;
     double *segs = mimic_calloc(6 * 3 * (size_t)n, sizeof *segs);
     int *owner = mimic_calloc(3 * (size_t)n, sizeof *owner);
+    unsigned char *brg = mimic_calloc(3 * (size_t)n, 1);
     bone *bones = mimic_calloc(3 * (size_t)n, sizeof *bones);
     int *col = mimic_calloc((size_t)n, sizeof *col);        /* joint -> unknown column, -1 */
     double *wv = mimic_calloc(3 * (size_t)nw, sizeof *wv), *area = mimic_calloc((size_t)nw, sizeof *area);
@@ -317,7 +351,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     cholmod_sparse *A = NULL;
     cholmod_factor *L = NULL;
     cholmod_dense *B = NULL, *Xd = NULL;
-    if (!segs || !owner || !bones || !col || !wv || !area || !wt || !near_b || !vis_b || !tie_b || !near_d2 ||
+    if (!segs || !owner || !brg || !bones || !col || !wv || !area || !wt || !near_b || !vis_b || !tie_b || !near_d2 ||
         !vis_d2 || !comp || !comp_sees || !set) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
@@ -366,7 +400,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     for (int i = 0; i < nw; i++) comp[i] = mimic_uf_find(comp, i);
 
     if (ntw > 0 && (r = mimic_bvh_build(&bvh, wv, nw, wt, ntw, err))) goto done;
-    nb = mimic_auto_skin_bones(s, jp, deforming, ntw > 0 ? &bvh : NULL, 1e-4 * diag, segs, owner);
+    nb = mimic_auto_skin_bones(s, jp, deforming, ntw > 0 ? &bvh : NULL, 1e-4 * diag, segs, owner, brg);
     if (nb == 0) { r = mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: no deforming joints"); goto done; }
     int ncol = 0;
     for (int j = 0; j < n; j++) col[j] = -1;
@@ -374,6 +408,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
         memcpy(bones[b].a, segs + 6 * b, 3 * sizeof(double));
         memcpy(bones[b].b, segs + 6 * b + 3, 3 * sizeof(double));
         bones[b].owner = owner[b];
+        bones[b].bridge = brg[b];
         if (col[owner[b]] < 0) col[owner[b]] = ncol++;
     }
 
@@ -492,7 +527,7 @@ done:
     if (T) cholmod_free_triplet(&T, &cc);
     if (cc_started) cholmod_finish(&cc);
     mimic_bvh_free(&bvh);
-    free(jp); free(segs); free(owner); free(bones); free(col); free(wv); free(area); free(wt);
+    free(jp); free(segs); free(owner); free(brg); free(bones); free(col); free(wv); free(area); free(wt);
     free(near_b); free(vis_b); free(tie_b); free(near_d2); free(vis_d2); free(comp); free(comp_sees); free(set);
     free(X);
     return r;

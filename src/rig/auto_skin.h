@@ -18,9 +18,11 @@
  *  - a twin, p on (within 100·eps of) a deforming sibling that has deforming
  *    children, has no bone to weightless leaves and no extension: a point.
  * eps: the surface tolerance (model units). seg (≥ 3·njoints×6: a then b)
- * and owner (≥ 3·njoints) receive the bones. Returns their count. */
+ * and owner (≥ 3·njoints) receive the bones, bridge (≥ 3·njoints, or NULL)
+ * 1 for the bones a → p across helpers. Returns their count. */
 int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
-                          const mimic_bvh *bvh, double eps, double *seg, int *owner);
+                          const mimic_bvh *bvh, double eps, double *seg, int *owner,
+                          unsigned char *bridge);
 
 /* Weights X (nwelded×ncol, column c for the joint j with col[j] == c, -1:
  * none) to a CSR skin over m's raw vertices: per welded vertex the kmax

@@ -10,6 +10,8 @@
 #include "rig/skin_refine.h"
 #include "util/util.h"
 
+#define PIVOT 0.01   /* a helper within 1% of the mesh diagonal of its parent is a pivot */
+
 mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
                               int threads, mimic_skeleton *out_skel, unsigned char *deforming,
                               mimic_error *err)
@@ -31,12 +33,29 @@ mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mi
     /* The file says which joints are helpers: they take no weight, and no
      * bone runs into one that has children (an IK link from the spine to the
      * hand would hand the arm to the spine); a helper leaf still ends its
-     * parent's bone (a hand joint ending the forearm). */
+     * parent's bone (a hand joint ending the forearm). A helper pivot on its
+     * parent (snoutx10k's weightless hip joints on the hips) keeps its link,
+     * so the hips bridge to the thighs: cut, the waist above each hip went
+     * to the thigh (weight 0.97 where the artist binds 1.00 to the hips)
+     * and moved with the leg, up to 24% of the height in the strafes. */
+    const double *P = verts ? verts : m->v;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (int i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++) {
+            if (P[3 * i + k] < lo[k]) lo[k] = P[3 * i + k];
+            if (P[3 * i + k] > hi[k]) hi[k] = P[3 * i + k];
+        }
+    double diag2 = 0;
+    for (int k = 0; k < 3; k++) diag2 += m->nv > 0 ? (hi[k] - lo[k]) * (hi[k] - lo[k]) : 0;
     for (int j = 0; j < n; j++) {
-        int leaf = 1;
+        int leaf = 1, q = s->joints[j].parent;
         for (int c = 0; c < n && leaf; c++) leaf = s->joints[c].parent != j;
         deforming[j] = !s->joints[j].no_deform;
-        if (s->joints[j].no_deform && !leaf) out_skel->joints[j].parent = -1;
+        double d2 = 0;
+        for (int k = 0; q >= 0 && k < 3; k++)
+            d2 += (s->joints[j].pos[k] - s->joints[q].pos[k]) * (s->joints[j].pos[k] - s->joints[q].pos[k]);
+        int pivot = q >= 0 && d2 <= PIVOT * PIVOT * diag2;
+        if (s->joints[j].no_deform && !leaf && !pivot) out_skel->joints[j].parent = -1;
     }
     return MIMIC_OK;
 }
