@@ -328,7 +328,9 @@ TEST(point_bone_and_degenerate) {
 /* The cube2 rigs against their own weights (heat and sharpening tuned on
  * punch and forward). Measured: mrfixit idle 0.160% (max 5.06), taunt
  * 0.196%; snoutx10k pain 0.214% (max 5.31), taunt 0.200% of the height. */
-static void quality(const char *model, const char *const *clips, int nclips, double bar) {
+static void quality(const char *path, const char *const *clips, int nclips, double bar) {
+    char model[1024];   /* cube2_model's buffer is reused for the clips */
+    snprintf(model, sizeof model, "%s", path);
     mimic_character c;
     CHECK_OK(mimic_load(model, NULL, &c, &e_));
     for (int k = 0; k < nclips; k++)
@@ -374,6 +376,27 @@ TEST(quality_mrfixit) {
 TEST(quality_snoutx10k) {
     const char *clips[] = {"snoutx10k/pain.md5anim.iqm", "snoutx10k/taunt.md5anim.iqm"};
     quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0023);   /* measured 0.186% pooled */
+}
+
+/* Issue 10's bar, automatic weights against the artist's driven by every
+ * snoutx10k clip (33) on both characters: mean <= 0.3% of the height
+ * (scripts/autoskin-eval.sh; measured 0.295% on each). */
+static const char *const every_clip[] = {
+    "backward", "chainsaw_attack", "chainsaw_idle", "dead", "dead2", "dying", "dying2", "edit", "forward",
+    "gl_idle", "gl_shoot", "idle", "jump", "lag", "left", "lose", "minigun_idle", "minigun_shoot", "pain",
+    "pain2", "punch", "right", "rl_idle", "rl_shoot", "shoot", "shotgun_idle", "shotgun_shoot", "sink",
+    "sniper_idle", "sniper_shoot", "swim", "taunt", "win"};
+
+TEST(quality_every_clip) {
+    enum { N = sizeof every_clip / sizeof every_clip[0] };
+    static char names[N][64];
+    const char *clips[N];
+    for (int k = 0; k < N; k++) {
+        snprintf(names[k], sizeof names[k], "snoutx10k/%s.md5anim.iqm", every_clip[k]);
+        clips[k] = names[k];
+    }
+    quality(assimp_model("IQM/mrfixit.iqm"), clips, N, 0.0030);
+    quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, N, 0.0030);
 }
 
 /* The rigged GLB: valid glTF, and it reads back through assimp with the
@@ -531,6 +554,7 @@ int main(void) {
     RUN(point_bone_and_degenerate);
     RUN(quality_mrfixit);
     RUN(quality_snoutx10k);
+    RUN(quality_every_clip);
     RUN(glb_skinned);
     RUN(cli_skin);
     RUN(cli_eval_skin);

@@ -201,6 +201,17 @@ TEST(polar) {
     double Z[9] = {0};
     mimic_polar_rotation(Z, out);
     CHECK(out[0] == 1 && out[4] == 1 && out[8] == 1 && out[1] == 0);
+    /* A reflection: R times S with its least stretch negated (points in
+     * a plane seen mirrored through it). The nearest rotation is R itself
+     * (U diag(1, 1, -1) Vᵀ), not the half turn that -F's factor is. */
+    double Sm[9] = {2, 0.3, 0, 0.3, 1, 0, 0, 0, -0.01};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            F[3 * i + j] = 0;
+            for (int k = 0; k < 3; k++) F[3 * i + j] += R[3 * i + k] * Sm[3 * k + j];
+        }
+    mimic_polar_rotation(F, out);
+    for (int k = 0; k < 9; k++) CHECK_NEAR(out[k], R[k], 1e-12);
 }
 
 int main(void) {

@@ -39,7 +39,10 @@
  *    to their parent and twins are points (mimic_auto_skin_bones; all 34
  *    clips: mrfixit 0.333% → 0.295%);
  *  - separate pieces that one joint dominates move rigidly with it
- *    (rigid_pieces; snoutx10k's 33 clips 0.584% → 0.377%). */
+ *    (rigid_pieces; snoutx10k's 33 clips 0.584% → 0.377%), but where a
+ *    piece holds the joint its dominant bone starts from (the head with
+ *    the neck) only the vertices that joint's heat holds most (snoutx10k
+ *    0.327% → 0.295%). */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -275,14 +278,32 @@ static void *vis_run(void *arg) {
  * rigidly with it: X's rows there become that joint's indicator. A piece
  * spanning a joint (an arm, a leg of a soup) keeps its blend. snoutx10k's
  * plates are rigid in its own weights: all clips 0.584% → 0.377%. */
-static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, mimic_error *err) {
+static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, const double *wv,
+                                 const int *col, const mimic_skeleton *s, const double *jp,
+                                 mimic_error *err) {
     double *sum = mimic_calloc((size_t)nw * (size_t)ncol, sizeof *sum);
     int *size = mimic_calloc((size_t)nw, sizeof *size);
-    if (!sum || !size) {
-        free(sum); free(size);
+    int *cj = mimic_calloc((size_t)ncol, sizeof *cj);
+    double *box = mimic_calloc(6 * (size_t)nw, sizeof *box);
+    if (!sum || !size || !cj || !box) {
+        free(sum); free(size); free(cj); free(box);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    for (int i = 0; i < nw; i++) size[comp[i]]++;
+    for (int j = 0; j < s->njoints; j++)
+        if (col[j] >= 0) cj[col[j]] = j;
+    for (int i = 0; i < nw; i++)
+        for (int k = 0; k < 3; k++) {
+            box[6 * (size_t)i + k] = HUGE_VAL;
+            box[6 * (size_t)i + 3 + k] = -HUGE_VAL;
+        }
+    for (int i = 0; i < nw; i++) {
+        size[comp[i]]++;
+        double *bx = box + 6 * (size_t)comp[i];
+        for (int k = 0; k < 3; k++) {
+            if (wv[3 * (size_t)i + k] < bx[k]) bx[k] = wv[3 * (size_t)i + k];
+            if (wv[3 * (size_t)i + k] > bx[3 + k]) bx[3 + k] = wv[3 * (size_t)i + k];
+        }
+    }
     for (int i = 0; i < nw; i++)
         for (int c = 0; c < ncol; c++) {
             double x = X[(size_t)i * ncol + c];
@@ -298,12 +319,27 @@ static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, m
         }
         for (int c = 0; c < ncol; c++)
             if (c != best && t[c] > second) second = t[c];
-        if (size[comp[i]] <= RIGID_PIECE * nw && tot > 0 && t[best] >= RIGID_SHARE * tot &&
-            t[best] >= RIGID_RATIO * second)
-            for (int c = 0; c < ncol; c++) X[(size_t)i * ncol + c] = c == best;
+        if (!(size[comp[i]] <= RIGID_PIECE * nw && tot > 0 && t[best] >= RIGID_SHARE * tot &&
+              t[best] >= RIGID_RATIO * second))
+            continue;
+        /* A piece that holds the joint where its bone meets the parent's
+           (snoutx10k's head and neck, down to the collar) spans that joint:
+           only its vertices that the dominant joint's heat holds most move
+           rigidly, the rest keep their blend. */
+        double *x = X + (size_t)i * ncol;
+        int q = s->joints[cj[best]].parent, spans = q >= 0;
+        const double *bx = box + 6 * (size_t)comp[i];
+        for (int k = 0; k < 3 && spans; k++) spans = jp[3 * q + k] >= bx[k] && jp[3 * q + k] <= bx[3 + k];
+        int top = 0;
+        for (int c = 1; c < ncol; c++)
+            if (x[c] > x[top]) top = c;
+        if (spans && top != best) continue;
+        for (int c = 0; c < ncol; c++) x[c] = c == best;
     }
     free(sum);
     free(size);
+    free(cj);
+    free(box);
     return MIMIC_OK;
 }
 
@@ -517,7 +553,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     if (!Xd) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "auto skin: solve failed"); goto done; }
     for (int c = 0; c < ncol; c++)
         for (int i = 0; i < nw; i++) X[(size_t)i * ncol + c] = ((double *)Xd->x)[(size_t)c * Xd->d + (size_t)i];
-    if ((r = rigid_pieces(X, nw, ncol, comp, err))) goto done;
+    if ((r = rigid_pieces(X, nw, ncol, comp, wv, col, s, jp, err))) goto done;
     r = mimic_auto_skin_finish(m, X, ncol, col, n, kmax, out, err);
 done:
     if (Xd) cholmod_free_dense(&Xd, &cc);
