@@ -222,17 +222,26 @@ typedef struct mimic_clip {
 MIMIC_API void mimic_clip_free(mimic_clip *c);
 
 /* A vertex animation: `frames` frames of nv positions, float, row-major
- * frames×nv×3, in the raw vertex order of the mesh it animates. */
+ * frames×nv×3, in the raw vertex order of the mesh it animates. Baked from
+ * a skeletal clip (mimic_bake_clip), it also keeps each frame's global
+ * joint transforms: globals, frames×njoints×16 (NULL and 0 otherwise), which
+ * the skinned method reads instead of fitting them to a rigged source's
+ * vertices (a joint the rig animates without weights, a toe, still moves). */
 typedef struct mimic_anim {
     char name[MIMIC_NAME_MAX];
     int frames;
     int nv;
     double fps;
     float *pos;
+    int njoints;
+    double *globals;
 } mimic_anim;
 
 MIMIC_API void mimic_anim_free(mimic_anim *a);
 MIMIC_API mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *err);
+/* Keeps frames [first, end) of a (0 <= first < end <= a->frames), positions
+ * and joint transforms alike, moved to the front of their arrays. */
+MIMIC_API void mimic_anim_slice(mimic_anim *a, int first, int end);
 
 /* ------------------------------------------------------------------ character */
 

@@ -214,8 +214,11 @@ TEST(eval_self_driver)
 }
 
 /* mimic_eval_retarget on one rig (snoutx10k onto mrfixit, punch frames
- * 0..5): what `mimic eval retarget --json` prints, and a reference error
- * of the skinned method near the 0.2–0.9% of the README's table. */
+ * 0..5): what `mimic eval retarget --json` prints, and the skinned method's
+ * reference error: the source's rig transforms on the target's own weights
+ * are the exact answer up to float rounding (7.7e-7 of the height; fitted
+ * to snoutx10k's vertices they missed the toes and ears it does not
+ * weight, 1.7e-4). */
 TEST(eval_retarget_driver)
 {
     mimic_character s, t;
@@ -235,7 +238,7 @@ TEST(eval_retarget_driver)
     CHECK(rep.target_vertices == t.mesh.nwelded && rep.source_vertices == s.mesh.nwelded);
     const mimic_eval_measures *m = &rep.methods[MIMIC_EVAL_MIMIC];
     CHECK(m->has_reference);
-    CHECK_NEAR(m->reference_error, 0.000167, 0.00003);
+    CHECK(m->reference_error >= 0 && m->reference_error < 2e-6);
     CHECK_NEAR(rep.methods[MIMIC_EVAL_LBS].reference_error, 0.00239, 0.0003);
     char args[2048];
     snprintf(args, sizeof args, "eval retarget %s %s --anim %s --frames 0:6 --methods mimic,lbs --json --quiet",

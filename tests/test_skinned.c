@@ -140,6 +140,31 @@ TEST(snout_onto_mrfixit_is_exact)
      * joint no snoutx10k vertex moves (Finger.R.003) */
     CHECK(mean < 2.5e-4);
     CHECK(mx / h < 3.5e-2);
+    /* The whole baked clip (mimic_retarget_anim) carries the rig's own
+     * transforms: exact to float rounding, Finger.R.003 included (7.6e-7 mean,
+     * 1.4e-5 max), and the same whatever the frame range. */
+    mimic_anim res = {0};
+    CHECK(a.globals != NULL && a.njoints == s.skel.njoints);
+    CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &res, &e_));
+    sum = mx = 0;
+    for (size_t i = 0; i < (size_t)a.frames * t.mesh.nv; i++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) d2 += pow(res.pos[3 * i + k] - ref.pos[3 * i + k], 2);
+        sum += sqrt(d2);
+        mx = fmax(mx, sqrt(d2));
+    }
+    mean = sum / ((double)a.frames * t.mesh.nv) / h;
+    if (getenv("VERBOSE")) fprintf(stderr, "the rig's transforms: mean %.3g max %.3g\n", mean, mx / h);
+    CHECK(mean < 2e-6 && mx / h < 5e-5);
+    int f0 = 3, f1 = a.frames - 2;
+    size_t nt3 = 3 * (size_t)t.mesh.nv;
+    mimic_anim_slice(&a, f0, f1);
+    mimic_anim part = {0};
+    CHECK(a.frames == f1 - f0);
+    CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &part, &e_));
+    CHECK(part.frames == f1 - f0 && !memcmp(part.pos, res.pos + f0 * nt3, (size_t)part.frames * nt3 * sizeof(float)));
+    mimic_anim_free(&part);
+    mimic_anim_free(&res);
     free(out);
     mimic_retarget_destroy(rt);
     mimic_anim_free(&a);

@@ -147,11 +147,7 @@ static int load_motion(mimic_batch_worker *w, const mimic_batch_job *j, mimic_an
         mimic_anim_free(a);
         return fail(res, at, &e), 0;
     }
-    if (fa > 0 || fb < a->frames) {
-        size_t fs = 3 * (size_t)a->nv;
-        memmove(a->pos, a->pos + (size_t)fa * fs, (size_t)(fb - fa) * fs * sizeof(float));
-        a->frames = fb - fa;
-    }
+    mimic_anim_slice(a, fa, fb);
     return 1;
 }
 

@@ -239,11 +239,7 @@ int cli_pair_load(cli_pair *p, const char *source, const char *target, mimic_cha
         rc = cli_report(source, MIMIC_ERR_INPUT, &e2);
         goto fail;
     }
-    if (a > 0 || b < anim->frames) {
-        size_t fs = 3 * (size_t)anim->nv;
-        memmove(anim->pos, anim->pos + (size_t)a * fs, (size_t)(b - a) * fs * sizeof(float));
-        anim->frames = b - a;
-    }
+    mimic_anim_slice(anim, a, b);
     return 0;
 fail:
     mimic_anim_free(anim);

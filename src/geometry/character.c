@@ -47,7 +47,18 @@ void mimic_anim_free(mimic_anim *a)
 {
     if (!a) return;
     free(a->pos);
+    free(a->globals);
     memset(a, 0, sizeof *a);
+}
+
+void mimic_anim_slice(mimic_anim *a, int first, int end)
+{
+    if (first < 0 || end > a->frames || first >= end || (first == 0 && end == a->frames)) return;
+    size_t fs = 3 * (size_t)a->nv, gs = 16 * (size_t)a->njoints;
+    memmove(a->pos, a->pos + (size_t)first * fs, (size_t)(end - first) * fs * sizeof(float));
+    if (a->globals)
+        memmove(a->globals, a->globals + (size_t)first * gs, (size_t)(end - first) * gs * sizeof(double));
+    a->frames = end - first;
 }
 
 mimic_result mimic_anim_alloc(mimic_anim *a, int frames, int nv, mimic_error *err)

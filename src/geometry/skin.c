@@ -183,16 +183,18 @@ mimic_result mimic_bake_clip(const mimic_character *c, const mimic_clip *clip, d
     int frames = (int)floor(clip->duration * fps + 0.5) + 1;
     mimic_result r = mimic_anim_alloc(out, frames, c->mesh.nv, err);
     if (r) return r;
-    double *g = mimic_calloc((size_t)(c->skel.njoints ? c->skel.njoints : 1) * 16, sizeof(double));
-    if (!g) {
+    int nj = c->skel.njoints;
+    out->globals = mimic_calloc((size_t)frames * (size_t)(nj ? nj : 1) * 16, sizeof(double));
+    if (!out->globals) {
         mimic_anim_free(out);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
+    out->njoints = nj;
     for (int k = 0; k < frames; k++) {
+        double *g = out->globals + (size_t)k * 16 * (size_t)nj;
         mimic_pose_globals(&c->skel, clip, k / fps, g);
         mimic_skin_positions(c, g, out->pos + (size_t)k * 3 * c->mesh.nv);
     }
-    free(g);
     snprintf(out->name, sizeof out->name, "%s", clip->name);
     out->fps = fps;
     if (!mimic_all_finite_f(out->pos, (size_t)frames * 3 * c->mesh.nv)) {

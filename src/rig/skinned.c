@@ -375,6 +375,25 @@ mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, floa
     return tgt_out && sk->corr ? mimic_correction_frame(sk->corr, tgt_out, err) : MIMIC_OK;
 }
 
+mimic_result mimic_skinned_frames_rig(mimic_skinned *sk, int n, const double *globals, float *tgt_out,
+                                      mimic_error *err)
+{
+    const mimic_skeleton *s = &sk->src->skel;
+    size_t nt = 3 * (size_t)sk->tgt->mesh.nv;
+    mimic_skinned_lane *L = &sk->lane[0];
+    for (int f = 0; f < n; f++) {
+        const double *g = globals + (size_t)f * 16 * (size_t)s->njoints;
+        for (int j = 0; j < s->njoints; j++) mimic_mat4_mul(L->Ms + 16 * j, g + 16 * j, s->joints[j].inv_bind);
+        mimic_pose_transfer_apply(&L->pt, L->Ms, L->Mt);
+        skin_target(sk, L->Mt, tgt_out + (size_t)f * nt, sk->nlanes > 1);
+        if (sk->corr) {
+            mimic_result r = mimic_correction_frame(sk->corr, tgt_out + (size_t)f * nt, err);
+            if (r) return r;
+        }
+    }
+    return MIMIC_OK;
+}
+
 typedef struct frames_job {
     mimic_skinned *sk;
     mimic_skinned_lane *lane;

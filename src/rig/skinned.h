@@ -56,6 +56,14 @@ mimic_result mimic_skinned_frame(mimic_skinned *sk, const float *src_frame, floa
 mimic_result mimic_skinned_frames(mimic_skinned *sk, int n, const float *src_frames, float *tgt_out,
                                   mimic_error *err);
 
+/* n frames of the source's rig (globals: n × source njoints×16 global joint
+ * transforms, as mimic_bake_clip keeps them) → n target frames (n × target
+ * nv×3): the transforms are the rig's instead of fitted to its vertices.
+ * For a source skinned by its own rig (not automatic weights); in order,
+ * with the contact response when it is on. */
+mimic_result mimic_skinned_frames_rig(mimic_skinned *sk, int n, const double *globals, float *tgt_out,
+                                      mimic_error *err);
+
 void mimic_skinned_free(mimic_skinned *sk);
 
 /* Which joints take automatic weights, and the skeleton their bones come

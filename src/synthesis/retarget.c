@@ -787,11 +787,26 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     memcpy(out->name, src->name, sizeof out->name);
     /* 16: the target vertices of a batch are one matrix product. */
     if (batch <= 0) batch = 16;
-    size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv;
+    size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv, ng = 16 * (size_t)src->njoints;
+    /* A source skinned by its own rig, baked from a clip: the skinned
+     * method takes the rig's transforms rather than fitting them to the
+     * vertices, which cannot show a joint that moves none of them
+     * (snoutx10k's toes and ears, which mrfixit's weights do follow). */
+    int rig = rt->sk && !rt->info.source_auto_skin && src->globals && src->njoints == rt->src->skel.njoints &&
+              rt->src->skin.nv == rt->src->mesh.nv;
     for (int k = 0; k < src->frames && !r; k += batch) {
         int n = src->frames - k < batch ? src->frames - k : batch;
-        r = batch == 1 ? mimic_retarget_frame(rt, src->pos + k * ns, out->pos + k * nt, NULL, err)
-                       : mimic_retarget_frames(rt, n, src->pos + k * ns, out->pos + k * nt, err);
+        if (rig) {
+            double t0 = now_s();
+            r = mimic_skinned_frames_rig(rt->sk, n, src->globals + k * ng, out->pos + k * nt, err);
+            rt->info.frames += n;
+            rt->info.synthesis_s += now_s() - t0;
+            if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+            if (!r && !mimic_all_finite_f(out->pos + k * nt, (size_t)n * nt))
+                r = mimic_fail(err, MIMIC_ERR_INPUT, "the source's rig gives non-finite transforms");
+        } else
+            r = batch == 1 ? mimic_retarget_frame(rt, src->pos + k * ns, out->pos + k * nt, NULL, err)
+                           : mimic_retarget_frames(rt, n, src->pos + k * ns, out->pos + k * nt, err);
         if (!r && progress) progress("retarget", k + n, src->frames, user);
     }
     if (r) mimic_anim_free(out);
