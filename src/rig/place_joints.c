@@ -47,6 +47,7 @@
 
 #include "geometry/bvh.h"
 #include "context/nicp.h"
+#include "geometry/winding_number.h"
 #include "util/util.h"
 
 #define DEFAULT_MAX_RESIDUAL MIMIC_DEFAULT_PLACE_RESIDUAL
@@ -58,6 +59,9 @@
 #define SHIFT_SAMPLES 3000          /* points per side and step */
 #define MIN_SUBTREE 16              /* vertices' worth of weight a subtree's fit needs */
 #define SHORT_BONE 0.005            /* fraction of the height: a bone too short to place */
+#define SHRINK 0.05                 /* fraction of the height: the articulated correction's */
+                                    /* scale (0.03: 0.80% mean, 0.08: 0.74%, on snoutx10k → mrfixit) */
+#define INSIDE 0.5                  /* winding number above which a point is inside the target */
 
 const char *mimic_axis_name(int axis)
 {
@@ -444,6 +448,63 @@ static int similarity_about(const double c[3], const double *a, const double *b,
     return 1;
 }
 
+/* The rigid copy's last step: M moved by the trimmed mean of the offsets
+ * from the aligned source vertices (M·src) to their registered places dst
+ * (KEEP of the pairs, 4 rounds), now also along up: the registration
+ * pairs vertices (soles with soles), where shift_on_floor could only pair
+ * closest points. Scale and turn stay the rigid fit's (a free scale from
+ * these pairs came out 3% off with arms down). */
+static mimic_result shift_onto_registration(const double *src, const double *dst, int nv, double M[16],
+                                            mimic_error *err)
+{
+    double *off = mimic_calloc(3 * (size_t)nv, sizeof *off), *d = mimic_calloc((size_t)nv, sizeof *d),
+           *tmp = mimic_calloc((size_t)nv, sizeof *tmp), mv[3] = {0, 0, 0};
+    if (!off || !d || !tmp) {
+        free(off);
+        free(d);
+        free(tmp);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    for (int i = 0; i < nv; i++) {
+        double q[3];
+        mimic_mat4_apply(M, src + 3 * (size_t)i, q);
+        for (int k = 0; k < 3; k++) off[3 * (size_t)i + k] = dst[3 * (size_t)i + k] - q[k];
+    }
+    for (int it = 0; it < 4 && nv > 0; it++) {
+        for (int i = 0; i < nv; i++) {
+            double e = 0;
+            for (int k = 0; k < 3; k++) e += (off[3 * (size_t)i + k] - mv[k]) * (off[3 * (size_t)i + k] - mv[k]);
+            d[i] = tmp[i] = it ? sqrt(e) : 0;
+        }
+        double thr = trim_threshold(tmp, nv), sum[3] = {0, 0, 0};
+        int kept = 0;
+        for (int i = 0; i < nv; i++)
+            if (d[i] <= thr) {
+                for (int k = 0; k < 3; k++) sum[k] += off[3 * (size_t)i + k];
+                kept++;
+            }
+        for (int k = 0; k < 3; k++) mv[k] = sum[k] / kept;
+    }
+    for (int k = 0; k < 3; k++) M[4 * k + 3] += mv[k];
+    free(off);
+    free(d);
+    free(tmp);
+    return MIMIC_OK;
+}
+
+/* Whether the point c (and, when par is given, 3 points of the segment from
+ * c to par) lies inside the target mesh (positions v). */
+static int inside(const double *v, const mimic_mesh *m, const double c[3], const double *par)
+{
+    for (int s = 0; s < 4; s++) {
+        if (s && !par) break;
+        double q[3];
+        for (int k = 0; k < 3; k++) q[k] = c[k] + (s ? s / 4.0 * (par[k] - c[k]) : 0);
+        if (mimic_winding_number(v, m->tri, m->ntri, q) < INSIDE) return 0;
+    }
+    return 1;
+}
+
 /* Articulated alignment (see the top of the file). sk: the posed source's
  * joints (canonical frame), src the posed source's vertices (nv×3) with
  * skin, dst the registered positions of the same vertices, M the rigid
@@ -638,14 +699,40 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         double *own = mimic_calloc(3 * (size_t)m, sizeof *own);
         mimic_skeleton carried = {0};
         if (!own) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, 0, pos, err);
-        if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, M, 1, own, err);
+        double G[16];
+        memcpy(G, M, sizeof G);
+        unsigned char *weighted = mimic_calloc((size_t)m, 1);
+        if (!weighted) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        if (!r) r = shift_onto_registration(p.v, reg.pos, src->mesh.nv, G, err);
+        if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, G, 0, pos, err);
+        if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, G, 1, own, err);
         if (!r) r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &carried, err);
-        for (int j = 0; j < m && !r; j++)
+        for (int j = 0; j < m && !r; j++) {
+            double g[3], d2 = 0, tau = SHRINK * t.height;
+            mimic_mat4_apply(G, sk.joints[j].pos, g);
             for (int k = 0; k < 3; k++) {
                 double x = pos[3 * j + k], y = own[3 * j + k], z = carried.joints[j].pos[k];
-                pos[3 * j + k] = fmax(fmin(x, y), fmin(fmax(x, y), z));
+                own[3 * j + k] = fmax(fmin(x, y), fmin(fmax(x, y), z)); /* the middle */
+                d2 += (own[3 * j + k] - g[k]) * (own[3 * j + k] - g[k]);
             }
+            for (int k = 0; k < 3; k++) pos[3 * j + k] = g[k] + d2 / (d2 + tau * tau) * (own[3 * j + k] - g[k]);
+        }
+        /* A joint that deforms must lie inside the target with its bone to
+         * a parent that deforms: else the middle, else the supports', when
+         * inside. */
+        for (int i = 0; !r && i < w.skin.nv; i++)
+            for (int e = w.skin.start[i]; e < w.skin.start[i + 1]; e++)
+                if (w.skin.weight[e] > 0 && w.skin.joint[e] >= 0 && w.skin.joint[e] < m) weighted[w.skin.joint[e]] = 1;
+        for (int j = 0; j < m && !r; j++) {
+            int par = sk.joints[j].parent;
+            const double *pp = par >= 0 && par < m && weighted[par] ? pos + 3 * (size_t)par : NULL;
+            if (!weighted[j] || inside(t.v, &tgt->mesh, pos + 3 * (size_t)j, pp)) continue;
+            const double *c = inside(t.v, &tgt->mesh, own + 3 * (size_t)j, pp)             ? own + 3 * (size_t)j
+                              : inside(t.v, &tgt->mesh, carried.joints[j].pos, pp) ? carried.joints[j].pos
+                                                                                   : pos + 3 * (size_t)j;
+            memmove(pos + 3 * (size_t)j, c, 3 * sizeof *pos);
+        }
+        free(weighted);
         free(own);
         mimic_skeleton_free(&carried);
         if (r) goto done;
