@@ -9,7 +9,9 @@
 # Then snoutx10k's clips retargeted (`mimic retarget`, the default skinned
 # method) onto the three upright mrfixit OBJs with the placed joints and with
 # the true ones: the mean and largest per-vertex distance between the two
-# results (% of height), which bounds how far apart their errors can be.
+# results (% of height), which bounds how far apart their errors can be, and
+# each one's mean distance to the exact answer (mrfixit baked by the same
+# clip, `mimic bake`) with their difference in points.
 # Usage: scripts/placement-eval.sh [--articulated] [--clips N|all] (default 3)
 set -eu
 cd "$(dirname "$0")/.."
@@ -59,8 +61,8 @@ done
 all=("$dir"/*.md5anim.iqm)
 [ "$clips" = all ] || all=("${all[@]:0:$clips}")
 echo
-echo "| clip | target pose | frames | placed vs true joints: mean % | max % |"
-echo "|---|---|---|---|---|"
+echo "| clip | target pose | frames | placed vs true joints: mean % | max % | error, placed joints % | error, true joints % | difference, points |"
+echo "|---|---|---|---|---|---|---|---|"
 for pose in 0 45,8 80; do
   base=$tmp/mrfixit-${pose/,/_}
   for clip in "${all[@]}"; do
@@ -69,9 +71,10 @@ for pose in 0 45,8 80; do
       --target-joints "$base.z.placed.json" 2>/dev/null || continue  # 1-frame clips
     $mimic retarget "$snout" "$base.z.obj" --anim "$clip" -o "$tmp/true.pc2" --quiet \
       --target-joints "$base.z.true.json"
-    python3 - "$name" "$pose" "$base.z.obj" "$tmp/placed.pc2" "$tmp/true.pc2" <<'PY'
+    $mimic bake "$mrfixit" --anim "$clip" -o "$tmp/exact.pc2" --quiet
+    python3 - "$name" "$pose" "$base.z.obj" "$tmp/placed.pc2" "$tmp/true.pc2" "$tmp/exact.pc2" <<'PY'
 import math, struct, sys
-name, pose, obj, a, b = sys.argv[1:6]
+name, pose, obj, a, b, x = sys.argv[1:7]
 zs = [float(l.split()[3]) for l in open(obj) if l.startswith("v ")]
 h = max(zs) - min(zs)
 def pc2(p):
@@ -79,9 +82,15 @@ def pc2(p):
     n, f = struct.unpack_from("<i", d, 16)[0], struct.unpack_from("<i", d, 28)[0]
     return n, f, struct.unpack_from("<%df" % (3 * n * f), d, 32)
 n, f, A = pc2(a)
-_, _, B = pc2(b)
-dist = [math.dist(A[3 * i:3 * i + 3], B[3 * i:3 * i + 3]) / h for i in range(n * f)]
-print("| %s | %s | %d | %.3f | %.2f |" % (name, pose, f, 100 * sum(dist) / len(dist), 100 * max(dist)))
+nb, fb, B = pc2(b)
+nx, fx, X = pc2(x)
+assert n == nb == nx and f == fb == fx, "vertex caches differ in size"
+def d(P, Q):
+    return [math.dist(P[3 * i:3 * i + 3], Q[3 * i:3 * i + 3]) / h for i in range(n * f)]
+dist, ea, eb = d(A, B), d(A, X), d(B, X)
+mean = lambda v: 100 * sum(v) / len(v)
+print("| %s | %s | %d | %.3f | %.2f | %.3f | %.3f | %+.3f |" % (name, pose, f, mean(dist), 100 * max(dist),
+      mean(ea), mean(eb), mean(ea) - mean(eb)))
 PY
   done
 done

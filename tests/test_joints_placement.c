@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 
 #include "check.h"
+#include "geometry/winding_number.h"
 
 static int asan(void) { return getenv("MIMIC_ASAN") != NULL; }
 
@@ -97,11 +98,12 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
 /* snoutx10k's joints into mrfixit: measured mean 1.55 / 1.60 / 1.48% and
  * max 5.15 / 5.05 / 5.14% of the height for the T-pose, A-pose and arms
  * down (the largest errors are along the depth axis, SpineTwist and the
- * neck: the two rigs agree to 0.3% of the height once scaled, but the
+ * neck: the two rigs are one skeleton, equal to 1e-7 once scaled, but the
  * surfaces around them differ, snoutx10k's backpack, mrfixit's visor and
  * boots; the other direction's errors are the same with the sign flipped).
  * With the articulated alignment (mimic_place_options.articulated), T-pose:
- * 1.19%, max 2.73%; the other way, arms down, 1.30%, 2.91%. */
+ * 0.76%, max 1.23%; arms down along -z 0.71%, 0.95%; the other way, arms
+ * down, 0.81%, 0.99%. */
 TEST(every_pose_and_orientation)
 {
     mimic_character s = {0}, m = {0};
@@ -113,11 +115,11 @@ TEST(every_pose_and_orientation)
         one_case(&s, &m, 80, -1, ID, 4, 0.017, 0.055, 0);
         one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.017, 0.055, 0);
         one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
-        one_case(&s, &m, 0, -1, ID, 4, 0.014, 0.033, 1);
-        one_case(&m, &s, 80, -1, ID, 4, 0.015, 0.035, 1);
+        one_case(&s, &m, 0, -1, ID, 4, 0.0085, 0.014, 1);
+        one_case(&m, &s, 80, -1, ID, 4, 0.009, 0.011, 1);
     }
     /* Under ASan too: the articulated path runs the supports' as well. */
-    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.014, 0.033, 1);
+    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.008, 0.0105, 1);
     mimic_character_free(&s);
     mimic_character_free(&m);
 }
@@ -161,7 +163,48 @@ TEST(not_a_body)
     mimic_character_free(&t);
 }
 
+/* BCN_Epileptic's joints into human.zae (other proportions: the hands 7% of
+ * the height from BCN's skeleton scaled rigidly): the articulated placement
+ * keeps as many deforming joints inside the body, each with the bone to
+ * its parent, as the surface supports do: 35 of 54 (the face's 15, both
+ * thumbs' tips and the ponytail's last two are outside with either). */
+static int joints_inside(const mimic_skeleton *s, const mimic_mesh *m)
+{
+    int n = 0;
+    for (int j = 0; j < s->njoints; j++) {
+        if (s->joints[j].no_deform) continue;
+        int par = s->joints[j].parent, ok = 1;
+        for (int k = 0; k < 4 && ok; k++) {
+            if (k && (par < 0 || s->joints[par].no_deform)) break;
+            double q[3];
+            for (int i = 0; i < 3; i++)
+                q[i] = s->joints[j].pos[i] + (k ? k / 4.0 * (s->joints[par].pos[i] - s->joints[j].pos[i]) : 0);
+            ok = mimic_winding_number(m->v, m->tri, m->ntri, q) > 0.5;
+        }
+        n += ok;
+    }
+    return n;
+}
 
+TEST(articulated_keeps_human_inside)
+{
+    ASAN_SKIP("a 57K-vertex target: slow at -O1");
+    mimic_character b = {0}, h = {0};
+    CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &b, &e_));
+    CHECK_OK(mimic_load(assimp_model("Collada/human.zae"), NULL, &h, &e_));
+    mimic_skeleton sup = {0}, art = {0};
+    CHECK_OK(mimic_place_joints(&b, &h, NULL, &sup, NULL, &e_));
+    CHECK_OK(mimic_place_joints(&b, &h, &(mimic_place_options){.articulated = 1}, &art, NULL, &e_));
+    CHECK(sup.njoints == 54 && art.njoints == 54);
+    int ns = joints_inside(&sup, &h.mesh), na = joints_inside(&art, &h.mesh);
+    if (getenv("VERBOSE")) fprintf(stderr, "  human.zae: inside %d (supports), %d (articulated)\n", ns, na);
+    CHECK(ns == 35);
+    CHECK(na == 35);
+    mimic_skeleton_free(&sup);
+    mimic_skeleton_free(&art);
+    mimic_character_free(&b);
+    mimic_character_free(&h);
+}
 
 /* mimic retarget onto a mesh alone places its joints: reported in --json,
  * kept by --save-target-joints; a spider is refused in one line. */
@@ -208,6 +251,7 @@ int main(void)
     RUN(every_pose_and_orientation);
     RUN(other_way_and_unrigged_source);
     RUN(not_a_body);
+    RUN(articulated_keeps_human_inside);
     RUN(retarget_places_joints);
     DONE("test_joints_placement");
 }

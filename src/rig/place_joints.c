@@ -17,8 +17,8 @@
  * By default each joint is carried by the surface around it (the
  * registration's transforms of its support, context/nicp.h). With
  * `articulated` the source's skeleton is also aligned as a skeleton, since
- * two characters on one rig (mrfixit, snoutx10k: their joints agree to 0.3%
- * of the height once scaled) differ in backpacks, visors and boots, and a
+ * two characters on one rig (mrfixit, snoutx10k: one skeleton, equal to
+ * 1e-7 of the height once scaled) differ in backpacks, visors and boots, and a
  * joint tied to its surrounding vertices moves with them (1.5-2.0% mean,
  * 5-6% max with the supports; still 1.2-1.6% from Gaussian-smoothed
  * displacement fields up to 0.4 of the height). The rigid fit's floor
@@ -26,7 +26,8 @@
  * both ways: a backpack shifts the area centroid by 2.3% of the height;
  * the skeleton so placed is within 0.8-1.0% mean, 1.6% max, on those two,
  * but 7% off at BCN_Epileptic's hands onto human.zae, whose proportions
- * differ). Then each joint, placed by its parent's transform, turns and
+ * differ), then by the trimmed mean offset of the registration's pairs
+ * (along up too). Then each joint, placed by its parent's transform, turns and
  * scales its transform onto the surface the registration found for its
  * vertices (trimmed the same way): (a) its whole subtree's vertices, robust
  * to surface details (1.27% mean, 3.1% max) but an arm turned as one about
@@ -34,10 +35,16 @@
  * its own vertices only, which bend at the elbow but swing far children
  * (IK goals under the spine, the ears) with a small region's rotation
  * (2.0%, 5.7%). The supports, (a) and (b) fail in different places, so
- * each coordinate keeps the middle of the three: 1.16-1.35% mean,
- * 2.5-2.9% max on mrfixit/snoutx10k (scripts/placement-eval.sh), and
- * on human.zae 33 joints inside the body with their bones, as the
- * supports' 35 but a thumb's base and BCN's ponytail root. */
+ * each coordinate keeps the middle of the three (1.16-1.35% mean, 2.5-2.9%
+ * max). That middle still follows the surface's details: the rigid copy alone is 0.72-0.86% mean, 1.2% max off,
+ * but 10.6% at BCN's hands in human.zae. So the middle's departure d from
+ * the rigid copy is kept in proportion d²/(d² + τ²), τ = 5% of the height:
+ * a difference of proportions (BCN's arms, 7%) stays, a boot's (2%) mostly
+ * goes. Last, a joint that deforms must lie inside the target with its
+ * bone to its parent (winding number): else the middle, else the
+ * supports', whichever is. On the 18 cases of scripts/placement-eval.sh
+ * 0.70-0.87% mean, 0.92-1.24% max; on human.zae 35 of 54 deforming joints
+ * inside with their bones, as with the supports. */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -46,8 +53,8 @@
 #include <lapacke.h>
 
 #include "geometry/bvh.h"
-#include "context/nicp.h"
 #include "geometry/winding_number.h"
+#include "context/nicp.h"
 #include "util/util.h"
 
 #define DEFAULT_MAX_RESIDUAL MIMIC_DEFAULT_PLACE_RESIDUAL
