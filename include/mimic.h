@@ -510,9 +510,9 @@ typedef struct mimic_place_options {
                                distance (mimic_place_report.rigid_fit; 0:
                                MIMIC_DEFAULT_PLACE_FIT):
                                a mesh unlike the source's */
-    int articulated;        /* 1: joints from the source's skeleton aligned bone by
-                               bone (src/rig/place_joints.c) instead of each carried
-                               by its surrounding surface */
+    int supports;           /* 1: each joint carried by its surrounding surface
+                               alone, instead of the source's skeleton aligned
+                               bone by bone (src/rig/place_joints.c) */
 } mimic_place_options;
 
 typedef struct mimic_place_report {
@@ -537,7 +537,9 @@ MIMIC_API const char *mimic_axis_name(int axis);
  * best fit of the source among the six signed axes (or opt->up), its pose
  * the best of the source re-posed through its weights (mimic_pose_limbs:
  * T-, A-pose, arms down, legs as bound or apart); then non-rigid ICP from
- * that pose carries the joints along. out: src's names, parents and helper
+ * that pose, and the source's skeleton aligned bone by bone to the
+ * registered surface, deforming joints kept inside the target (or, with
+ * opt->supports, each joint carried by its surrounding surface). out: src's names, parents and helper
  * flags, positions in tgt's frame, identity rotations (as mimic_read_joints
  * builds them). Fails with MIMIC_ERR_INPUT when the rigid fit or the
  * registration residual is above its threshold in opt (*rep still filled). opt and rep may be NULL. */

@@ -12,7 +12,7 @@
 # results (% of height), which bounds how far apart their errors can be, and
 # each one's mean distance to the exact answer (mrfixit baked by the same
 # clip, `mimic bake`) with their difference in points.
-# Usage: scripts/placement-eval.sh [--articulated] [--clips N|all] (default 3)
+# Usage: scripts/placement-eval.sh [--supports] [--clips N|all] (default 3)
 set -eu
 cd "$(dirname "$0")/.."
 dir=.cache/cube2/usr/share/games/cube2/packages/models/snoutx10k
@@ -21,9 +21,9 @@ mrfixit=${MIMIC_ASSIMP_MODELS:-/usr/share/assimp/models}/IQM/mrfixit.iqm
 opts=() clips=3
 while [ $# -gt 0 ]; do
   case "$1" in
-    --articulated) opts+=(--articulated) ;;
+    --supports) opts+=(--supports) ;;
     --clips) clips=$2; shift ;;
-    *) echo "usage: $0 [--articulated] [--clips N|all]" >&2; exit 1 ;;
+    *) echo "usage: $0 [--supports] [--clips N|all]" >&2; exit 1 ;;
   esac
   shift
 done

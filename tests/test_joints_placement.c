@@ -72,7 +72,7 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
     posed_target(tgt, arm, thigh, R, &t, truth);
     mimic_skeleton placed = {0};
     mimic_place_report rep;
-    mimic_place_options po = {.articulated = articulated};
+    mimic_place_options po = {.supports = !articulated};
     CHECK_OK(mimic_place_joints(src, &t, &po, &placed, &rep, &e_));
     CHECK(rep.up_axis == axis);
     CHECK(rep.up == mimic_up_make(axis / 2, axis % 2 ? -1 : 1));
@@ -95,13 +95,14 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
     free(truth);
 }
 
-/* snoutx10k's joints into mrfixit: measured mean 1.55 / 1.60 / 1.48% and
+/* snoutx10k's joints into mrfixit by the surface supports: measured mean 1.55 / 1.60 / 1.48% and
  * max 5.15 / 5.05 / 5.14% of the height for the T-pose, A-pose and arms
  * down (the largest errors are along the depth axis, SpineTwist and the
  * neck: the two rigs are one skeleton, equal to 1e-7 once scaled, but the
  * surfaces around them differ, snoutx10k's backpack, mrfixit's visor and
  * boots; the other direction's errors are the same with the sign flipped).
- * With the articulated alignment (mimic_place_options.articulated), T-pose:
+ * With the articulated alignment (the default; the above with
+ * mimic_place_options.supports), T-pose:
  * 0.76%, max 1.23%; arms down along -z 0.71%, 0.95%; the other way, arms
  * down, 0.81%, 0.99%. */
 TEST(every_pose_and_orientation)
@@ -124,9 +125,10 @@ TEST(every_pose_and_orientation)
     mimic_character_free(&m);
 }
 
-/* The other way, mrfixit's joints into snoutx10k, arms down (measured mean
- * 1.95%, max 6.14%), and from mrfixit given as a mesh with a joints file
- * (automatic weights posing it; measured 1.89%, 6.09%). */
+/* The other way by the supports, mrfixit's joints into snoutx10k, arms down
+ * (measured mean 1.96%, max 6.16%), and by default from mrfixit given as a
+ * mesh with a joints file (automatic weights posing it; measured 0.84%,
+ * 1.07%). */
 TEST(other_way_and_unrigged_source)
 {
     ASAN_SKIP("every_pose_and_orientation runs the same code under ASan");
@@ -136,7 +138,7 @@ TEST(other_way_and_unrigged_source)
     one_case(&m, &s, 80, -1, ID, 4, 0.021, 0.065, 0);
     CHECK_OK(mimic_character_unrigged_copy(&m, &mu, &e_));
     CHECK(mu.skin.nv == 0);
-    one_case(&mu, &s, 45, 8, ID, 4, 0.021, 0.065, 0);
+    one_case(&mu, &s, 45, 8, ID, 4, 0.0095, 0.012, 1);
     mimic_character_free(&s);
     mimic_character_free(&m);
     mimic_character_free(&mu);
@@ -165,7 +167,7 @@ TEST(not_a_body)
 
 /* BCN_Epileptic's joints into human.zae (other proportions: the hands 7% of
  * the height from BCN's skeleton scaled rigidly): the articulated placement
- * keeps as many deforming joints inside the body, each with the bone to
+ * placement (the default) keeps as many deforming joints inside the body, each with the bone to
  * its parent, as the surface supports do: 35 of 54 (the face's 15, both
  * thumbs' tips and the ponytail's last two are outside with either). */
 static int joints_inside(const mimic_skeleton *s, const mimic_mesh *m)
@@ -193,8 +195,8 @@ TEST(articulated_keeps_human_inside)
     CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &b, &e_));
     CHECK_OK(mimic_load(assimp_model("Collada/human.zae"), NULL, &h, &e_));
     mimic_skeleton sup = {0}, art = {0};
-    CHECK_OK(mimic_place_joints(&b, &h, NULL, &sup, NULL, &e_));
-    CHECK_OK(mimic_place_joints(&b, &h, &(mimic_place_options){.articulated = 1}, &art, NULL, &e_));
+    CHECK_OK(mimic_place_joints(&b, &h, &(mimic_place_options){.supports = 1}, &sup, NULL, &e_));
+    CHECK_OK(mimic_place_joints(&b, &h, NULL, &art, NULL, &e_));
     CHECK(sup.njoints == 54 && art.njoints == 54);
     int ns = joints_inside(&sup, &h.mesh), na = joints_inside(&art, &h.mesh);
     if (getenv("VERBOSE")) fprintf(stderr, "  human.zae: inside %d (supports), %d (articulated)\n", ns, na);

@@ -9,20 +9,21 @@
 
 static const char *help =
     "usage: mimic joints SOURCE TARGET -o JOINTS.json [--source-joints J]\n"
-    "                    [--up UP] [--target-up UP] [--max-residual R] [--articulated]\n"
+    "                    [--up UP] [--target-up UP] [--max-residual R] [--supports]\n"
     "                    [--quiet]\n\n"
     "Places SOURCE's joints inside TARGET, a mesh: SOURCE is re-posed through its\n"
     "rig (or automatic weights from its joints) into the pose TARGET stands in\n"
     "(T-pose, A-pose, arms down: the best fit), TARGET's up axis found the same\n"
-    "way, SOURCE's surface registered onto TARGET's by non-rigid ICP and each\n"
-    "joint carried by the surface around it. Retarget with --target-joints\n"
+    "way, SOURCE's surface registered onto TARGET's by non-rigid ICP and its\n"
+    "skeleton aligned bone by bone to the registered surface, each joint kept\n"
+    "inside TARGET. Retarget with --target-joints\n"
     "JOINTS.json (mimic retarget does this itself for a target without joints).\n\n"
     "  --source-joints J   joints file of an unrigged SOURCE mesh\n"
     "  --target-up UP     TARGET's up axis (default: searched among ±x, ±y, ±z)\n"
     "  --max-residual R    fail when the registered surface is farther than R\n"
     "                      (RMS, fraction of TARGET's height) from TARGET's (" CLI_STR(MIMIC_DEFAULT_PLACE_RESIDUAL) ")\n"
-    "  --articulated       joints from SOURCE's skeleton aligned bone by bone to the\n"
-    "                      registered surface, not each carried by its own surface\n";
+    "  --supports          each joint carried by the registered surface around it\n"
+    "                      alone, not SOURCE's skeleton aligned bone by bone\n";
 
 int cmd_joints(int argc, char **argv)
 {
@@ -43,7 +44,7 @@ int cmd_joints(int argc, char **argv)
             po.max_residual = cli_num("--max-residual", v);
             if (!(po.max_residual > 0 && po.max_residual < 1))
                 return cli_usage("joints", "--max-residual must be in (0, 1)");
-        } else if (!strcmp(argv[i], "--articulated")) po.articulated = 1;
+        } else if (!strcmp(argv[i], "--supports")) po.supports = 1;
         else if (!strcmp(argv[i], "--quiet")) cli_quiet = 1;
         else if (argv[i][0] == '-' && argv[i][1]) return cli_usage("joints", "unknown option %s", argv[i]);
         else if (!in[0]) in[0] = argv[i];

@@ -14,9 +14,9 @@
  * as bound or 8° apart. The non-rigid registration then starts from the
  * best of these, so T-pose, A-pose and arms-down targets all start close.
  *
- * By default each joint is carried by the surface around it (the
- * registration's transforms of its support, context/nicp.h). With
- * `articulated` the source's skeleton is also aligned as a skeleton, since
+ * With `supports` each joint is carried by the surface around it alone (the
+ * registration's transforms of its support, context/nicp.h). By default the
+ * source's skeleton is also aligned as a skeleton, since
  * two characters on one rig (mrfixit, snoutx10k: one skeleton, equal to
  * 1e-7 of the height once scaled) differ in backpacks, visors and boots, and a
  * joint tied to its surrounding vertices moves with them (1.5-2.0% mean,
@@ -669,7 +669,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     double M[16];
     if ((r = find_pose(&w, su, &t, tgt->mesh.nv, &p, M, &rp.rigid_fit, err))) goto done;
     have_p = 1;
-    if (o.articulated && (r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
+    if (!o.supports && (r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
     rp.up_axis = axis;
     rp.up = up_of_axis(axis);
     rp.arm_deg = p.arm;
@@ -700,7 +700,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
-    if (o.articulated) {
+    if (!o.supports) {
         /* Three estimates that fail differently; each coordinate (in the
          * turned target frame) keeps the middle one. */
         double *own = mimic_calloc(3 * (size_t)m, sizeof *own);
