@@ -370,9 +370,11 @@ TEST(apose_calibration_needs_joints)
  * written out): its rest is re-posed onto the source's, the IK goals that
  * hang the hands from the spine scaling by the characters' size, not by
  * their arms-down length. Against mrfixit skinned by the same clip:
- * measured 2.79% mean, calibration disagreement 0.0002° (before: 5.8% and
- * 168°, the chest turned round by the mirrored IK goals; the T-pose target
- * gives 0.20%, the rest is the hands' automatic weights beside the thighs). */
+ * measured 0.256% mean, calibration disagreement 0.0002° (the T-pose
+ * target gives 0.197%; before: 5.8% and 168°, the chest turned round by
+ * the mirrored IK goals; then 2.79%, the hands' IK goals scaled by the
+ * joints' extent, which the pose shrinks, and the forearms and fingers
+ * twisted by the smallest rotation onto the source's bones). */
 TEST(arms_down_target)
 {
     char a[2048], obj[512], js[512], dst[512], ref[512];
@@ -408,7 +410,7 @@ TEST(arms_down_target)
                         pow(x.pos[3 * i + 2] - r.pos[3 * i + 2], 2));
         double mean = sum / ((double)x.frames * x.nv) / h;
         if (getenv("VERBOSE")) fprintf(stderr, "arms-down target: %.4g of the height\n", mean);
-        CHECK(mean < 0.035);
+        CHECK(mean < 0.0032);
     }
     mimic_anim_free(&x);
     mimic_anim_free(&r);

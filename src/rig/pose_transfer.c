@@ -112,6 +112,24 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
         for (int k = 0; k < 3; k++) hs = fmax(hs, fabs(pt->sj0[3 * j + k] - pt->sj0[k]));
     for (int t = 0; t < mt; t++)
         for (int k = 0; k < 3; k++) ht = fmax(ht, fabs(tj0[3 * t + k] - tj0[k]));
+    /* The characters' size ratio for links that are no bones: summed bone
+     * lengths, which no pose changes (the joints' extent did: an A-posed
+     * target's arm span, 0.83 of the T-posed source's, pulled the hands'
+     * IK goals 7.6% of the height in). */
+    double ls = 0, lt = 0;
+    for (int t = 0; t < mt; t++) {
+        int p = tskel->joints[t].parent, s = pt->src_of[t];
+        if (p < 0 || p >= t || s < 0 || pt->src_of[p] < 0 || sskel->joints[s].parent != pt->src_of[p]) continue;
+        if (tskel->joints[t].no_deform || tskel->joints[p].no_deform) continue;
+        double ds[3], dt[3];
+        for (int k = 0; k < 3; k++) {
+            ds[k] = pt->sj0[3 * s + k] - pt->sj0[3 * pt->src_of[p] + k];
+            dt[k] = tj0[3 * t + k] - tj0[3 * p + k];
+        }
+        ls += norm3(ds);
+        lt += norm3(dt);
+    }
+    double size = ls > 0 && lt > 0 ? lt / ls : hs > 0 ? ht / hs : 1;
     for (int t = 0; t < mt; t++) {
         int p = tskel->joints[t].parent;
         pt->tparent[t] = p >= 0 && p < t ? p : -1;
@@ -135,9 +153,9 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
              * so it scales by the characters' size ratio. */
             int helper = tskel->joints[t].no_deform || tskel->joints[a].no_deform ||
                          sskel->joints[s].no_deform || sskel->joints[pt->src_parent[t]].no_deform;
-            if (helper) pt->len_ratio[t] = hs > 0 ? ht / hs : 1;
+            if (helper) pt->len_ratio[t] = size;
             else if (norm3(ds) > 1e-4 * hs && norm3(dt) > 1e-4 * ht) pt->len_ratio[t] = norm3(dt) / norm3(ds);
-            else if (norm3(ds) <= 1e-4 * hs && norm3(dt) <= 1e-4 * ht) pt->len_ratio[t] = -(hs > 0 ? ht / hs : 1);
+            else if (norm3(ds) <= 1e-4 * hs && norm3(dt) <= 1e-4 * ht) pt->len_ratio[t] = -size;
         }
     }
     /* Alignment of each matched joint from the bones that start at it: the
@@ -202,7 +220,15 @@ mimic_result mimic_pose_transfer_prepare(mimic_pose_transfer *pt, const mimic_sk
                     for (int q = 0; q < 3; q++) H[3 * r + q] += (ns[r] / lns) * (nt[q] / lnt) * bl[0];
             mimic_polar_rotation(H, A);
         } else {
-            min_rotation(best[0][1], best[0][0], A);
+            /* One bone: the ancestor's alignment, then the smallest swing
+             * onto the source's bone, so the twist is the ancestor's (a
+             * forearm of an A-posed target turned 10° about itself, its
+             * fingers 20-40°, taking the smallest rotation alone). */
+            double v[3], S[9], SA[9];
+            mat3_apply(A, best[0][1], v);
+            min_rotation(v, best[0][0], S);
+            mat3_mul(S, A, SA);
+            memcpy(A, SA, sizeof SA);
         }
     }
     /* The disagreement over bones that move vertices: a link to a helper
