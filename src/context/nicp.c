@@ -274,23 +274,102 @@ static mimic_result auto_align(const mimic_mesh *src, mimic_up sup, const mimic_
 
 /* ------------------------------------------------------------ normal equations */
 
+/* The normal equations' pattern is the same every step (stiffness edges,
+ * which hold the target → source triangles' pairs too, and the landmarks'
+ * support pairs), so it is laid out once as an upper CSC matrix of 4×4
+ * blocks, analysed once, and each step only refills and refactors it:
+ * rebuilding it from triplets and reordering it every step cost more than
+ * the factorisation. Block column j holds its off-diagonal block rows
+ * i < j (ascending, brow[bstart[j]..bstart[j+1])), then its diagonal
+ * block's upper triangle. */
 typedef struct normal_eq {
-    cholmod_triplet *T;
+    int n;              /* welded vertices: 4n unknowns */
+    int *bstart, *brow; /* off-diagonal block rows per block column */
+    size_t *base;       /* first entry of block column j */
+    cholmod_sparse *A;  /* stype 1 (upper), sorted */
+    cholmod_factor *L;  /* analysed once */
     double *rhs;        /* 4n×3 row-major */
 } normal_eq;
 
-/* Adds s·p qᵀ at block (vi, vj) (upper triangle only). */
-static void add_block(normal_eq *S, int vi, int vj, double s, const double p[4], const double q[4]) {
-    cholmod_triplet *T = S->T;
-    int *Ri = T->i, *Ci = T->j;
-    double *X = T->x;
-    if (vi > vj) { int t = vi; vi = vj; vj = t; const double *u = p; p = q; q = u; }
-    for (int a = 0; a < 4; a++)
-        for (int b = vi == vj ? a : 0; b < 4; b++) {
-            size_t k = T->nnz++;
-            Ri[k] = 4 * vi + a; Ci[k] = 4 * vj + b;
-            X[k] = s * p[a] * q[b];
+static int cmp_pair(const void *a, const void *b) {
+    const int *x = a, *y = b;   /* (column, row) */
+    return x[0] != y[0] ? (x[0] > y[0]) - (x[0] < y[0]) : (x[1] > y[1]) - (x[1] < y[1]);
+}
+
+/* The pattern from the edges (nedge×2) and the landmark supports. */
+static int normal_eq_init(normal_eq *S, int n, const int *edges, int nedge,
+                          const mimic_joint_support *lsup, int nland, cholmod_common *cc) {
+    size_t np = (size_t)nedge;
+    for (int j = 0; j < nland; j++) np += (size_t)lsup[j].n * (lsup[j].n - 1) / 2;
+    int *pr = mimic_calloc(2 * np + 2, sizeof *pr);
+    S->n = n;
+    S->bstart = mimic_calloc((size_t)n + 1, sizeof *S->bstart);
+    S->base = mimic_calloc((size_t)n + 1, sizeof *S->base);
+    S->rhs = mimic_calloc(12 * (size_t)n, sizeof *S->rhs);
+    if (!pr || !S->bstart || !S->base || !S->rhs) { free(pr); return 0; }
+    size_t m = 0;
+    for (int e = 0; e < nedge; e++) { pr[2 * m] = edges[2 * e + 1]; pr[2 * m + 1] = edges[2 * e]; m++; }
+    for (int j = 0; j < nland; j++)
+        for (int k = 0; k < lsup[j].n; k++)
+            for (int l = k + 1; l < lsup[j].n; l++) {
+                int a = lsup[j].vertex[k], b = lsup[j].vertex[l];
+                pr[2 * m] = a > b ? a : b; pr[2 * m + 1] = a > b ? b : a; m++;
+            }
+    qsort(pr, m, 2 * sizeof *pr, cmp_pair);
+    size_t u = 0;
+    for (size_t k = 0; k < m; k++)
+        if (pr[2 * k] != pr[2 * k + 1] && (u == 0 || pr[2 * k] != pr[2 * (u - 1)] || pr[2 * k + 1] != pr[2 * (u - 1) + 1])) {
+            pr[2 * u] = pr[2 * k]; pr[2 * u + 1] = pr[2 * k + 1]; u++;
         }
+    S->brow = mimic_calloc(u + 1, sizeof *S->brow);
+    if (!S->brow) { free(pr); return 0; }
+    for (size_t k = 0; k < u; k++) { S->bstart[pr[2 * k] + 1]++; S->brow[k] = pr[2 * k + 1]; }
+    free(pr);
+    for (int j = 0; j < n; j++) S->bstart[j + 1] += S->bstart[j];
+    for (int j = 0; j < n; j++) S->base[j + 1] = S->base[j] + 16 * (size_t)(S->bstart[j + 1] - S->bstart[j]) + 10;
+    S->A = cholmod_allocate_sparse(4 * (size_t)n, 4 * (size_t)n, S->base[n], 1, 1, 1, CHOLMOD_REAL, cc);
+    if (!S->A) return 0;
+    int *Ap = S->A->p, *Ai = S->A->i;
+    for (int j = 0; j < n; j++) {
+        int noff = S->bstart[j + 1] - S->bstart[j];
+        for (int b = 0; b < 4; b++) {
+            size_t c = S->base[j] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2;
+            Ap[4 * j + b] = (int)c;
+            for (int k = S->bstart[j]; k < S->bstart[j + 1]; k++)
+                for (int a = 0; a < 4; a++) Ai[c++] = 4 * S->brow[k] + a;
+            for (int a = 0; a <= b; a++) Ai[c++] = 4 * j + a;
+        }
+    }
+    Ap[4 * n] = (int)S->base[n];
+    return 1;
+}
+
+static void normal_eq_free(normal_eq *S, cholmod_common *cc) {
+    if (S->L) cholmod_free_factor(&S->L, cc);
+    if (S->A) cholmod_free_sparse(&S->A, cc);
+    free(S->bstart); free(S->brow); free(S->base); free(S->rhs);
+    memset(S, 0, sizeof *S);
+}
+
+/* Adds s·p qᵀ at block (vi, vj) (upper triangle only); (vi, vj) is in the pattern. */
+static void add_block(normal_eq *S, int vi, int vj, double s, const double p[4], const double q[4]) {
+    double *X = S->A->x;
+    if (vi > vj) { int t = vi; vi = vj; vj = t; const double *u = p; p = q; q = u; }
+    int noff = S->bstart[vj + 1] - S->bstart[vj];
+    if (vi == vj) {
+        for (int b = 0; b < 4; b++) {
+            double *col = X + S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + 4 * (size_t)noff;
+            for (int a = 0; a <= b; a++) col[a] += s * p[a] * q[b];
+        }
+        return;
+    }
+    int k = S->bstart[vj];
+    while (S->brow[k] != vi) k++;
+    size_t off = 4 * (size_t)(k - S->bstart[vj]);
+    for (int b = 0; b < 4; b++) {
+        double *col = X + S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + off;
+        for (int a = 0; a < 4; a++) col[a] += s * p[a] * q[b];
+    }
 }
 
 /* One weighted row: ‖Σ_k c_k X_{v_k}ᵀ p_k − target‖² · w. */
@@ -335,43 +414,35 @@ static void deform(ctx *C) {
     vertex_normals(C->u, C->nw, C->wt, C->ntw, C->un);
 }
 
-static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, double alpha,
+static mimic_result solve_step(ctx *C, normal_eq *S, const mimic_bvh *tb, mimic_bvh *sb, double alpha,
                                double gamma, double beta, double dmax, double cosmax, int one_way,
                                double tflip, cholmod_common *cc, mimic_error *err) {
     int n = C->nw;
-    size_t cap = (size_t)C->nedge * 12 + (size_t)n * 14 + (size_t)C->ntv * 78 +
-                 (size_t)C->nland * (MIMIC_NICP_SUPPORT * 10 + MIMIC_NICP_SUPPORT * (MIMIC_NICP_SUPPORT - 1) / 2 * 16);
-    normal_eq S = { 0 };
-    S.T = cholmod_allocate_triplet(4 * (size_t)n, 4 * (size_t)n, cap, 1, CHOLMOD_REAL, cc);
-    S.rhs = mimic_calloc(12 * (size_t)n, sizeof *S.rhs);
-    if (!S.T || !S.rhs) {
-        if (S.T) cholmod_free_triplet(&S.T, cc);
-        free(S.rhs);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-    }
+    memset(S->A->x, 0, S->base[n] * sizeof(double));
+    memset(S->rhs, 0, 12 * (size_t)n * sizeof *S->rhs);
     /* Stiffness: α² G² on (i,i), (j,j); −α² G² on (i,j). */
     double g2[4] = { 1, 1, 1, gamma * gamma }, a2 = alpha * alpha;
     for (int e = 0; e < C->nedge; e++) {
         int i = C->edges[2 * e], j = C->edges[2 * e + 1];
+        double *X = S->A->x;
+        int k = S->bstart[j], noff = S->bstart[j + 1] - S->bstart[j], noi = S->bstart[i + 1] - S->bstart[i];
+        while (S->brow[k] != i) k++;
         for (int a = 0; a < 4; a++) {
-            size_t k = S.T->nnz;
-            int *Ri = S.T->i, *Ci = S.T->j;
-            double *X = S.T->x;
-            Ri[k] = 4 * i + a; Ci[k] = 4 * i + a; X[k] = a2 * g2[a];
-            Ri[k + 1] = 4 * j + a; Ci[k + 1] = 4 * j + a; X[k + 1] = a2 * g2[a];
-            Ri[k + 2] = 4 * i + a; Ci[k + 2] = 4 * j + a; X[k + 2] = -a2 * g2[a];
-            S.T->nnz += 3;
+            size_t cj = S->base[j] + 4 * (size_t)noff * a + (size_t)a * (a + 1) / 2;
+            X[cj + 4 * (size_t)noff + a] += a2 * g2[a];
+            X[cj + 4 * (size_t)(k - S->bstart[j]) + a] -= a2 * g2[a];
+            X[S->base[i] + 4 * (size_t)noi * a + (size_t)a * (a + 1) / 2 + 4 * (size_t)noi + a] += a2 * g2[a];
         }
     }
     /* A faint pull to the current transforms keeps unconstrained pieces put. */
     const double mu = 1e-6;
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < n; i++) {
+        int noi = S->bstart[i + 1] - S->bstart[i];
         for (int a = 0; a < 4; a++) {
-            size_t k = S.T->nnz++;
-            ((int *)S.T->i)[k] = ((int *)S.T->j)[k] = 4 * i + a;
-            ((double *)S.T->x)[k] = mu;
-            for (int d = 0; d < 3; d++) S.rhs[3 * (size_t)(4 * i + a) + d] += mu * C->X[12 * (size_t)i + 3 * a + d];
+            ((double *)S->A->x)[S->base[i] + 4 * (size_t)noi * a + (size_t)a * (a + 1) / 2 + 4 * (size_t)noi + a] += mu;
+            for (int d = 0; d < 3; d++) S->rhs[3 * (size_t)(4 * i + a) + d] += mu * C->X[12 * (size_t)i + 3 * a + d];
         }
+    }
     /* Source → target. */
     for (int i = 0; i < n; i++) {
         double q[3], bary[3], dist, fn[3];
@@ -383,7 +454,7 @@ static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, doubl
         if (tflip * (fn[0] * ni[0] + fn[1] * ni[1] + fn[2] * ni[2]) < cosmax) continue;
         const double *x = C->xs + 3 * (size_t)i;
         double p[1][4] = { { x[0], x[1], x[2], 1 } }, c1 = 1;
-        add_row(&S, 1, &i, &c1, p, q, 1);
+        add_row(S, 1, &i, &c1, p, q, 1);
     }
     /* Target → source. */
     if (!one_way) {
@@ -404,7 +475,7 @@ static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, doubl
                 const double *x = C->xs + 3 * (size_t)tv[k];
                 p[k][0] = x[0]; p[k][1] = x[1]; p[k][2] = x[2]; p[k][3] = 1;
             }
-            add_row(&S, 3, tv, bary, (const double (*)[4])p, y, w);
+            add_row(S, 3, tv, bary, (const double (*)[4])p, y, w);
         }
     }
     /* Landmarks. */
@@ -414,38 +485,29 @@ static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, doubl
         for (int k = 0; k < s->n; k++) {
             p[k][0] = C->lsrc[j][0]; p[k][1] = C->lsrc[j][1]; p[k][2] = C->lsrc[j][2]; p[k][3] = 1;
         }
-        add_row(&S, s->n, s->vertex, s->weight, (const double (*)[4])p, C->ldst[j], beta * beta);
+        add_row(S, s->n, s->vertex, s->weight, (const double (*)[4])p, C->ldst[j], beta * beta);
     }
-    cholmod_sparse *A = cholmod_triplet_to_sparse(S.T, S.T->nnz, cc);
-    cholmod_free_triplet(&S.T, cc);
-    cholmod_factor *L = A ? cholmod_analyze(A, cc) : NULL;
+    if (!S->L) S->L = cholmod_analyze(S->A, cc);
     mimic_result r = MIMIC_OK;
-    if (!L || !cholmod_factorize(A, L, cc) || cc->status != CHOLMOD_OK) {
-        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: the normal equations are singular (CHOLMOD status %d)",
-                       cc->status);
-    } else {
-        cholmod_dense *B = cholmod_zeros(4 * (size_t)n, 3, CHOLMOD_REAL, cc);
-        if (!B) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        else {
-            double *bx = B->x;
-            for (size_t row = 0; row < 4 * (size_t)n; row++)
-                for (int d = 0; d < 3; d++) bx[row + (size_t)d * B->d] = S.rhs[3 * row + d];
-            cholmod_dense *Xs = cholmod_solve(CHOLMOD_A, L, B, cc);
-            if (!Xs) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: solve failed");
-            else {
-                const double *xx = Xs->x;
-                for (size_t row = 0; row < 4 * (size_t)n; row++)
-                    for (int d = 0; d < 3; d++) C->X[3 * row + d] = xx[row + (size_t)d * Xs->d];
-                if (!mimic_all_finite_d(C->X, 12 * (size_t)n))
-                    r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: non-finite solution");
-                cholmod_free_dense(&Xs, cc);
-            }
-            cholmod_free_dense(&B, cc);
-        }
+    if (!S->L || !cholmod_factorize(S->A, S->L, cc) || cc->status != CHOLMOD_OK)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: the normal equations are singular (CHOLMOD status %d)",
+                          cc->status);
+    cholmod_dense *B = cholmod_zeros(4 * (size_t)n, 3, CHOLMOD_REAL, cc);
+    if (!B) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    double *bx = B->x;
+    for (size_t row = 0; row < 4 * (size_t)n; row++)
+        for (int d = 0; d < 3; d++) bx[row + (size_t)d * B->d] = S->rhs[3 * row + d];
+    cholmod_dense *Xs = cholmod_solve(CHOLMOD_A, S->L, B, cc);
+    if (!Xs) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: solve failed");
+    else {
+        const double *xx = Xs->x;
+        for (size_t row = 0; row < 4 * (size_t)n; row++)
+            for (int d = 0; d < 3; d++) C->X[3 * row + d] = xx[row + (size_t)d * Xs->d];
+        if (!mimic_all_finite_d(C->X, 12 * (size_t)n))
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: non-finite solution");
+        cholmod_free_dense(&Xs, cc);
     }
-    if (L) cholmod_free_factor(&L, cc);
-    if (A) cholmod_free_sparse(&A, cc);
-    free(S.rhs);
+    cholmod_free_dense(&B, cc);
     return r;
 }
 
@@ -478,6 +540,7 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
     mimic_bvh tb = { 0 }, sb = { 0 }, src_bvh = { 0 };
     double *ws = NULL;
     cholmod_common cc;
+    normal_eq S = { 0 };
     int cc_started = 0;
     mimic_result r;
     out->nv = src->nv;
@@ -622,11 +685,18 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
     deform(&C);
     if ((r = mimic_bvh_build(&sb, C.u, C.nw, C.wt, C.ntw, err))) goto done;
     cholmod_start(&cc);
+    /* Simplicial: the supernodal factorisation's threaded BLAS calls on
+     * small supernodes spent more time waiting than working (measured). */
+    cc.supernodal = CHOLMOD_SIMPLICIAL;
     cc_started = 1;
+    if (!normal_eq_init(&S, C.nw, C.edges, C.nedge, C.lsup, C.nland, &cc)) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
     double cosmax = cos(o.max_angle * M_PI / 180);
     for (int st = 0; st < o.nstages; st++)
         for (int it = 0; it < o.steps; it++) {
-            if ((r = solve_step(&C, &tb, &sb, o.alpha[st], o.gamma, o.beta, o.max_dist, cosmax, o.one_way,
+            if ((r = solve_step(&C, &S, &tb, &sb, o.alpha[st], o.gamma, o.beta, o.max_dist, cosmax, o.one_way,
                                 tflip, &cc, err)))
                 goto done;
             deform(&C);
@@ -652,7 +722,10 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         memcpy(out->xf + 12 * (size_t)i, t2, 12 * sizeof *t2);
     }
 done:
-    if (cc_started) cholmod_finish(&cc);
+    if (cc_started) {
+        normal_eq_free(&S, &cc);
+        cholmod_finish(&cc);
+    }
     mimic_bvh_free(&tb);
     mimic_bvh_free(&sb);
     mimic_bvh_free(&src_bvh);
