@@ -2,6 +2,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "geometry/bvh.h"
 #include "geometry/farthest_point.h"
 #include "geometry/winding_number.h"
 #include "util/util.h"
@@ -50,21 +51,16 @@ double mimic_point_triangle_dist2(const double p[3], const double a[3], const do
     return m < e2 ? m : e2;
 }
 
-/* 1 if some triangle is closer to x than sqrt(thr2); bbox (ntri×6: min, max)
- * rejects most triangles with a few comparisons. */
-static int near_surface(const double *v, const int *tri, int ntri, const double *bbox,
-                        const double x[3], double thr, double thr2)
+/* 1 if some triangle is closer to x than sqrt(thr2). The BVH finds the
+ * nearest triangle (its radius a little wider than thr: Embree culls in
+ * single precision); the decision is this file's own distance. */
+static int near_surface(const mimic_bvh *b, const double *v, const int *tri, const double x[3],
+                        double thr, double thr2)
 {
-    for (int t = 0; t < ntri; t++) {
-        const double *bb = bbox + 6 * t;
-        if (x[0] < bb[0] - thr || x[1] < bb[1] - thr || x[2] < bb[2] - thr ||
-            x[0] > bb[3] + thr || x[1] > bb[4] + thr || x[2] > bb[5] + thr)
-            continue;
-        if (mimic_point_triangle_dist2(x, v + 3 * tri[3 * t], v + 3 * tri[3 * t + 1],
-                                       v + 3 * tri[3 * t + 2]) < thr2)
-            return 1;
-    }
-    return 0;
+    int t;
+    if (!mimic_bvh_closest(b, x, thr * (1 + 1e-5), NULL, &t, NULL, NULL)) return 0;
+    return mimic_point_triangle_dist2(x, v + 3 * tri[3 * t], v + 3 * tri[3 * t + 1], v + 3 * tri[3 * t + 2]) <
+           thr2;
 }
 
 /* Collocation points per singularity point. Measured (singularities.h,
@@ -119,24 +115,24 @@ mimic_result mimic_harmonic_basis_build(mimic_harmonic_basis *b, const double *v
     b->offset = o.offset;
 
     mimic_result rc = MIMIC_ERR_INTERNAL;
+    mimic_bvh bvh = {0};
     int nbase = nv + ntri;
     int ncand_max = 6 * o.na;
     double *vn = mimic_calloc((size_t)nv * 3, sizeof *vn);
     double *vnorm = mimic_calloc((size_t)nv * 3, sizeof *vnorm);
     double *base = mimic_calloc((size_t)nbase * 3, sizeof *base);
     double *bnorm = mimic_calloc((size_t)nbase * 3, sizeof *bnorm);
-    double *bbox = mimic_calloc((size_t)ntri * 6, sizeof *bbox);
     int *pick = mimic_calloc((size_t)(ncand_max > nbase ? ncand_max : nbase), sizeof *pick);
     double *cand = mimic_calloc((size_t)ncand_max * 2 * 3, sizeof *cand);
     double *wn = mimic_calloc((size_t)ncand_max * 2, sizeof *wn);
-    if (!vn || !vnorm || !base || !bnorm || !bbox || !pick || !cand || !wn) {
+    if (!vn || !vnorm || !base || !bnorm || !pick || !cand || !wn) {
         mimic_fail(err, rc, "out of memory (harmonic basis of %d vertices)", nv);
         goto done;
     }
     for (int i = 0; i < nv; i++)
         mimic_harmonic_normalize(b, v + 3 * i, vn + 3 * i);
 
-    /* Area-weighted vertex normals, face normals at centroids, triangle boxes. */
+    /* Area-weighted vertex normals, face normals at centroids. */
     for (int t = 0; t < ntri; t++) {
         const int *f = tri + 3 * t;
         const double *a = vn + 3 * f[0], *p1 = vn + 3 * f[1], *p2 = vn + 3 * f[2];
@@ -144,20 +140,19 @@ mimic_result mimic_harmonic_basis_build(mimic_harmonic_basis *b, const double *v
         double e2[3] = {p2[0] - a[0], p2[1] - a[1], p2[2] - a[2]};
         double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
                        e1[0] * e2[1] - e1[1] * e2[0]};
-        double *bc = base + 3 * (nv + t), *bn = bnorm + 3 * (nv + t), *bb = bbox + 6 * t;
+        double *bc = base + 3 * (nv + t), *bn = bnorm + 3 * (nv + t);
         for (int k = 0; k < 3; k++) {
             for (int j = 0; j < 3; j++) vnorm[3 * f[j] + k] += n[k];
             bc[k] = (a[k] + p1[k] + p2[k]) / 3.0;
             bn[k] = n[k];
-            bb[k] = fmin(a[k], fmin(p1[k], p2[k]));
-            bb[3 + k] = fmax(a[k], fmax(p1[k], p2[k]));
         }
     }
     memcpy(base, vn, (size_t)nv * 3 * sizeof *base);
     memcpy(bnorm, vnorm, (size_t)nv * 3 * sizeof *bnorm);
 
     int nsel;
-    if (mimic_farthest_point_sample(base, nbase, ncand_max, pick, &nsel, err) != MIMIC_OK)
+    if (mimic_farthest_point_sample(base, nbase, ncand_max, pick, &nsel, err) != MIMIC_OK ||
+        mimic_bvh_build(&bvh, vn, nv, tri, ntri, err) != MIMIC_OK)
         goto done;
     double d = o.offset, thr = 0.8 * d;
     int ncand = 0;
@@ -168,7 +163,7 @@ mimic_result mimic_harmonic_basis_build(mimic_harmonic_basis *b, const double *v
         for (int side = -1; side <= 1; side += 2) {
             double *x = cand + 3 * ncand;
             for (int k = 0; k < 3; k++) x[k] = p[k] + side * d * n[k] / l;
-            if (!near_surface(vn, tri, ntri, bbox, x, thr, thr * thr)) ncand++;
+            if (!near_surface(&bvh, vn, tri, x, thr, thr * thr)) ncand++;
         }
     }
     if (mimic_winding_numbers(vn, tri, ntri, cand, ncand, o.threads, wn, err) != MIMIC_OK)
@@ -205,11 +200,11 @@ mimic_result mimic_harmonic_basis_build(mimic_harmonic_basis *b, const double *v
     for (int i = 0; i < b->nc; i++) memcpy(b->c + 3 * i, vn + 3 * b->coll[i], 3 * sizeof *b->c);
     rc = MIMIC_OK;
 done:
+    mimic_bvh_free(&bvh);
     free(vn);
     free(vnorm);
     free(base);
     free(bnorm);
-    free(bbox);
     free(pick);
     free(cand);
     free(wn);
