@@ -13,7 +13,7 @@ CFLAGS_BASE := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Wall -Wextr
   -I/usr/include/suitesparse
 OPT ?= -O2 -g
 CFLAGS += $(CFLAGS_BASE) $(OPT)
-LDLIBS := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lembree3 -lcholmod -lm -pthread
+LDLIBS := $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lembree3 -lcholmod -lmeshoptimizer -lm -pthread
 
 LIB_SRC := $(sort $(shell find src -name '*.c' -not -path 'src/cli/*'))
 CLI_SRC := $(sort $(wildcard src/cli/*.c))

@@ -4,7 +4,7 @@
 # both call it. Needs root (or sudo) only when something is missing.
 set -eu
 profile=${1:-build}
-build="gcc make pkg-config libassimp-dev liblapacke-dev libopenblas-dev libcjson-dev libpng-dev libembree-dev libsuitesparse-dev nettle-dev"
+build="gcc make pkg-config libassimp-dev liblapacke-dev libopenblas-dev libcjson-dev libpng-dev libembree-dev libsuitesparse-dev nettle-dev libmeshoptimizer-dev"
 data="assimp-testmodels dpkg-dev"
 interop="blender python3-numpy"
 browser="chromium nodejs npm"

@@ -16,6 +16,10 @@
  * see add_context in src/synthesis/retarget.c for the measurements:
  * MIMIC_DEFAULT_GRAPH_MAX_EDGE. */
 #define GRAPH_DEFAULT_VOLUME_SAMPLES 256
+/* The registration runs on meshes simplified to this many welded vertices
+ * when larger (src/context/nicp.c): its cost grows faster than the vertex
+ * count, and the graph reads it at a few thousand points. */
+#define GRAPH_NICP_COARSE 2000
 
 void mimic_context_graph_free(mimic_context_graph *g)
 {
@@ -322,6 +326,23 @@ done:
     return r;
 }
 
+mimic_result mimic_context_register(const mimic_context_input *in, mimic_nicp *reg, mimic_error *err)
+{
+    memset(reg, 0, sizeof *reg);
+    mimic_skeleton ss = {0}, ts = {0};
+    mimic_mesh sm = *in->src_mesh, tm = *in->tgt_mesh;    /* shallow: calibration positions */
+    sm.v = (double *)in->src_calib;
+    tm.v = (double *)in->tgt_calib;
+    mimic_nicp_options no = {.coarse = GRAPH_NICP_COARSE};
+    mimic_result r;
+    if (!(r = posed_skeleton(in->src_skel, in->src_joints, &ss, err)) &&
+        !(r = posed_skeleton(in->tgt_skel, in->tgt_joints, &ts, err)))
+        r = mimic_nicp_register(&sm, in->src_up, &ss, &tm, in->tgt_up, &ts, &no, reg, err);
+    free(ss.joints);
+    free(ts.joints);
+    return r;
+}
+
 mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_context_input *in,
                                        const mimic_context_options *opt, mimic_error *err)
 {
@@ -366,8 +387,7 @@ mimic_result mimic_context_graph_build(mimic_context_graph *g, const mimic_conte
     memcpy(g->tgt_part, tp.vertex_part, (size_t)tm.nv * sizeof(int));
     const mimic_nicp *R = in->reg;
     if (!R) {
-        if ((r = mimic_nicp_register(&sm, in->src_up, &ss, &tm, in->tgt_up, &ts, NULL, &reg, err)))
-            goto done;
+        if ((r = mimic_context_register(in, &reg, err))) goto done;
         R = &reg;
     }
     if ((r = spatial_graph(g, in, opt, &sp, R, err))) goto done;

@@ -117,6 +117,13 @@ typedef struct mimic_context_graph {
     double build_s;         /* seconds spent in mimic_context_graph_build */
 } mimic_context_graph;
 
+/* The registration mimic_context_graph_build makes when in->reg is NULL
+ * (src_calib onto tgt_calib with the calibration joints, on meshes simplified
+ * to a few thousand welded vertices when larger), for a caller that runs it
+ * beside other work: it reads only in's meshes, calibration positions,
+ * skeletons, joints and up axes. Free *reg with mimic_nicp_free. */
+mimic_result mimic_context_register(const mimic_context_input *in, mimic_nicp *reg, mimic_error *err);
+
 /* Builds both graphs and their rows (see above). opt may be NULL. Free with
  * mimic_context_graph_free. Fails on meshes without triangles, a skeleton
  * that cannot be segmented, or a failed registration. */

@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "context/simplify.h"
 #include "geometry/normals.h"
 #include "util/util.h"
 
@@ -283,7 +284,6 @@ static mimic_result auto_align(const mimic_mesh *src, mimic_up sup, const mimic_
  * i < j (ascending, brow[bstart[j]..bstart[j+1])), then its diagonal
  * block's upper triangle. */
 typedef struct normal_eq {
-    int n;              /* welded vertices: 4n unknowns */
     int *bstart, *brow; /* off-diagonal block rows per block column */
     size_t *base;       /* first entry of block column j */
     cholmod_sparse *A;  /* stype 1 (upper), sorted */
@@ -302,7 +302,6 @@ static int normal_eq_init(normal_eq *S, int n, const int *edges, int nedge,
     size_t np = (size_t)nedge;
     for (int j = 0; j < nland; j++) np += (size_t)lsup[j].n * (lsup[j].n - 1) / 2;
     int *pr = mimic_calloc(2 * np + 2, sizeof *pr);
-    S->n = n;
     S->bstart = mimic_calloc((size_t)n + 1, sizeof *S->bstart);
     S->base = mimic_calloc((size_t)n + 1, sizeof *S->base);
     S->rhs = mimic_calloc(12 * (size_t)n, sizeof *S->rhs);
@@ -516,15 +515,14 @@ static void ctx_free(ctx *C) {
     free(C->yv); free(C->yn); free(C->tv); free(C->lsup); free(C->lsrc); free(C->ldst);
 }
 
-mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
-                                 const mimic_skeleton *src_skel, const mimic_mesh *dst,
-                                 mimic_up dst_up, const mimic_skeleton *dst_skel,
-                                 const mimic_nicp_options *opt, mimic_nicp *out,
-                                 mimic_error *err) {
+/* The registration of src itself; the target → source term uses the
+ * target's welded vertices tsub (ntsub), or all of them when tsub is NULL. */
+static mimic_result register_mesh(const mimic_mesh *src, mimic_up src_up,
+                                  const mimic_skeleton *src_skel, const mimic_mesh *dst,
+                                  mimic_up dst_up, const mimic_skeleton *dst_skel,
+                                  mimic_nicp_options o, const int *tsub, int ntsub, mimic_nicp *out,
+                                  mimic_error *err) {
     memset(out, 0, sizeof *out);
-    if (!src || !dst || src->ntri <= 0 || dst->ntri <= 0 || src->nwelded <= 0 || dst->nwelded <= 0)
-        return mimic_fail(err, MIMIC_ERR_INPUT, "nicp: both meshes need triangles");
-    mimic_nicp_options o = opt ? *opt : (mimic_nicp_options){ 0 };
     if (o.nstages <= 0 || o.nstages > MIMIC_NICP_MAX_STAGES) {
         o.nstages = (int)(sizeof default_alpha / sizeof *default_alpha);
         memcpy(o.alpha, default_alpha, sizeof default_alpha);
@@ -655,6 +653,13 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         for (int k = 0; k < 3; k++) dwt[3 * t + k] = dst->weld[dst->tri[3 * t + k]];
     vertex_normals(C.yv, C.ntv, dwt, dst->ntri, C.yn);
     free(dwt);
+    if (tsub) {
+        for (int k = 0; k < ntsub; k++) {
+            memmove(C.yv + 3 * (size_t)k, C.yv + 3 * (size_t)tsub[k], 3 * sizeof *C.yv);
+            memmove(C.yn + 3 * (size_t)k, C.yn + 3 * (size_t)tsub[k], 3 * sizeof *C.yn);
+        }
+        C.ntv = ntsub;
+    }
     /* Opposite global orientations (one mesh inside out): compare normals flipped. */
     double tflip = signed_volume(src->v, src->tri, src->ntri) * signed_volume(dst->v, dst->tri, dst->ntri) *
                    (out->init[0] * (out->init[5] * out->init[10] - out->init[6] * out->init[9]) -
@@ -733,6 +738,100 @@ done:
     free(ws);
     if (r) mimic_nicp_free(out);
     return r;
+}
+
+/* Coarse to fine: src and dst simplified to about o.coarse welded vertices
+ * (simplify.h); the coarse source registered (onto the whole target
+ * surface, the target → source term from the coarse target's vertices);
+ * each welded source vertex then takes the affine map interpolated
+ * (barycentrics of its closest point on the coarse source) from the coarse
+ * vertices' maps. The coarse vertices are source vertices, so they keep
+ * their own maps. */
+static mimic_result register_coarse(const mimic_mesh *src, mimic_up src_up,
+                                    const mimic_skeleton *src_skel, const mimic_mesh *dst,
+                                    mimic_up dst_up, const mimic_skeleton *dst_skel,
+                                    const mimic_nicp_options *o, mimic_nicp *out, mimic_error *err) {
+    memset(out, 0, sizeof *out);
+    int *svid = NULL, *stri = NULL, *tvid = NULL, *ttri = NULL, nsv, nst, ntv, ntt;
+    double *ws = NULL;
+    mimic_nicp cr = { 0 };
+    mimic_bvh cb = { 0 };
+    mimic_mesh cs = { 0 };
+    int *ident = NULL;
+    mimic_result r;
+    if ((r = mimic_simplify_welded(src, o->coarse, &svid, &nsv, &stri, &nst, err)) ||
+        (r = mimic_simplify_welded(dst, o->coarse, &tvid, &ntv, &ttri, &ntt, err)))
+        goto done;
+    ws = welded_positions(src);
+    cs.v = mimic_calloc(3 * (size_t)nsv + 1, sizeof *cs.v);
+    ident = mimic_calloc((size_t)nsv + 1, sizeof *ident);
+    if (!ws || !cs.v || !ident) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+    for (int k = 0; k < nsv; k++) {
+        memcpy(cs.v + 3 * (size_t)k, ws + 3 * (size_t)svid[k], 3 * sizeof *cs.v);
+        ident[k] = k;
+    }
+    cs.nv = cs.nwelded = nsv;
+    cs.weld = ident;
+    cs.tri = stri;
+    cs.ntri = nst;
+    mimic_nicp_options oc = *o;
+    oc.coarse = 0;
+    if ((r = register_mesh(&cs, src_up, src_skel, dst, dst_up, dst_skel, oc, tvid, ntv, &cr, err)) ||
+        (r = mimic_bvh_build(&cb, cs.v, nsv, stri, nst, err)))
+        goto done;
+    out->nv = src->nv;
+    out->nwelded = src->nwelded;
+    out->ntri = src->ntri;
+    out->pos = mimic_calloc(3 * (size_t)src->nv, sizeof *out->pos);
+    out->xf = mimic_calloc(12 * (size_t)src->nwelded, sizeof *out->xf);
+    out->weld = mimic_calloc((size_t)src->nv, sizeof *out->weld);
+    out->tri = mimic_calloc(3 * (size_t)src->ntri, sizeof *out->tri);
+    if (!out->pos || !out->xf || !out->weld || !out->tri) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    memcpy(out->weld, src->weld, (size_t)src->nv * sizeof *out->weld);
+    memcpy(out->tri, src->tri, 3 * (size_t)src->ntri * sizeof *out->tri);
+    memcpy(out->init, cr.init, sizeof out->init);
+    out->used_landmarks = cr.used_landmarks;
+    out->height = cr.height;
+    for (int w = 0; w < src->nwelded; w++) {
+        int t = 0;
+        double bary[3] = { 1, 0, 0 }, *A = out->xf + 12 * (size_t)w;
+        mimic_bvh_closest(&cb, ws + 3 * (size_t)w, 0, NULL, &t, bary, NULL);
+        for (int k = 0; k < 3; k++)
+            for (int e = 0; e < 12; e++) A[e] += bary[k] * cr.xf[12 * (size_t)stri[3 * t + k] + e];
+    }
+    double se = 0;
+    for (int i = 0; i < src->nv; i++) {
+        const double *A = out->xf + 12 * (size_t)src->weld[i], *p = src->v + 3 * (size_t)i;
+        double *q = out->pos + 3 * (size_t)i, d;
+        for (int e = 0; e < 3; e++) q[e] = A[4 * e] * p[0] + A[4 * e + 1] * p[1] + A[4 * e + 2] * p[2] + A[4 * e + 3];
+        if (mimic_bvh_closest(&cr.target, q, 0, NULL, NULL, NULL, &d)) se += d * d;
+    }
+    out->rms = sqrt(se / src->nv);
+    out->target = cr.target;   /* the whole target surface: moved */
+    memset(&cr.target, 0, sizeof cr.target);
+done:
+    mimic_nicp_free(&cr);
+    mimic_bvh_free(&cb);
+    free(svid); free(stri); free(tvid); free(ttri); free(ws); free(cs.v); free(ident);
+    if (r) mimic_nicp_free(out);
+    return r;
+}
+
+mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
+                                 const mimic_skeleton *src_skel, const mimic_mesh *dst,
+                                 mimic_up dst_up, const mimic_skeleton *dst_skel,
+                                 const mimic_nicp_options *opt, mimic_nicp *out,
+                                 mimic_error *err) {
+    memset(out, 0, sizeof *out);
+    if (!src || !dst || src->ntri <= 0 || dst->ntri <= 0 || src->nwelded <= 0 || dst->nwelded <= 0)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "nicp: both meshes need triangles");
+    mimic_nicp_options o = opt ? *opt : (mimic_nicp_options){ 0 };
+    if (o.coarse > 0 && (src->nwelded > o.coarse || dst->nwelded > o.coarse))
+        return register_coarse(src, src_up, src_skel, dst, dst_up, dst_skel, &o, out, err);
+    return register_mesh(src, src_up, src_skel, dst, dst_up, dst_skel, o, NULL, 0, out, err);
 }
 
 int mimic_nicp_map_point(const mimic_nicp *r, int tri, const double bary[3], int *out_tri,

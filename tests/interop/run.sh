@@ -23,7 +23,7 @@ if [ ! -f build/libmimic.a ]; then
 fi
 # The link line of the Makefile (LDLIBS), for a program outside src/.
 if ! cc -std=c11 -O2 -Wall -Wextra -Werror -Wno-missing-field-initializers -Iinclude tests/interop/gen_fixtures.c build/libmimic.a \
-        $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lm -pthread \
+        $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lmeshoptimizer -lm -pthread \
         -o "$tmp/gen_fixtures"; then
   echo "FAIL cannot build tests/interop/gen_fixtures"; fail=1; finish
 fi
@@ -55,7 +55,7 @@ fi
 # Rigged GLBs of mimic_auto_skin (skin_check.py): mrfixit re-skinned, and the
 # MakeHuman body on its joints file (y-up, 57,592 vertices).
 if ! cc -std=c11 -O2 -Wall -Wextra -Werror -Wno-missing-field-initializers -Iinclude tests/interop/gen_skin_fixture.c build/libmimic.a \
-        $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lm -pthread \
+        $(pkg-config --libs assimp libcjson libpng lapacke openblas) -lembree3 -lcholmod -lmeshoptimizer -lm -pthread \
         -o "$tmp/gen_skin_fixture"; then
   echo "FAIL cannot build tests/interop/gen_skin_fixture"; fail=$((fail + 1)); finish
 fi
