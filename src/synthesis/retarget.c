@@ -1,6 +1,7 @@
 /* The whole per-pair pipeline: calibration poses, joint matching, source
  * analysis and target synthesis (METHOD.md §1–4), one frame at a time. */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -254,7 +255,7 @@ static mimic_result analysis_only(mimic_retarget **out, const mimic_character *s
  * volume term rotates by their Jacobians). */
 static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options *o,
                                 const double *js, const double *jt, const double *points,
-                                int np, mimic_error *err)
+                                int np, const mimic_nicp *reg, mimic_error *err)
 {
     const mimic_character *src = rt->src, *tgt = rt->tgt;
     unsigned char *ds = mimic_calloc((size_t)src->skel.njoints, 1);
@@ -269,7 +270,7 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
             .tgt_calib = rt->calib[1], .src_skel = &src->skel, .tgt_skel = &tgt->skel,
             .src_joints = js, .tgt_joints = jt, .src_deforming = ds, .tgt_deforming = dt,
             .src_up = src->up, .tgt_up = tgt->up, .src_basis = &rt->basis[0],
-            .tgt_basis = &rt->basis[1], .points = points, .np = np};
+            .tgt_basis = &rt->basis[1], .points = points, .np = np, .reg = reg};
         mimic_context_options co = {.max_edge = o->graph_max_edge};
         r = mimic_context_graph_build(&rt->cg, &ci, &co, err);
     }
@@ -439,6 +440,23 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
     return MIMIC_OK;
 }
 
+/* The Context Graph's registration, run in a thread of its own while the
+ * bases, analysis and synthesis are prepared: it needs only the calibration
+ * poses, and it is the largest single-threaded step. */
+typedef struct reg_job {
+    mimic_context_input in;
+    mimic_nicp reg;
+    mimic_error err;
+    mimic_result r;
+} reg_job;
+
+static void *reg_run(void *arg)
+{
+    reg_job *j = arg;
+    j->r = mimic_context_register(&j->in, &j->reg, &j->err);
+    return NULL;
+}
+
 mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *o,
                                    mimic_error *err)
@@ -473,6 +491,9 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     int *used = mimic_calloc((size_t)ms, sizeof(int));      /* source joint -> matched index */
     double *ps = NULL, *pt = NULL, *wn = NULL, *points_s = NULL, *points_t = NULL;
     int *parent = NULL, *bones = NULL, *bones_t = NULL;
+    reg_job job = {0};
+    pthread_t job_thread;
+    int job_started = 0;
     rt->calib[0] = mimic_calloc(3 * (size_t)src->mesh.nv, sizeof(double));
     rt->calib[1] = mimic_calloc(3 * (size_t)tgt->mesh.nv, sizeof(double));
     if (!js || !jt || !match || !used || !rt->calib[0] || !rt->calib[1]) {
@@ -483,6 +504,13 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     if ((r = calibrate(src, o->calibration, nthreads, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
         (r = calibrate(tgt, o->calibration, nthreads, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
         goto done;
+    if (!o->no_context) {
+        job.in = (mimic_context_input){
+            .src_mesh = &src->mesh, .tgt_mesh = &tgt->mesh, .src_calib = rt->calib[0],
+            .tgt_calib = rt->calib[1], .src_skel = &src->skel, .tgt_skel = &tgt->skel,
+            .src_joints = js, .tgt_joints = jt, .src_up = src->up, .tgt_up = tgt->up};
+        job_started = pthread_create(&job_thread, NULL, reg_run, &job) == 0;
+    }
 
     /* Joints by name; a joint is used only when it lies inside both bodies
      * (winding number ≥ 1/2): IK goals and weapon sockets outside the mesh
@@ -604,7 +632,18 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
                                 .root = 0, .up = mimic_up_axis(tgt->up),
                                 .up_sign = mimic_up_sign(tgt->up)};
     if ((r = mimic_synthesis_prepare(&rt->syn, &st, &rt->an, &w, err))) goto done;
-    if (!o->no_context && (r = add_context(rt, o, js, jt, points_t, np_bone, err))) goto done;
+    if (job_started) {
+        pthread_join(job_thread, NULL);
+        job_started = 0;
+        if (job.r) {
+            *err = job.err;
+            r = job.r;
+            goto done;
+        }
+    }
+    if (!o->no_context &&
+        (r = add_context(rt, o, js, jt, points_t, np_bone, job.reg.pos ? &job.reg : NULL, err)))
+        goto done;
     if ((r = mimic_synthesis_factor(&rt->syn, err))) goto done;
     rt->W = mimic_calloc((size_t)rt->basis[0].nb * 3, sizeof(double));
     rt->G = mimic_calloc((size_t)np * 9, sizeof(double));
@@ -622,6 +661,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     rt->info.target_height = rt->basis[1].height;
     rt->info.calib_s = now_s() - t0;
 done:
+    if (job_started) pthread_join(job_thread, NULL);   /* it reads js, jt */
     free(js);
     free(jt);
     free(match);
@@ -634,6 +674,7 @@ done:
     free(points_t);
     free(bones);
     free(bones_t);
+    mimic_nicp_free(&job.reg);
     if (r) {
         mimic_retarget_destroy(rt);
         return r;
