@@ -7,10 +7,12 @@
  * Configurations: the skinned method (the default), the harmonic method
  * alone (--no-context) and with the Context Graph, frames streamed one at a
  * time and in batches of 16.
- * Section 2 (scale, the default method): BCN_Epileptic as loaded (15,378 raw
+ * Section 2 (scale, the default method unless named): BCN_Epileptic as loaded (15,378 raw
  * vertices, its own rig) onto the body welded (human15k: 14,444 vertices),
  * as loaded (human57k: 57,592 raw vertices, 14,444 welded) and welded and
- * refined to 230,000 vertices (human230k).
+ * refined to 230,000 vertices (human230k); and the harmonic method with
+ * the Context Graph (registration and segmentation included in calib_s) onto
+ * the body as loaded (context_human57k).
  *
  * Each configuration runs in a child process of its own, so peak_mb (its
  * peak resident memory: inputs, calibration and frames) is its own.
@@ -261,6 +263,8 @@ int main(int argc, char **argv)
         {"skinned_human57k_batch16", MIMIC_METHOD_SKINNED, 0, 1, 0, -1, 1},
         {"skinned_human230k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 230000, 1},
         {"skinned_human230k_batch16", MIMIC_METHOD_SKINNED, 0, 1, 0, 230000, 1},
+        {"context_human57k_stream", MIMIC_METHOD_HARMONIC, 0, 0, 0, -1, 1},
+        {"context_human57k_batch16", MIMIC_METHOD_HARMONIC, 0, 1, 0, -1, 1},
     };
     /* The skinned method (the default) reads and skins each frame: it has
      * no analysis step, its whole frame is in synthesis_ms. */

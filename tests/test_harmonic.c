@@ -207,6 +207,63 @@ TEST(farthest_point_sampling_is_uniform_and_skips_duplicates)
     CHECK(corners == 4);
 }
 
+/* The plain O(n·k) scan the grid of cells must reproduce, tie for tie. */
+static int plain_fps(const double *p, int n, int k, int *out)
+{
+    double *d = calloc((size_t)n, sizeof *d), c[3] = {0, 0, 0};
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < 3; j++) c[j] += p[3 * i + j] / n;
+    int best = 0, m = 0;
+    for (int i = 0; i < n; i++) {
+        d[i] = 0;
+        for (int j = 0; j < 3; j++) d[i] += (p[3 * i + j] - c[j]) * (p[3 * i + j] - c[j]);
+        if (d[i] > d[best]) best = i;
+    }
+    while (m < k) {
+        out[m++] = best;
+        int next = -1;
+        double far = 0;
+        for (int i = 0; i < n; i++) {
+            double e = 0;
+            for (int j = 0; j < 3; j++) e += (p[3 * i + j] - p[3 * best + j]) * (p[3 * i + j] - p[3 * best + j]);
+            if (m == 1 || e < d[i]) d[i] = e;
+            if (d[i] > far) far = d[i], next = i;
+        }
+        if (next < 0) break;
+        best = next;
+    }
+    free(d);
+    return m;
+}
+
+TEST(farthest_point_sampling_matches_the_plain_scan)
+{
+    /* A real surface (BCN_Epileptic's raw vertices: seams repeat positions)
+     * and a coarse lattice of repeated points (ties everywhere). */
+    mimic_character c;
+    CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &c, &e_));
+    int n = 3000, k = 1500;
+    double *lat = calloc(3 * (size_t)n, sizeof *lat);
+    for (int i = 0; i < n; i++) {
+        lat[3 * i] = (i * 7) % 11 * 0.25;
+        lat[3 * i + 1] = (i * 3) % 13 * 0.5;
+        lat[3 * i + 2] = i % 5;
+    }
+    const double *pts[2] = {c.mesh.v, lat};
+    int np[2] = {c.mesh.nv, n};
+    for (int s = 0; s < 2; s++) {
+        int *a = calloc((size_t)k, sizeof *a), *b = calloc((size_t)k, sizeof *b), nb = 0;
+        int na = plain_fps(pts[s], np[s], k, a);
+        CHECK_OK(mimic_farthest_point_sample(pts[s], np[s], k, b, &nb, &e_));
+        CHECK(na == nb && na > 0);
+        CHECK(na == nb && !memcmp(a, b, (size_t)na * sizeof *a));
+        free(a);
+        free(b);
+    }
+    free(lat);
+    mimic_character_free(&c);
+}
+
 TEST(singularities_outside_at_offset)
 {
     const double c0[3] = {0.3, -1.0, 2.0};
@@ -404,6 +461,7 @@ int main(void)
     RUN(winding_number_inside_outside_surface_soup);
     RUN(winding_number_tree_matches_exact);
     RUN(farthest_point_sampling_is_uniform_and_skips_duplicates);
+    RUN(farthest_point_sampling_matches_the_plain_scan);
     RUN(singularities_outside_at_offset);
     RUN(affine_motions_are_exact);
     RUN(harmonic_field_reproduced_inside);

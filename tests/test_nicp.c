@@ -16,6 +16,12 @@ static double dist3(const double *a, const double *b) {
  * after any number of steps). */
 static int asan(void) { return getenv("MIMIC_ASAN") != NULL; }
 
+/* Coarse to fine, snoutx10k through 800 vertices (fractions of the height;
+ * measured 7.2e-5, 1.4e-4, 1.2e-4). */
+#define COARSE_MEAN 1.4e-4
+#define COARSE_RMS 2.5e-4
+#define COARSE_JOINTS 2.2e-4
+
 /* Applies the similarity M (4×4) to a mesh's positions and joints. */
 static void move_character(mimic_character *c, const double M[16]) {
     for (int i = 0; i < c->mesh.nv; i++) {
@@ -33,14 +39,14 @@ static void move_character(mimic_character *c, const double M[16]) {
 /* A character onto a copy of itself turned 90° about its up axis (z),
  * scaled 2 and moved: with and without joints, every vertex lands on its
  * own image and the joints transfer to their images. */
-static void self_case(int with_joints) {
+static void self_case(int with_joints, int coarse) {
     mimic_character a = { 0 }, b = { 0 };
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &a, &e_));
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &b, &e_));
     if (a.mesh.nv == 0) return;
     double M[16] = { 0, -2, 0, 3, 2, 0, 0, -1, 0, 0, 2, 0.5, 0, 0, 0, 1 };
     move_character(&b, M);
-    mimic_nicp_options o = { 0 };
+    mimic_nicp_options o = { .coarse = coarse };
     if (asan()) { o.nstages = 2; o.alpha[0] = 50; o.alpha[1] = 5; o.steps = 1; }
     mimic_nicp r = { 0 };
     CHECK_OK(mimic_nicp_register(&a.mesh, a.up, with_joints ? &a.skel : NULL, &b.mesh, b.up,
@@ -57,14 +63,16 @@ static void self_case(int with_joints) {
     /* The initial alignment is exact here (heights, floors, area centroids
      * and the 90° facing step all commute with the similarity), and the
      * exact answer is a fixed point of every step (zero residuals, zero
-     * stiffness energy): only rounding remains. */
-    CHECK(mean < 1e-6 * h);
-    CHECK(r.rms < 1e-6 * h);
+     * stiffness energy): only rounding remains. Coarse to fine it is not
+     * (the coarse source surface is not the target's): COARSE_*. */
+    double bar = coarse ? COARSE_MEAN : 1e-6, rms_bar = coarse ? COARSE_RMS : 1e-6, jbar = coarse ? COARSE_JOINTS : 1e-6;
+    CHECK(mean < bar * h);
+    CHECK(r.rms < rms_bar * h);
     mimic_skeleton out = { 0 };
     CHECK_OK(mimic_nicp_transfer_joints(&r, &a.mesh, &a.skel, &out, &e_));
     double jmean = 0;
     for (int j = 0; j < out.njoints; j++) jmean += dist3(out.joints[j].pos, b.skel.joints[j].pos) / out.njoints;
-    CHECK(jmean < 1e-6 * h);
+    CHECK(jmean < jbar * h);
     /* A source surface point maps onto the image of itself. */
     int tri;
     double bary[3], p[3], third[3] = { 1.0 / 3, 1.0 / 3, 1.0 / 3 };
@@ -77,8 +85,8 @@ static void self_case(int with_joints) {
     CHECK(bary[0] >= 0 && bary[1] >= 0 && bary[2] >= 0 && fabs(bary[0] + bary[1] + bary[2] - 1) < 1e-9);
     CHECK(mimic_nicp_map_point(&r, -1, third, &tri, bary, p) == 1);
     if (getenv("VERBOSE"))
-        fprintf(stderr, "self (%s joints): vertex mean %.2e, max %.2e, joints %.2e (fractions of height)\n",
-                with_joints ? "with" : "without", mean / h, worst / h, jmean / h);
+        fprintf(stderr, "self (%s joints, coarse %d): vertex mean %.2e, max %.2e, joints %.2e, rms %.2e (fractions of height)\n",
+                with_joints ? "with" : "without", coarse, mean / h, worst / h, jmean / h, r.rms / h);
     mimic_skeleton_free(&out);
 done:
     mimic_nicp_free(&r);
@@ -86,8 +94,10 @@ done:
     mimic_character_free(&b);
 }
 
-TEST(test_self_auto) { self_case(0); }
-TEST(test_self_joints) { self_case(1); }
+TEST(test_self_auto) { self_case(0, 0); }
+TEST(test_self_joints) { self_case(1, 0); }
+/* snoutx10k's 1,812 welded vertices registered through 800. */
+TEST(test_self_coarse) { self_case(1, 800); }
 
 /* Sets joint `name`'s rest_local translation to `s` times itself. */
 static void scale_bone(mimic_skeleton *s, const char *name, double k) {
@@ -151,7 +161,7 @@ static void reproportion(mimic_character *c, double *truth) {
 /* mrfixit (source, bind joints = snoutx10k's) onto the re-proportioned
  * snoutx10k. Copying the joints would leave the leg and arm joints off by
  * up to the changes themselves; the registration has to find them. */
-static void truth_case(int landmarks) {
+static void truth_case(int landmarks, int coarse) {
     mimic_character s = { 0 }, t = { 0 };
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
     CHECK_OK(mimic_load(cube2_model("snoutx10k/snoutx10k.iqm"), NULL, &t, &e_));
@@ -178,8 +188,9 @@ static void truth_case(int landmarks) {
         if (def[j]) { copy_err += dist3(s.skel.joints[j].pos, truth + 3 * j); ndef++; }
     copy_err /= ndef * h;
     mimic_nicp r = { 0 };
+    mimic_nicp_options o = { .coarse = coarse };
     CHECK_OK(mimic_nicp_register(&s.mesh, s.up, landmarks ? &s.skel : NULL, &t.mesh, t.up,
-                                 landmarks ? &tj : NULL, NULL, &r, &e_));
+                                 landmarks ? &tj : NULL, &o, &r, &e_));
     mimic_skeleton out = { 0 };
     if (r.pos) CHECK_OK(mimic_nicp_transfer_joints(&r, &s.mesh, &s.skel, &out, &e_));
     if (out.njoints == n) {
@@ -193,18 +204,20 @@ static void truth_case(int landmarks) {
             if (d > worst) { worst = d; wj = j; }
         }
         if (getenv("VERBOSE"))
-            fprintf(stderr, "mrfixit -> snoutx10k re-proportioned (%s landmarks, %d used): "
+            fprintf(stderr, "mrfixit -> snoutx10k re-proportioned (%s landmarks, %d used, coarse %d): "
                     "deforming joints mean %.4f max %.4f (%s), all joints %.4f, copy %.4f, "
                     "surface rms %.4f (fractions of height)\n",
-                    landmarks ? "with" : "without", r.used_landmarks, mean, worst,
+                    landmarks ? "with" : "without", r.used_landmarks, coarse, mean, worst,
                     s.skel.joints[wj].name, all, copy_err, r.rms / h);
         /* Onto the unmodified snoutx10k the transfer is off by 0.0128: the
          * surfaces differ around the same joints, a floor for this pair. */
         /* measured: mean 0.0147 without landmarks, 0.0007 with; rms 0.0053,
-         * 0.0064 (fractions of the height) */
+         * 0.0064 (fractions of the height); coarse to fine through 800
+         * vertices with landmarks: mean 0.0008, rms 0.0092 (the full
+         * vertices carried off the surface by the coarse maps) */
         CHECK(mean <= (landmarks ? 0.0012 : 0.02));
         CHECK(mean < copy_err);
-        CHECK(r.rms / h < 0.009);
+        CHECK(r.rms / h < (coarse ? 0.012 : 0.009));
         if (landmarks) CHECK(r.used_landmarks > 20);
     }
     mimic_skeleton_free(&out);
@@ -217,13 +230,16 @@ out:
     mimic_character_free(&t);
 }
 
-TEST(test_truth_auto) { truth_case(0); }
-TEST(test_truth_landmarks) { truth_case(1); }
+TEST(test_truth_auto) { truth_case(0, 0); }
+TEST(test_truth_landmarks) { truth_case(1, 0); }
+TEST(test_truth_coarse) { truth_case(1, 800); }
 
 int main(void) {
     RUN(test_self_auto);
     RUN(test_self_joints);
     RUN(test_truth_auto);
     RUN(test_truth_landmarks);
+    RUN(test_self_coarse);
+    RUN(test_truth_coarse);
     DONE("test_nicp");
 }
