@@ -49,7 +49,21 @@
  * transfer without landmarks by 0.0147 (3 steps a stage: 0.0183; Amberg's
  * one-way data term: 0.0153 but a worse surface fit), with landmarks β = 10
  * by 0.0007 (β = 1: 0.0117, β = 3: 0.0043) at a surface RMS of 0.0064
- * (without: 0.0054). About 1 s for 1504 → 1812 welded vertices. */
+ * (without: 0.0054). 0.4 s of CPU for 1504 → 1812 welded vertices (1.8 s
+ * when the normal equations were rebuilt and reordered every step).
+ *
+ * Coarse to fine (opt->coarse, the Context Graph's: 2000): the cost grows
+ * faster than the vertex count (25 factorisations of a 4n×4n system), so a
+ * larger mesh is registered through copies simplified by edge collapse
+ * (meshoptimizer, topology kept) and the source's affine maps are carried to
+ * its full mesh by the barycentrics of each vertex's closest point on the
+ * coarse copy. BCN_Epileptic refined to 20,000 vertices onto the MakeHuman
+ * body refined to 20,000: 21.9 s of CPU in full, 0.9–1.1 s through 2000
+ * vertices; the surface RMS of the carried vertices 0.0108 of the height
+ * instead of 0.0038 (the coarse maps carry the full vertices off the
+ * surface by the simplification's error; the graph projects its points
+ * onto the target anyway). mrfixit onto the re-proportioned snoutx10k
+ * through 800 vertices: joints off by 0.0008 instead of 0.0007. */
 #ifndef MIMIC_CONTEXT_NICP_H
 #define MIMIC_CONTEXT_NICP_H
 #include "mimic.h"
