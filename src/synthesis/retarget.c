@@ -440,9 +440,10 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
     return MIMIC_OK;
 }
 
-/* The Context Graph's registration, run in a thread of its own while the
- * bases, analysis and synthesis are prepared: it needs only the calibration
- * poses, and it is the largest single-threaded step. */
+/* The Context Graph's registration, run in a thread of its own (with 2
+ * threads or more) while the bases, analysis and synthesis are prepared: it
+ * needs only the calibration poses, and it is the largest single-threaded
+ * step. */
 typedef struct reg_job {
     mimic_context_input in;
     mimic_nicp reg;
@@ -504,7 +505,7 @@ mimic_result mimic_retarget_create(mimic_retarget **out, const mimic_character *
     if ((r = calibrate(src, o->calibration, nthreads, rt->calib[0], js, &rt->info.source_limbs_reposed, err)) ||
         (r = calibrate(tgt, o->calibration, nthreads, rt->calib[1], jt, &rt->info.target_limbs_reposed, err)))
         goto done;
-    if (!o->no_context) {
+    if (!o->no_context && nthreads > 1) {
         job.in = (mimic_context_input){
             .src_mesh = &src->mesh, .tgt_mesh = &tgt->mesh, .src_calib = rt->calib[0],
             .tgt_calib = rt->calib[1], .src_skel = &src->skel, .tgt_skel = &tgt->skel,
