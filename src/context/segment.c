@@ -657,26 +657,33 @@ mimic_result mimic_parts_adjacency(const mimic_parts *p, const mimic_mesh *m,
     mimic_grid g = {0};
     mimic_result res = mimic_grid_build(&g, m->v, NULL, NULL, m->nv, r, err);
     if (res) return res;
-    for (int i = 0; i < m->nv; i++) {
-        const double *x = m->v + 3 * (size_t)i;
+    /* Cell by cell (the grid's entries are in cell order): the 27 cells
+     * around are looked up once for all the points of a cell. */
+    for (int s0 = 0, s1; s0 < g.n; s0 = s1) {
+        for (s1 = s0 + 1; s1 < g.n && g.key[s1] == g.key[s0];) s1++;
         int64_t c[3];
-        mimic_grid_cell(&g, x, c);
-        int pi = p->vertex_part[i];
+        mimic_grid_cell(&g, m->v + 3 * (size_t)g.item[s0], c);
+        int range[27][2], nr = 0;
         for (int dx = -1; dx <= 1; dx++)
             for (int dy = -1; dy <= 1; dy++)
                 for (int dz = -1; dz <= 1; dz++) {
                     int64_t q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
-                    int first, end;
-                    mimic_grid_find(&g, q, &first, &end);
-                    for (int t = first; t < end; t++) {
-                        int u = g.item[t], pu = p->vertex_part[u];
-                        if (pu == pi || adj[pi * P + pu]) continue;
-                        const double *y = m->v + 3 * (size_t)u;
-                        double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
-                                    (x[2] - y[2]) * (x[2] - y[2]);
-                        if (d2 < r * r) adj[pi * P + pu] = adj[pu * P + pi] = 1;
-                    }
+                    mimic_grid_find(&g, q, &range[nr][0], &range[nr][1]);
+                    nr++;
                 }
+        for (int si = s0; si < s1; si++) {
+            int i = g.item[si], pi = p->vertex_part[i];
+            const double *x = m->v + 3 * (size_t)i;
+            for (int k = 0; k < nr; k++)
+                for (int t = range[k][0]; t < range[k][1]; t++) {
+                    int u = g.item[t], pu = p->vertex_part[u];
+                    if (pu == pi || adj[pi * P + pu]) continue;
+                    const double *y = m->v + 3 * (size_t)u;
+                    double d2 = (x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) +
+                                (x[2] - y[2]) * (x[2] - y[2]);
+                    if (d2 < r * r) adj[pi * P + pu] = adj[pu * P + pi] = 1;
+                }
+        }
     }
     mimic_grid_free(&g);
     return MIMIC_OK;
