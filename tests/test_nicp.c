@@ -46,7 +46,7 @@ static void self_case(int with_joints, int coarse) {
     if (a.mesh.nv == 0) return;
     double M[16] = { 0, -2, 0, 3, 2, 0, 0, -1, 0, 0, 2, 0.5, 0, 0, 0, 1 };
     move_character(&b, M);
-    mimic_nicp_options o = { .coarse = coarse };
+    mimic_nicp_options o = { .fast = coarse > 0, .coarse = coarse };
     if (asan()) { o.nstages = 2; o.alpha[0] = 50; o.alpha[1] = 5; o.steps = 1; }
     mimic_nicp r = { 0 };
     CHECK_OK(mimic_nicp_register(&a.mesh, a.up, with_joints ? &a.skel : NULL, &b.mesh, b.up,
@@ -96,7 +96,8 @@ done:
 
 TEST(test_self_auto) { self_case(0, 0); }
 TEST(test_self_joints) { self_case(1, 0); }
-/* snoutx10k's 1,812 welded vertices registered through 800. */
+/* snoutx10k's 1,812 welded vertices registered through 800, the normal
+ * equations kept across steps (the Context Graph's options). */
 TEST(test_self_coarse) { self_case(1, 800); }
 
 /* Sets joint `name`'s rest_local translation to `s` times itself. */
@@ -188,7 +189,7 @@ static void truth_case(int landmarks, int coarse) {
         if (def[j]) { copy_err += dist3(s.skel.joints[j].pos, truth + 3 * j); ndef++; }
     copy_err /= ndef * h;
     mimic_nicp r = { 0 };
-    mimic_nicp_options o = { .coarse = coarse };
+    mimic_nicp_options o = { .fast = coarse > 0, .coarse = coarse };
     CHECK_OK(mimic_nicp_register(&s.mesh, s.up, landmarks ? &s.skel : NULL, &t.mesh, t.up,
                                  landmarks ? &tj : NULL, &o, &r, &e_));
     mimic_skeleton out = { 0 };

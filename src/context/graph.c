@@ -333,7 +333,7 @@ mimic_result mimic_context_register(const mimic_context_input *in, mimic_nicp *r
     mimic_mesh sm = *in->src_mesh, tm = *in->tgt_mesh;    /* shallow: calibration positions */
     sm.v = (double *)in->src_calib;
     tm.v = (double *)in->tgt_calib;
-    mimic_nicp_options no = {.coarse = GRAPH_NICP_COARSE};
+    mimic_nicp_options no = {.fast = 1, .coarse = GRAPH_NICP_COARSE};
     mimic_result r;
     if (!(r = posed_skeleton(in->src_skel, in->src_joints, &ss, err)) &&
         !(r = posed_skeleton(in->tgt_skel, in->tgt_joints, &ts, err)))

@@ -282,8 +282,12 @@ static mimic_result auto_align(const mimic_mesh *src, mimic_up sup, const mimic_
  * rebuilding it from triplets and reordering it every step cost more than
  * the factorisation. Block column j holds its off-diagonal block rows
  * i < j (ascending, brow[bstart[j]..bstart[j+1])), then its diagonal
- * block's upper triangle. */
+ * block's upper triangle. Without opt->fast the equations are rebuilt from
+ * triplets and reordered every step as they first were: the iterations
+ * amplify rounding (to ~1e-4 of the height), and that path reproduces what
+ * was made with it (data/human.joints.json by `mimic joints`). */
 typedef struct normal_eq {
+    cholmod_triplet *T; /* rebuilt mode (opt->fast 0): this step's entries */
     int *bstart, *brow; /* off-diagonal block rows per block column */
     size_t *base;       /* first entry of block column j */
     cholmod_sparse *A;  /* stype 1 (upper), sorted */
@@ -298,7 +302,8 @@ static int cmp_pair(const void *a, const void *b) {
 
 /* The pattern from the edges (nedge×2) and the landmark supports. */
 static int normal_eq_init(normal_eq *S, int n, const int *edges, int nedge,
-                          const mimic_joint_support *lsup, int nland, cholmod_common *cc) {
+                          const mimic_joint_support *lsup, int nland, int fast, cholmod_common *cc) {
+    if (!fast) return (S->rhs = mimic_calloc(12 * (size_t)n, sizeof *S->rhs)) != NULL;
     size_t np = (size_t)nedge;
     for (int j = 0; j < nland; j++) np += (size_t)lsup[j].n * (lsup[j].n - 1) / 2;
     int *pr = mimic_calloc(2 * np + 2, sizeof *pr);
@@ -344,6 +349,7 @@ static int normal_eq_init(normal_eq *S, int n, const int *edges, int nedge,
 }
 
 static void normal_eq_free(normal_eq *S, cholmod_common *cc) {
+    if (S->T) cholmod_free_triplet(&S->T, cc);
     if (S->L) cholmod_free_factor(&S->L, cc);
     if (S->A) cholmod_free_sparse(&S->A, cc);
     free(S->bstart); free(S->brow); free(S->base); free(S->rhs);
@@ -352,8 +358,18 @@ static void normal_eq_free(normal_eq *S, cholmod_common *cc) {
 
 /* Adds s·p qᵀ at block (vi, vj) (upper triangle only); (vi, vj) is in the pattern. */
 static void add_block(normal_eq *S, int vi, int vj, double s, const double p[4], const double q[4]) {
-    double *X = S->A->x;
     if (vi > vj) { int t = vi; vi = vj; vj = t; const double *u = p; p = q; q = u; }
+    if (S->T) {
+        cholmod_triplet *T = S->T;
+        for (int a = 0; a < 4; a++)
+            for (int b = vi == vj ? a : 0; b < 4; b++) {
+                size_t k = T->nnz++;
+                ((int *)T->i)[k] = 4 * vi + a; ((int *)T->j)[k] = 4 * vj + b;
+                ((double *)T->x)[k] = s * p[a] * q[b];
+            }
+        return;
+    }
+    double *X = S->A->x;
     int noff = S->bstart[vj + 1] - S->bstart[vj];
     if (vi == vj) {
         for (int b = 0; b < 4; b++) {
@@ -369,6 +385,24 @@ static void add_block(normal_eq *S, int vi, int vj, double s, const double p[4],
         double *col = X + S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + off;
         for (int a = 0; a < 4; a++) col[a] += s * p[a] * q[b];
     }
+}
+
+/* Adds x at scalar entry (r, c), r ≤ c, (r, c) in the pattern. */
+static void add_entry(normal_eq *S, int r, int c, double x) {
+    if (S->T) {
+        size_t k = S->T->nnz++;
+        ((int *)S->T->i)[k] = r; ((int *)S->T->j)[k] = c; ((double *)S->T->x)[k] = x;
+        return;
+    }
+    int vi = r / 4, a = r % 4, vj = c / 4, b = c % 4, noff = S->bstart[vj + 1] - S->bstart[vj];
+    size_t at = S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + (size_t)a;
+    if (vi == vj) at += 4 * (size_t)noff;
+    else {
+        int k = S->bstart[vj];
+        while (S->brow[k] != vi) k++;
+        at += 4 * (size_t)(k - S->bstart[vj]);
+    }
+    ((double *)S->A->x)[at] += x;
 }
 
 /* One weighted row: ‖Σ_k c_k X_{v_k}ᵀ p_k − target‖² · w. */
@@ -417,31 +451,31 @@ static mimic_result solve_step(ctx *C, normal_eq *S, const mimic_bvh *tb, mimic_
                                double gamma, double beta, double dmax, double cosmax, int one_way,
                                double tflip, cholmod_common *cc, mimic_error *err) {
     int n = C->nw;
-    memset(S->A->x, 0, S->base[n] * sizeof(double));
+    if (S->A) memset(S->A->x, 0, S->base[n] * sizeof(double));
+    else {
+        size_t cap = (size_t)C->nedge * 12 + (size_t)n * 14 + (size_t)C->ntv * 78 +
+                     (size_t)C->nland * (MIMIC_NICP_SUPPORT * 10 + MIMIC_NICP_SUPPORT * (MIMIC_NICP_SUPPORT - 1) / 2 * 16);
+        if (!(S->T = cholmod_allocate_triplet(4 * (size_t)n, 4 * (size_t)n, cap, 1, CHOLMOD_REAL, cc)))
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
     memset(S->rhs, 0, 12 * (size_t)n * sizeof *S->rhs);
     /* Stiffness: α² G² on (i,i), (j,j); −α² G² on (i,j). */
     double g2[4] = { 1, 1, 1, gamma * gamma }, a2 = alpha * alpha;
     for (int e = 0; e < C->nedge; e++) {
         int i = C->edges[2 * e], j = C->edges[2 * e + 1];
-        double *X = S->A->x;
-        int k = S->bstart[j], noff = S->bstart[j + 1] - S->bstart[j], noi = S->bstart[i + 1] - S->bstart[i];
-        while (S->brow[k] != i) k++;
         for (int a = 0; a < 4; a++) {
-            size_t cj = S->base[j] + 4 * (size_t)noff * a + (size_t)a * (a + 1) / 2;
-            X[cj + 4 * (size_t)noff + a] += a2 * g2[a];
-            X[cj + 4 * (size_t)(k - S->bstart[j]) + a] -= a2 * g2[a];
-            X[S->base[i] + 4 * (size_t)noi * a + (size_t)a * (a + 1) / 2 + 4 * (size_t)noi + a] += a2 * g2[a];
+            add_entry(S, 4 * i + a, 4 * i + a, a2 * g2[a]);
+            add_entry(S, 4 * j + a, 4 * j + a, a2 * g2[a]);
+            add_entry(S, 4 * i + a, 4 * j + a, -a2 * g2[a]);
         }
     }
     /* A faint pull to the current transforms keeps unconstrained pieces put. */
     const double mu = 1e-6;
-    for (int i = 0; i < n; i++) {
-        int noi = S->bstart[i + 1] - S->bstart[i];
+    for (int i = 0; i < n; i++)
         for (int a = 0; a < 4; a++) {
-            ((double *)S->A->x)[S->base[i] + 4 * (size_t)noi * a + (size_t)a * (a + 1) / 2 + 4 * (size_t)noi + a] += mu;
+            add_entry(S, 4 * i + a, 4 * i + a, mu);
             for (int d = 0; d < 3; d++) S->rhs[3 * (size_t)(4 * i + a) + d] += mu * C->X[12 * (size_t)i + 3 * a + d];
         }
-    }
     /* Source → target. */
     for (int i = 0; i < n; i++) {
         double q[3], bary[3], dist, fn[3];
@@ -486,9 +520,17 @@ static mimic_result solve_step(ctx *C, normal_eq *S, const mimic_bvh *tb, mimic_
         }
         add_row(S, s->n, s->vertex, s->weight, (const double (*)[4])p, C->ldst[j], beta * beta);
     }
-    if (!S->L) S->L = cholmod_analyze(S->A, cc);
+    cholmod_sparse *A = S->A;
+    if (S->T) {
+        A = cholmod_triplet_to_sparse(S->T, S->T->nnz, cc);
+        cholmod_free_triplet(&S->T, cc);
+        if (S->L) cholmod_free_factor(&S->L, cc);
+    }
+    if (A && !S->L) S->L = cholmod_analyze(A, cc);
     mimic_result r = MIMIC_OK;
-    if (!S->L || !cholmod_factorize(S->A, S->L, cc) || cc->status != CHOLMOD_OK)
+    int ok = A && S->L && cholmod_factorize(A, S->L, cc) && cc->status == CHOLMOD_OK;
+    if (A != S->A) cholmod_free_sparse(&A, cc);
+    if (!ok)
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: the normal equations are singular (CHOLMOD status %d)",
                           cc->status);
     cholmod_dense *B = cholmod_zeros(4 * (size_t)n, 3, CHOLMOD_REAL, cc);
@@ -692,9 +734,9 @@ static mimic_result register_mesh(const mimic_mesh *src, mimic_up src_up,
     cholmod_start(&cc);
     /* Simplicial: the supernodal factorisation's threaded BLAS calls on
      * small supernodes spent more time waiting than working (measured). */
-    cc.supernodal = CHOLMOD_SIMPLICIAL;
+    if (o.fast) cc.supernodal = CHOLMOD_SIMPLICIAL;
     cc_started = 1;
-    if (!normal_eq_init(&S, C.nw, C.edges, C.nedge, C.lsup, C.nland, &cc)) {
+    if (!normal_eq_init(&S, C.nw, C.edges, C.nedge, C.lsup, C.nland, o.fast, &cc)) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }

@@ -81,6 +81,8 @@ typedef struct mimic_nicp_options {
     double max_dist;        /* correspondence cut-off, fraction of height (0: 0.1) */
     double max_angle;       /* normal cut-off in degrees (0: 60) */
     int one_way;            /* 1: source → target data term only (Amberg's) */
+    int fast;               /* 1: the normal equations' pattern kept across
+                               steps (nicp.c); 0: rebuilt every step */
     int coarse;             /* > 0: when either mesh has more welded vertices,
                                register copies simplified to about this many
                                and carry the maps to the source (nicp.c) */
