@@ -49,8 +49,10 @@
  * transfer without landmarks by 0.0147 (3 steps a stage: 0.0183; Amberg's
  * one-way data term: 0.0153 but a worse surface fit), with landmarks β = 10
  * by 0.0007 (β = 1: 0.0117, β = 3: 0.0043) at a surface RMS of 0.0064
- * (without: 0.0054). 0.4 s of CPU for 1504 → 1812 welded vertices (1.8 s
- * when the normal equations were rebuilt and reordered every step).
+ * (without: 0.0054). 1.8 s of CPU for 1504 → 1812 welded vertices with the
+ * normal equations rebuilt and reordered every step (the default), 0.4 s
+ * with their pattern kept (opt->fast: equal up to rounding, which the
+ * iterations amplify to ~1e-4 of the height).
  *
  * Coarse to fine (opt->coarse, the Context Graph's: 2000): the cost grows
  * faster than the vertex count (25 factorisations of a 4n×4n system), so a
