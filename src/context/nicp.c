@@ -804,6 +804,12 @@ static mimic_result register_coarse(const mimic_mesh *src, mimic_up src_up,
     if ((r = mimic_simplify_welded(src, o->coarse, &svid, &nsv, &stri, &nst, err)) ||
         (r = mimic_simplify_welded(dst, o->coarse, &tvid, &ntv, &ttri, &ntt, err)))
         goto done;
+    if (nst == 0 || ntt == 0) {   /* nothing left to register: the full meshes */
+        mimic_nicp_options of = *o;
+        of.coarse = 0;
+        r = register_mesh(src, src_up, src_skel, dst, dst_up, dst_skel, of, NULL, 0, out, err);
+        goto done;
+    }
     ws = welded_positions(src);
     cs.v = mimic_calloc(3 * (size_t)nsv + 1, sizeof *cs.v);
     ident = mimic_calloc((size_t)nsv + 1, sizeof *ident);
