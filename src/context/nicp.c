@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "context/simplify.h"
 #include "geometry/normals.h"
 #include "util/util.h"
 
@@ -274,23 +275,134 @@ static mimic_result auto_align(const mimic_mesh *src, mimic_up sup, const mimic_
 
 /* ------------------------------------------------------------ normal equations */
 
+/* The normal equations' pattern is the same every step (stiffness edges,
+ * which hold the target → source triangles' pairs too, and the landmarks'
+ * support pairs), so it is laid out once as an upper CSC matrix of 4×4
+ * blocks, analysed once, and each step only refills and refactors it:
+ * rebuilding it from triplets and reordering it every step cost more than
+ * the factorisation. Block column j holds its off-diagonal block rows
+ * i < j (ascending, brow[bstart[j]..bstart[j+1])), then its diagonal
+ * block's upper triangle. Without opt->fast the equations are rebuilt from
+ * triplets and reordered every step as they first were: the iterations
+ * amplify rounding (to ~1e-4 of the height), and that path reproduces what
+ * was made with it (data/human.joints.json by `mimic joints`). */
 typedef struct normal_eq {
-    cholmod_triplet *T;
+    cholmod_triplet *T; /* rebuilt mode (opt->fast 0): this step's entries */
+    int *bstart, *brow; /* off-diagonal block rows per block column */
+    size_t *base;       /* first entry of block column j */
+    cholmod_sparse *A;  /* stype 1 (upper), sorted */
+    cholmod_factor *L;  /* analysed once */
     double *rhs;        /* 4n×3 row-major */
 } normal_eq;
 
-/* Adds s·p qᵀ at block (vi, vj) (upper triangle only). */
-static void add_block(normal_eq *S, int vi, int vj, double s, const double p[4], const double q[4]) {
-    cholmod_triplet *T = S->T;
-    int *Ri = T->i, *Ci = T->j;
-    double *X = T->x;
-    if (vi > vj) { int t = vi; vi = vj; vj = t; const double *u = p; p = q; q = u; }
-    for (int a = 0; a < 4; a++)
-        for (int b = vi == vj ? a : 0; b < 4; b++) {
-            size_t k = T->nnz++;
-            Ri[k] = 4 * vi + a; Ci[k] = 4 * vj + b;
-            X[k] = s * p[a] * q[b];
+static int cmp_pair(const void *a, const void *b) {
+    const int *x = a, *y = b;   /* (column, row) */
+    return x[0] != y[0] ? (x[0] > y[0]) - (x[0] < y[0]) : (x[1] > y[1]) - (x[1] < y[1]);
+}
+
+/* The pattern from the edges (nedge×2) and the landmark supports. */
+static int normal_eq_init(normal_eq *S, int n, const int *edges, int nedge,
+                          const mimic_joint_support *lsup, int nland, int fast, cholmod_common *cc) {
+    if (!fast) return (S->rhs = mimic_calloc(12 * (size_t)n, sizeof *S->rhs)) != NULL;
+    size_t np = (size_t)nedge;
+    for (int j = 0; j < nland; j++) np += (size_t)lsup[j].n * (lsup[j].n - 1) / 2;
+    int *pr = mimic_calloc(2 * np + 2, sizeof *pr);
+    S->bstart = mimic_calloc((size_t)n + 1, sizeof *S->bstart);
+    S->base = mimic_calloc((size_t)n + 1, sizeof *S->base);
+    S->rhs = mimic_calloc(12 * (size_t)n, sizeof *S->rhs);
+    if (!pr || !S->bstart || !S->base || !S->rhs) { free(pr); return 0; }
+    size_t m = 0;
+    for (int e = 0; e < nedge; e++) { pr[2 * m] = edges[2 * e + 1]; pr[2 * m + 1] = edges[2 * e]; m++; }
+    for (int j = 0; j < nland; j++)
+        for (int k = 0; k < lsup[j].n; k++)
+            for (int l = k + 1; l < lsup[j].n; l++) {
+                int a = lsup[j].vertex[k], b = lsup[j].vertex[l];
+                pr[2 * m] = a > b ? a : b; pr[2 * m + 1] = a > b ? b : a; m++;
+            }
+    qsort(pr, m, 2 * sizeof *pr, cmp_pair);
+    size_t u = 0;
+    for (size_t k = 0; k < m; k++)
+        if (pr[2 * k] != pr[2 * k + 1] && (u == 0 || pr[2 * k] != pr[2 * (u - 1)] || pr[2 * k + 1] != pr[2 * (u - 1) + 1])) {
+            pr[2 * u] = pr[2 * k]; pr[2 * u + 1] = pr[2 * k + 1]; u++;
         }
+    S->brow = mimic_calloc(u + 1, sizeof *S->brow);
+    if (!S->brow) { free(pr); return 0; }
+    for (size_t k = 0; k < u; k++) { S->bstart[pr[2 * k] + 1]++; S->brow[k] = pr[2 * k + 1]; }
+    free(pr);
+    for (int j = 0; j < n; j++) S->bstart[j + 1] += S->bstart[j];
+    for (int j = 0; j < n; j++) S->base[j + 1] = S->base[j] + 16 * (size_t)(S->bstart[j + 1] - S->bstart[j]) + 10;
+    S->A = cholmod_allocate_sparse(4 * (size_t)n, 4 * (size_t)n, S->base[n], 1, 1, 1, CHOLMOD_REAL, cc);
+    if (!S->A) return 0;
+    int *Ap = S->A->p, *Ai = S->A->i;
+    for (int j = 0; j < n; j++) {
+        int noff = S->bstart[j + 1] - S->bstart[j];
+        for (int b = 0; b < 4; b++) {
+            size_t c = S->base[j] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2;
+            Ap[4 * j + b] = (int)c;
+            for (int k = S->bstart[j]; k < S->bstart[j + 1]; k++)
+                for (int a = 0; a < 4; a++) Ai[c++] = 4 * S->brow[k] + a;
+            for (int a = 0; a <= b; a++) Ai[c++] = 4 * j + a;
+        }
+    }
+    Ap[4 * n] = (int)S->base[n];
+    return 1;
+}
+
+static void normal_eq_free(normal_eq *S, cholmod_common *cc) {
+    if (S->T) cholmod_free_triplet(&S->T, cc);
+    if (S->L) cholmod_free_factor(&S->L, cc);
+    if (S->A) cholmod_free_sparse(&S->A, cc);
+    free(S->bstart); free(S->brow); free(S->base); free(S->rhs);
+    memset(S, 0, sizeof *S);
+}
+
+/* Adds s·p qᵀ at block (vi, vj) (upper triangle only); (vi, vj) is in the pattern. */
+static void add_block(normal_eq *S, int vi, int vj, double s, const double p[4], const double q[4]) {
+    if (vi > vj) { int t = vi; vi = vj; vj = t; const double *u = p; p = q; q = u; }
+    if (S->T) {
+        cholmod_triplet *T = S->T;
+        for (int a = 0; a < 4; a++)
+            for (int b = vi == vj ? a : 0; b < 4; b++) {
+                size_t k = T->nnz++;
+                ((int *)T->i)[k] = 4 * vi + a; ((int *)T->j)[k] = 4 * vj + b;
+                ((double *)T->x)[k] = s * p[a] * q[b];
+            }
+        return;
+    }
+    double *X = S->A->x;
+    int noff = S->bstart[vj + 1] - S->bstart[vj];
+    if (vi == vj) {
+        for (int b = 0; b < 4; b++) {
+            double *col = X + S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + 4 * (size_t)noff;
+            for (int a = 0; a <= b; a++) col[a] += s * p[a] * q[b];
+        }
+        return;
+    }
+    int k = S->bstart[vj];
+    while (S->brow[k] != vi) k++;
+    size_t off = 4 * (size_t)(k - S->bstart[vj]);
+    for (int b = 0; b < 4; b++) {
+        double *col = X + S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + off;
+        for (int a = 0; a < 4; a++) col[a] += s * p[a] * q[b];
+    }
+}
+
+/* Adds x at scalar entry (r, c), r ≤ c, (r, c) in the pattern. */
+static void add_entry(normal_eq *S, int r, int c, double x) {
+    if (S->T) {
+        size_t k = S->T->nnz++;
+        ((int *)S->T->i)[k] = r; ((int *)S->T->j)[k] = c; ((double *)S->T->x)[k] = x;
+        return;
+    }
+    int vi = r / 4, a = r % 4, vj = c / 4, b = c % 4, noff = S->bstart[vj + 1] - S->bstart[vj];
+    size_t at = S->base[vj] + 4 * (size_t)noff * b + (size_t)b * (b + 1) / 2 + (size_t)a;
+    if (vi == vj) at += 4 * (size_t)noff;
+    else {
+        int k = S->bstart[vj];
+        while (S->brow[k] != vi) k++;
+        at += 4 * (size_t)(k - S->bstart[vj]);
+    }
+    ((double *)S->A->x)[at] += x;
 }
 
 /* One weighted row: ‖Σ_k c_k X_{v_k}ᵀ p_k − target‖² · w. */
@@ -335,42 +447,34 @@ static void deform(ctx *C) {
     vertex_normals(C->u, C->nw, C->wt, C->ntw, C->un);
 }
 
-static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, double alpha,
+static mimic_result solve_step(ctx *C, normal_eq *S, const mimic_bvh *tb, mimic_bvh *sb, double alpha,
                                double gamma, double beta, double dmax, double cosmax, int one_way,
                                double tflip, cholmod_common *cc, mimic_error *err) {
     int n = C->nw;
-    size_t cap = (size_t)C->nedge * 12 + (size_t)n * 14 + (size_t)C->ntv * 78 +
-                 (size_t)C->nland * (MIMIC_NICP_SUPPORT * 10 + MIMIC_NICP_SUPPORT * (MIMIC_NICP_SUPPORT - 1) / 2 * 16);
-    normal_eq S = { 0 };
-    S.T = cholmod_allocate_triplet(4 * (size_t)n, 4 * (size_t)n, cap, 1, CHOLMOD_REAL, cc);
-    S.rhs = mimic_calloc(12 * (size_t)n, sizeof *S.rhs);
-    if (!S.T || !S.rhs) {
-        if (S.T) cholmod_free_triplet(&S.T, cc);
-        free(S.rhs);
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    if (S->A) memset(S->A->x, 0, S->base[n] * sizeof(double));
+    else {
+        size_t cap = (size_t)C->nedge * 12 + (size_t)n * 14 + (size_t)C->ntv * 78 +
+                     (size_t)C->nland * (MIMIC_NICP_SUPPORT * 10 + MIMIC_NICP_SUPPORT * (MIMIC_NICP_SUPPORT - 1) / 2 * 16);
+        if (!(S->T = cholmod_allocate_triplet(4 * (size_t)n, 4 * (size_t)n, cap, 1, CHOLMOD_REAL, cc)))
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
+    memset(S->rhs, 0, 12 * (size_t)n * sizeof *S->rhs);
     /* Stiffness: α² G² on (i,i), (j,j); −α² G² on (i,j). */
     double g2[4] = { 1, 1, 1, gamma * gamma }, a2 = alpha * alpha;
     for (int e = 0; e < C->nedge; e++) {
         int i = C->edges[2 * e], j = C->edges[2 * e + 1];
         for (int a = 0; a < 4; a++) {
-            size_t k = S.T->nnz;
-            int *Ri = S.T->i, *Ci = S.T->j;
-            double *X = S.T->x;
-            Ri[k] = 4 * i + a; Ci[k] = 4 * i + a; X[k] = a2 * g2[a];
-            Ri[k + 1] = 4 * j + a; Ci[k + 1] = 4 * j + a; X[k + 1] = a2 * g2[a];
-            Ri[k + 2] = 4 * i + a; Ci[k + 2] = 4 * j + a; X[k + 2] = -a2 * g2[a];
-            S.T->nnz += 3;
+            add_entry(S, 4 * i + a, 4 * i + a, a2 * g2[a]);
+            add_entry(S, 4 * j + a, 4 * j + a, a2 * g2[a]);
+            add_entry(S, 4 * i + a, 4 * j + a, -a2 * g2[a]);
         }
     }
     /* A faint pull to the current transforms keeps unconstrained pieces put. */
     const double mu = 1e-6;
     for (int i = 0; i < n; i++)
         for (int a = 0; a < 4; a++) {
-            size_t k = S.T->nnz++;
-            ((int *)S.T->i)[k] = ((int *)S.T->j)[k] = 4 * i + a;
-            ((double *)S.T->x)[k] = mu;
-            for (int d = 0; d < 3; d++) S.rhs[3 * (size_t)(4 * i + a) + d] += mu * C->X[12 * (size_t)i + 3 * a + d];
+            add_entry(S, 4 * i + a, 4 * i + a, mu);
+            for (int d = 0; d < 3; d++) S->rhs[3 * (size_t)(4 * i + a) + d] += mu * C->X[12 * (size_t)i + 3 * a + d];
         }
     /* Source → target. */
     for (int i = 0; i < n; i++) {
@@ -383,7 +487,7 @@ static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, doubl
         if (tflip * (fn[0] * ni[0] + fn[1] * ni[1] + fn[2] * ni[2]) < cosmax) continue;
         const double *x = C->xs + 3 * (size_t)i;
         double p[1][4] = { { x[0], x[1], x[2], 1 } }, c1 = 1;
-        add_row(&S, 1, &i, &c1, p, q, 1);
+        add_row(S, 1, &i, &c1, p, q, 1);
     }
     /* Target → source. */
     if (!one_way) {
@@ -404,7 +508,7 @@ static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, doubl
                 const double *x = C->xs + 3 * (size_t)tv[k];
                 p[k][0] = x[0]; p[k][1] = x[1]; p[k][2] = x[2]; p[k][3] = 1;
             }
-            add_row(&S, 3, tv, bary, (const double (*)[4])p, y, w);
+            add_row(S, 3, tv, bary, (const double (*)[4])p, y, w);
         }
     }
     /* Landmarks. */
@@ -414,38 +518,37 @@ static mimic_result solve_step(ctx *C, const mimic_bvh *tb, mimic_bvh *sb, doubl
         for (int k = 0; k < s->n; k++) {
             p[k][0] = C->lsrc[j][0]; p[k][1] = C->lsrc[j][1]; p[k][2] = C->lsrc[j][2]; p[k][3] = 1;
         }
-        add_row(&S, s->n, s->vertex, s->weight, (const double (*)[4])p, C->ldst[j], beta * beta);
+        add_row(S, s->n, s->vertex, s->weight, (const double (*)[4])p, C->ldst[j], beta * beta);
     }
-    cholmod_sparse *A = cholmod_triplet_to_sparse(S.T, S.T->nnz, cc);
-    cholmod_free_triplet(&S.T, cc);
-    cholmod_factor *L = A ? cholmod_analyze(A, cc) : NULL;
+    cholmod_sparse *A = S->A;
+    if (S->T) {
+        A = cholmod_triplet_to_sparse(S->T, S->T->nnz, cc);
+        cholmod_free_triplet(&S->T, cc);
+        if (S->L) cholmod_free_factor(&S->L, cc);
+    }
+    if (A && !S->L) S->L = cholmod_analyze(A, cc);
     mimic_result r = MIMIC_OK;
-    if (!L || !cholmod_factorize(A, L, cc) || cc->status != CHOLMOD_OK) {
-        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: the normal equations are singular (CHOLMOD status %d)",
-                       cc->status);
-    } else {
-        cholmod_dense *B = cholmod_zeros(4 * (size_t)n, 3, CHOLMOD_REAL, cc);
-        if (!B) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
-        else {
-            double *bx = B->x;
-            for (size_t row = 0; row < 4 * (size_t)n; row++)
-                for (int d = 0; d < 3; d++) bx[row + (size_t)d * B->d] = S.rhs[3 * row + d];
-            cholmod_dense *Xs = cholmod_solve(CHOLMOD_A, L, B, cc);
-            if (!Xs) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: solve failed");
-            else {
-                const double *xx = Xs->x;
-                for (size_t row = 0; row < 4 * (size_t)n; row++)
-                    for (int d = 0; d < 3; d++) C->X[3 * row + d] = xx[row + (size_t)d * Xs->d];
-                if (!mimic_all_finite_d(C->X, 12 * (size_t)n))
-                    r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: non-finite solution");
-                cholmod_free_dense(&Xs, cc);
-            }
-            cholmod_free_dense(&B, cc);
-        }
+    int ok = A && S->L && cholmod_factorize(A, S->L, cc) && cc->status == CHOLMOD_OK;
+    if (A != S->A) cholmod_free_sparse(&A, cc);
+    if (!ok)
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: the normal equations are singular (CHOLMOD status %d)",
+                          cc->status);
+    cholmod_dense *B = cholmod_zeros(4 * (size_t)n, 3, CHOLMOD_REAL, cc);
+    if (!B) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    double *bx = B->x;
+    for (size_t row = 0; row < 4 * (size_t)n; row++)
+        for (int d = 0; d < 3; d++) bx[row + (size_t)d * B->d] = S->rhs[3 * row + d];
+    cholmod_dense *Xs = cholmod_solve(CHOLMOD_A, S->L, B, cc);
+    if (!Xs) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: solve failed");
+    else {
+        const double *xx = Xs->x;
+        for (size_t row = 0; row < 4 * (size_t)n; row++)
+            for (int d = 0; d < 3; d++) C->X[3 * row + d] = xx[row + (size_t)d * Xs->d];
+        if (!mimic_all_finite_d(C->X, 12 * (size_t)n))
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "nicp: non-finite solution");
+        cholmod_free_dense(&Xs, cc);
     }
-    if (L) cholmod_free_factor(&L, cc);
-    if (A) cholmod_free_sparse(&A, cc);
-    free(S.rhs);
+    cholmod_free_dense(&B, cc);
     return r;
 }
 
@@ -454,15 +557,14 @@ static void ctx_free(ctx *C) {
     free(C->yv); free(C->yn); free(C->tv); free(C->lsup); free(C->lsrc); free(C->ldst);
 }
 
-mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
-                                 const mimic_skeleton *src_skel, const mimic_mesh *dst,
-                                 mimic_up dst_up, const mimic_skeleton *dst_skel,
-                                 const mimic_nicp_options *opt, mimic_nicp *out,
-                                 mimic_error *err) {
+/* The registration of src itself; the target → source term uses the
+ * target's welded vertices tsub (ntsub), or all of them when tsub is NULL. */
+static mimic_result register_mesh(const mimic_mesh *src, mimic_up src_up,
+                                  const mimic_skeleton *src_skel, const mimic_mesh *dst,
+                                  mimic_up dst_up, const mimic_skeleton *dst_skel,
+                                  mimic_nicp_options o, const int *tsub, int ntsub, mimic_nicp *out,
+                                  mimic_error *err) {
     memset(out, 0, sizeof *out);
-    if (!src || !dst || src->ntri <= 0 || dst->ntri <= 0 || src->nwelded <= 0 || dst->nwelded <= 0)
-        return mimic_fail(err, MIMIC_ERR_INPUT, "nicp: both meshes need triangles");
-    mimic_nicp_options o = opt ? *opt : (mimic_nicp_options){ 0 };
     if (o.nstages <= 0 || o.nstages > MIMIC_NICP_MAX_STAGES) {
         o.nstages = (int)(sizeof default_alpha / sizeof *default_alpha);
         memcpy(o.alpha, default_alpha, sizeof default_alpha);
@@ -478,6 +580,7 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
     mimic_bvh tb = { 0 }, sb = { 0 }, src_bvh = { 0 };
     double *ws = NULL;
     cholmod_common cc;
+    normal_eq S = { 0 };
     int cc_started = 0;
     mimic_result r;
     out->nv = src->nv;
@@ -592,6 +695,13 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         for (int k = 0; k < 3; k++) dwt[3 * t + k] = dst->weld[dst->tri[3 * t + k]];
     vertex_normals(C.yv, C.ntv, dwt, dst->ntri, C.yn);
     free(dwt);
+    if (tsub) {
+        for (int k = 0; k < ntsub; k++) {
+            memmove(C.yv + 3 * (size_t)k, C.yv + 3 * (size_t)tsub[k], 3 * sizeof *C.yv);
+            memmove(C.yn + 3 * (size_t)k, C.yn + 3 * (size_t)tsub[k], 3 * sizeof *C.yn);
+        }
+        C.ntv = ntsub;
+    }
     /* Opposite global orientations (one mesh inside out): compare normals flipped. */
     double tflip = signed_volume(src->v, src->tri, src->ntri) * signed_volume(dst->v, dst->tri, dst->ntri) *
                    (out->init[0] * (out->init[5] * out->init[10] - out->init[6] * out->init[9]) -
@@ -622,11 +732,18 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
     deform(&C);
     if ((r = mimic_bvh_build(&sb, C.u, C.nw, C.wt, C.ntw, err))) goto done;
     cholmod_start(&cc);
+    /* Simplicial: the supernodal factorisation's threaded BLAS calls on
+     * small supernodes spent more time waiting than working (measured). */
+    if (o.fast) cc.supernodal = CHOLMOD_SIMPLICIAL;
     cc_started = 1;
+    if (!normal_eq_init(&S, C.nw, C.edges, C.nedge, C.lsup, C.nland, o.fast, &cc)) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
     double cosmax = cos(o.max_angle * M_PI / 180);
     for (int st = 0; st < o.nstages; st++)
         for (int it = 0; it < o.steps; it++) {
-            if ((r = solve_step(&C, &tb, &sb, o.alpha[st], o.gamma, o.beta, o.max_dist, cosmax, o.one_way,
+            if ((r = solve_step(&C, &S, &tb, &sb, o.alpha[st], o.gamma, o.beta, o.max_dist, cosmax, o.one_way,
                                 tflip, &cc, err)))
                 goto done;
             deform(&C);
@@ -652,7 +769,10 @@ mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
         memcpy(out->xf + 12 * (size_t)i, t2, 12 * sizeof *t2);
     }
 done:
-    if (cc_started) cholmod_finish(&cc);
+    if (cc_started) {
+        normal_eq_free(&S, &cc);
+        cholmod_finish(&cc);
+    }
     mimic_bvh_free(&tb);
     mimic_bvh_free(&sb);
     mimic_bvh_free(&src_bvh);
@@ -660,6 +780,106 @@ done:
     free(ws);
     if (r) mimic_nicp_free(out);
     return r;
+}
+
+/* Coarse to fine: src and dst simplified to about o.coarse welded vertices
+ * (simplify.h); the coarse source registered (onto the whole target
+ * surface, the target → source term from the coarse target's vertices);
+ * each welded source vertex then takes the affine map interpolated
+ * (barycentrics of its closest point on the coarse source) from the coarse
+ * vertices' maps. The coarse vertices are source vertices, so they keep
+ * their own maps. */
+static mimic_result register_coarse(const mimic_mesh *src, mimic_up src_up,
+                                    const mimic_skeleton *src_skel, const mimic_mesh *dst,
+                                    mimic_up dst_up, const mimic_skeleton *dst_skel,
+                                    const mimic_nicp_options *o, mimic_nicp *out, mimic_error *err) {
+    memset(out, 0, sizeof *out);
+    int *svid = NULL, *stri = NULL, *tvid = NULL, *ttri = NULL, nsv, nst, ntv, ntt;
+    double *ws = NULL;
+    mimic_nicp cr = { 0 };
+    mimic_bvh cb = { 0 };
+    mimic_mesh cs = { 0 };
+    int *ident = NULL;
+    mimic_result r;
+    if ((r = mimic_simplify_welded(src, o->coarse, &svid, &nsv, &stri, &nst, err)) ||
+        (r = mimic_simplify_welded(dst, o->coarse, &tvid, &ntv, &ttri, &ntt, err)))
+        goto done;
+    if (nst == 0 || ntt == 0) {   /* nothing left to register: the full meshes */
+        mimic_nicp_options of = *o;
+        of.coarse = 0;
+        r = register_mesh(src, src_up, src_skel, dst, dst_up, dst_skel, of, NULL, 0, out, err);
+        goto done;
+    }
+    ws = welded_positions(src);
+    cs.v = mimic_calloc(3 * (size_t)nsv + 1, sizeof *cs.v);
+    ident = mimic_calloc((size_t)nsv + 1, sizeof *ident);
+    if (!ws || !cs.v || !ident) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+    for (int k = 0; k < nsv; k++) {
+        memcpy(cs.v + 3 * (size_t)k, ws + 3 * (size_t)svid[k], 3 * sizeof *cs.v);
+        ident[k] = k;
+    }
+    cs.nv = cs.nwelded = nsv;
+    cs.weld = ident;
+    cs.tri = stri;
+    cs.ntri = nst;
+    mimic_nicp_options oc = *o;
+    oc.coarse = 0;
+    if ((r = register_mesh(&cs, src_up, src_skel, dst, dst_up, dst_skel, oc, tvid, ntv, &cr, err)) ||
+        (r = mimic_bvh_build(&cb, cs.v, nsv, stri, nst, err)))
+        goto done;
+    out->nv = src->nv;
+    out->nwelded = src->nwelded;
+    out->ntri = src->ntri;
+    out->pos = mimic_calloc(3 * (size_t)src->nv, sizeof *out->pos);
+    out->xf = mimic_calloc(12 * (size_t)src->nwelded, sizeof *out->xf);
+    out->weld = mimic_calloc((size_t)src->nv, sizeof *out->weld);
+    out->tri = mimic_calloc(3 * (size_t)src->ntri, sizeof *out->tri);
+    if (!out->pos || !out->xf || !out->weld || !out->tri) {
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        goto done;
+    }
+    memcpy(out->weld, src->weld, (size_t)src->nv * sizeof *out->weld);
+    memcpy(out->tri, src->tri, 3 * (size_t)src->ntri * sizeof *out->tri);
+    memcpy(out->init, cr.init, sizeof out->init);
+    out->used_landmarks = cr.used_landmarks;
+    out->height = cr.height;
+    for (int w = 0; w < src->nwelded; w++) {
+        int t = 0;
+        double bary[3] = { 1, 0, 0 }, *A = out->xf + 12 * (size_t)w;
+        mimic_bvh_closest(&cb, ws + 3 * (size_t)w, 0, NULL, &t, bary, NULL);
+        for (int k = 0; k < 3; k++)
+            for (int e = 0; e < 12; e++) A[e] += bary[k] * cr.xf[12 * (size_t)stri[3 * t + k] + e];
+    }
+    double se = 0;
+    for (int i = 0; i < src->nv; i++) {
+        const double *A = out->xf + 12 * (size_t)src->weld[i], *p = src->v + 3 * (size_t)i;
+        double *q = out->pos + 3 * (size_t)i, d;
+        for (int e = 0; e < 3; e++) q[e] = A[4 * e] * p[0] + A[4 * e + 1] * p[1] + A[4 * e + 2] * p[2] + A[4 * e + 3];
+        if (mimic_bvh_closest(&cr.target, q, 0, NULL, NULL, NULL, &d)) se += d * d;
+    }
+    out->rms = sqrt(se / src->nv);
+    out->target = cr.target;   /* the whole target surface: moved */
+    memset(&cr.target, 0, sizeof cr.target);
+done:
+    mimic_nicp_free(&cr);
+    mimic_bvh_free(&cb);
+    free(svid); free(stri); free(tvid); free(ttri); free(ws); free(cs.v); free(ident);
+    if (r) mimic_nicp_free(out);
+    return r;
+}
+
+mimic_result mimic_nicp_register(const mimic_mesh *src, mimic_up src_up,
+                                 const mimic_skeleton *src_skel, const mimic_mesh *dst,
+                                 mimic_up dst_up, const mimic_skeleton *dst_skel,
+                                 const mimic_nicp_options *opt, mimic_nicp *out,
+                                 mimic_error *err) {
+    memset(out, 0, sizeof *out);
+    if (!src || !dst || src->ntri <= 0 || dst->ntri <= 0 || src->nwelded <= 0 || dst->nwelded <= 0)
+        return mimic_fail(err, MIMIC_ERR_INPUT, "nicp: both meshes need triangles");
+    mimic_nicp_options o = opt ? *opt : (mimic_nicp_options){ 0 };
+    if (o.coarse > 0 && (src->nwelded > o.coarse || dst->nwelded > o.coarse))
+        return register_coarse(src, src_up, src_skel, dst, dst_up, dst_skel, &o, out, err);
+    return register_mesh(src, src_up, src_skel, dst, dst_up, dst_skel, o, NULL, 0, out, err);
 }
 
 int mimic_nicp_map_point(const mimic_nicp *r, int tri, const double bary[3], int *out_tri,

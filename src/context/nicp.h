@@ -49,7 +49,23 @@
  * transfer without landmarks by 0.0147 (3 steps a stage: 0.0183; Amberg's
  * one-way data term: 0.0153 but a worse surface fit), with landmarks β = 10
  * by 0.0007 (β = 1: 0.0117, β = 3: 0.0043) at a surface RMS of 0.0064
- * (without: 0.0054). About 1 s for 1504 → 1812 welded vertices. */
+ * (without: 0.0054). 1.8 s of CPU for 1504 → 1812 welded vertices with the
+ * normal equations rebuilt and reordered every step (the default), 0.4 s
+ * with their pattern kept (opt->fast: equal up to rounding, which the
+ * iterations amplify to ~1e-4 of the height).
+ *
+ * Coarse to fine (opt->coarse, the Context Graph's: 2000): the cost grows
+ * faster than the vertex count (25 factorisations of a 4n×4n system), so a
+ * larger mesh is registered through copies simplified by edge collapse
+ * (meshoptimizer, topology kept) and the source's affine maps are carried to
+ * its full mesh by the barycentrics of each vertex's closest point on the
+ * coarse copy. BCN_Epileptic refined to 20,000 vertices onto the MakeHuman
+ * body refined to 20,000: 21.9 s of CPU in full, 0.9–1.1 s through 2000
+ * vertices; the surface RMS of the carried vertices 0.0108 of the height
+ * instead of 0.0038 (the coarse maps carry the full vertices off the
+ * surface by the simplification's error; the graph projects its points
+ * onto the target anyway). mrfixit onto the re-proportioned snoutx10k
+ * through 800 vertices: joints off by 0.0008 instead of 0.0007. */
 #ifndef MIMIC_CONTEXT_NICP_H
 #define MIMIC_CONTEXT_NICP_H
 #include "mimic.h"
@@ -67,6 +83,11 @@ typedef struct mimic_nicp_options {
     double max_dist;        /* correspondence cut-off, fraction of height (0: 0.1) */
     double max_angle;       /* normal cut-off in degrees (0: 60) */
     int one_way;            /* 1: source → target data term only (Amberg's) */
+    int fast;               /* 1: the normal equations' pattern kept across
+                               steps (nicp.c); 0: rebuilt every step */
+    int coarse;             /* > 0: when either mesh has more welded vertices,
+                               register copies simplified to about this many
+                               and carry the maps to the source (nicp.c) */
     const double *init;     /* 16: the initial alignment (source → target space,
                                a similarity); NULL: from the joints or automatic */
 } mimic_nicp_options;
