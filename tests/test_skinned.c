@@ -8,6 +8,8 @@
 #include "eval/variants.h"
 #include "rig/pose_transfer.h"
 #include "rig/skin_fit.h"
+#include "rig/skin_trust.h"
+#include "rig/skinned.h"
 
 static const char *snout(void) { return cube2_model("snoutx10k/snoutx10k.iqm"); }
 static const char *taunt(void) { return cube2_model("snoutx10k/taunt.md5anim.iqm"); }
@@ -215,15 +217,16 @@ TEST(four_combinations)
     e[3] = combo_error(1, 0, -1, &mx[3]);   /* sequence -> rigged, weights not refitted */
     if (getenv("VERBOSE"))
         for (int k = 0; k < 4; k++) fprintf(stderr, "combination %d: mean %.4g max %.4g\n", k, e[k], mx[k]);
-    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.209% / 3.2%,
-     * 0.341% / 6.1%, and without the refit 0.202% / 3.1% (the refit pays on
+    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.139% / 2.4%,
+     * 0.283% / 6.2%, and without the refit 0.137% / 2.5% (before trusted
+     * vertices and bone rigidity: 0.200%, 0.326%, 0.198%; the refit pays on
      * other clips: snoutx10k's punch and forward as caches onto mrfixit
      * 0.278% -> 0.241%, 0.514% -> 0.427%; mrfixit's forward onto snoutx10k
      * 0.320% -> 0.349%) */
     CHECK(e[0] < 0.0027 && mx[0] < 0.085);
-    CHECK(e[1] < 0.0031 && mx[1] < 0.065);
-    CHECK(e[2] < 0.0047 && mx[2] < 0.085);
-    CHECK(e[3] < 0.0031 && fabs(e[3] - e[1]) > 1e-5);   /* the refit changes the weights */
+    CHECK(e[1] < 0.0017 && mx[1] < 0.032);
+    CHECK(e[2] < 0.0034 && mx[2] < 0.08);
+    CHECK(e[3] < 0.0017 && fabs(e[3] - e[1]) > 1e-5);   /* the refit changes the weights */
 }
 
 /* snoutx10k's swim as a mesh sequence: its refitted weights once gave the
@@ -237,8 +240,81 @@ TEST(sequence_with_a_thin_joint)
     e[0] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 0, 0, &mx[0]);
     e[1] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 1, 0, &mx[1]);
     if (getenv("VERBOSE")) fprintf(stderr, "swim: %.4g / %.4g, %.4g / %.4g\n", e[0], mx[0], e[1], mx[1]);
-    CHECK(e[0] < 0.0055 && mx[0] < 0.05);
-    CHECK(e[1] < 0.0085 && mx[1] < 0.09);
+    /* measured: 0.223% / 2.9%, 0.466% / 6.8% (before trusted vertices and
+     * bone rigidity: 0.393% / 3.1%, 0.598% / 6.0%) */
+    CHECK(e[0] < 0.0028 && mx[0] < 0.037);
+    CHECK(e[1] < 0.0056 && mx[1] < 0.085);
+}
+
+/* Mean angle (degrees) between the rotations of M and the rig's S over the
+ * joints named in `names` (NULL-terminated). */
+static double rotation_error(const mimic_skeleton *sk, const double *M, const double *S, const char *const *names)
+{
+    double sum = 0;
+    int n = 0;
+    for (int k = 0; names[k]; k++) {
+        int j = mimic_skeleton_find(sk, names[k]);
+        if (j < 0) continue;
+        double tr = 0;
+        for (int r = 0; r < 3; r++)
+            for (int q = 0; q < 3; q++) tr += S[16 * j + 4 * r + q] * M[16 * j + 4 * r + q];
+        sum += acos(fmax(-1, fmin(1, (tr - 1) / 2))) * 180 / M_PI;
+        n++;
+    }
+    return n ? sum / n : INFINITY;
+}
+
+/* snoutx10k's taunt as a mesh sequence, automatic weights: bone heat hands
+ * the pelvis next to the hip sockets to the thighs, which bends the thighs'
+ * transforms read through all vertices; fitted through the vertices their
+ * dominant joint follows (skin_trust.h) and with the bones kept whole
+ * (MIMIC_SKIN_FIT_BONE), they come closer to the rig's. Some vertices, not
+ * most, lose their trust. */
+TEST(trusted_vertices_straighten_the_thighs)
+{
+    mimic_character c, u = {0};
+    if (!load_snout_taunt(&c)) return;
+    const mimic_clip *cl = c.clips;
+    mimic_mark_helper_joints(&c);
+    CHECK_OK(mimic_character_unrigged_copy(&c, &u, &e_));
+    mimic_anim a = {0};
+    mimic_skin w = {0};
+    CHECK_OK(mimic_bake_clip(&c, &cl[0], 0, &a, &e_));
+    CHECK_OK(mimic_retarget_auto_weights(&u, 2, &w, &e_));
+    int n = c.skel.njoints, nv = c.mesh.nv;
+    double *trust = malloc(sizeof(double) * nv), *S = malloc(sizeof(double) * 16 * n), *M = malloc(sizeof(double) * 16 * n);
+    CHECK_OK(mimic_skin_trust(&u.mesh, &w, &u.skel, a.pos, a.frames, trust, &e_));
+    int kept = 0, binary = 1;
+    for (int i = 0; i < nv; i++) kept += trust[i] == 1, binary = binary && (trust[i] == 0 || trust[i] == 1);
+    CHECK(binary);
+    mimic_skin_fit plain, trusted;
+    CHECK_OK(mimic_skin_fit_prepare(&plain, &u.mesh, NULL, &w, &u.skel, &e_));
+    CHECK_OK(mimic_skin_fit_prepare_trusted(&trusted, &u.mesh, NULL, &w, &u.skel, trust, &e_));
+    plain.steady = trusted.steady = MIMIC_SKIN_FIT_STEADY;
+    trusted.bone = MIMIC_SKIN_FIT_BONE;
+    static const char *const thighs[] = {"Thigh.L", "Thigh.R", NULL};
+    double e_plain = 0, e_trusted = 0;
+    for (int f = 0; f < a.frames; f++) {
+        rig_matrices(&c, &cl[0], f / cl[0].fps, S);
+        mimic_skin_fit_frame(&plain, a.pos + (size_t)f * 3 * nv, M);
+        e_plain += rotation_error(&c.skel, M, S, thighs) / a.frames;
+        mimic_skin_fit_frame(&trusted, a.pos + (size_t)f * 3 * nv, M);
+        e_trusted += rotation_error(&c.skel, M, S, thighs) / a.frames;
+    }
+    if (getenv("VERBOSE"))
+        fprintf(stderr, "taunt thighs: %.2f deg through all vertices, %.2f through %d of %d trusted\n", e_plain,
+                e_trusted, kept, nv);
+    /* measured: 3.79°, 0.64°, 2173 of 2451 */
+    CHECK(e_plain > 3.0);
+    CHECK(e_trusted < 0.8);
+    CHECK(kept > nv / 2 && kept < nv - nv / 20);
+    mimic_skin_fit_free(&plain);
+    mimic_skin_fit_free(&trusted);
+    mimic_skin_free(&w);
+    mimic_anim_free(&a);
+    free(trust), free(S), free(M);
+    mimic_character_free(&u);
+    mimic_character_free(&c);
 }
 
 /* The skinned method's contact response (--contact): mrfixit's taunt onto
@@ -308,6 +384,7 @@ int main(void)
     RUN(snout_onto_mrfixit_is_exact);
     RUN(four_combinations);
     RUN(sequence_with_a_thin_joint);
+    RUN(trusted_vertices_straighten_the_thighs);
     RUN(contact_response_keeps_limbs_out);
     DONE("test_skinned");
 }

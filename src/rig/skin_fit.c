@@ -102,6 +102,13 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
                                     const mimic_skin *skin, const mimic_skeleton *s,
                                     mimic_error *err)
 {
+    return mimic_skin_fit_prepare_trusted(f, m, rest, skin, s, NULL, err);
+}
+
+mimic_result mimic_skin_fit_prepare_trusted(mimic_skin_fit *f, const mimic_mesh *m, const double *rest,
+                                            const mimic_skin *skin, const mimic_skeleton *s,
+                                            const double *trust, mimic_error *err)
+{
     memset(f, 0, sizeof *f);
     if (!rest) rest = m->v;
     int nj = s->njoints, nv = m->nv;
@@ -148,8 +155,10 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
         if (seen[w]) continue;
         seen[w] = 1;
         f->raw[n] = i;
-        double p[4] = {0, 0, 0, 1};
-        for (int k = 0; k < 3; k++) p[k] = (rest[3 * i + k] - f->c[k]) / f->h;
+        /* a row weighted by t: design row √t·(w p), moments t·(w p)·y */
+        double p[4] = {0, 0, 0, 1}, rt = trust ? sqrt(fmax(trust[i], 0)) : 1;
+        for (int k = 0; k < 3; k++) p[k] = rt * (rest[3 * i + k] - f->c[k]) / f->h;
+        p[3] = rt;
         for (int q = skin->start[i]; q < skin->start[i + 1]; q++) {
             int j = skin->joint[q];
             double wt = skin->weight[q];
@@ -189,10 +198,11 @@ mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, cons
     for (int r = 0; r < n; r++)
         for (int a = f->vstart[r]; a < f->vstart[r + 1]; a++) {
             int j = f->vjoint[a], k = f->jstart[j] + fill[j]++;
+            double rt = trust ? sqrt(fmax(trust[f->raw[r]], 0)) : 1;
             f->jraw[k] = 3 * f->raw[r];
             for (int p = 0; p < 4; p++) {
-                f->jcoef[4 * (size_t)k + p] = f->vcoef[4 * (size_t)a + p];
-                f->jsum[4 * j + p] += f->vcoef[4 * (size_t)a + p];
+                f->jcoef[4 * (size_t)k + p] = rt * f->vcoef[4 * (size_t)a + p];
+                f->jsum[4 * j + p] += f->jcoef[4 * (size_t)k + p];
             }
         }
     free(fill);
@@ -311,6 +321,36 @@ static void rot_of(const double *M, double R[9])
     mimic_polar_rotation(L, R);
 }
 
+/* Joint j's rest point x0 (normalised) and where joint a's transform puts it. */
+static void joint_point(const mimic_skin_fit *f, int j, int a, double x[3], double y[3])
+{
+    for (int k = 0; k < 3; k++) x[k] = (f->joint0[3 * j + k] - f->c[k]) / f->h;
+    apply34(f->A + 12 * (size_t)a, x, y);
+}
+
+/* Bone rigidity for joint j's Procrustes: where a supported joint's parent is
+ * supported too, both transforms should carry the joint to one place. Adds
+ * to j's sums the point pairs (x0_j → its parent's image of it) and, per
+ * such child c, (x0_c → c's image of it), each with the bone's weight;
+ * returns the weight added. */
+static double bone_points(const mimic_skin_fit *f, int j, double Sqp[9], double Sq[3], double Sp[3])
+{
+    double added = 0;
+    for (int c = 0; c < f->nj; c++) {
+        int a = f->parent[c];
+        if (!(c == j || a == j) || a < 0 || !f->supported[a] || !f->supported[c] || !(f->sw[a] > 0 && f->sw[c] > 0)) continue;
+        double mu = f->bone * fmin(f->sw[a], f->sw[c]), x[3], y[3];
+        joint_point(f, c, c == j ? a : c, x, y);
+        for (int k = 0; k < 3; k++) {
+            Sq[k] += mu * y[k];
+            Sp[k] += mu * x[k];
+            for (int b = 0; b < 3; b++) Sqp[3 * k + b] += mu * y[k] * x[b];
+        }
+        added += mu;
+    }
+    return added;
+}
+
 /* The affine fit made rigid: block Procrustes over the supported joints,
  * each against the frame minus the other joints' share, with a weak pull
  * towards the parent's rotation for joints whose vertices leave a twist
@@ -356,12 +396,19 @@ static void rigid_refine(mimic_skin_fit *f, const double *Y, double *M)
                         B[4 * k + p] -= Aa[4 * k] * G[p] + Aa[4 * k + 1] * G[4 + p] + Aa[4 * k + 2] * G[8 + p] +
                                         Aa[4 * k + 3] * G[12 + p];
             }
-            const double *pc = f->centre + 3 * j;
-            double H[9], qc[3], tr = 0;
+            /* Uncentred sums: S_qp = Σ w² q pᵀ, S_q = Σ w² q, S_p, W = Σ w²;
+             * then the bones' joint points (bone_points) join them. */
+            double Sqp[9], Sq[3], Sp[3], W = f->sw[j];
             for (int k = 0; k < 3; k++) {
-                qc[k] = B[4 * k + 3] / f->sw[j];
-                for (int b = 0; b < 3; b++) H[3 * k + b] = B[4 * k + b] - B[4 * k + 3] * pc[b];
+                Sq[k] = B[4 * k + 3];
+                Sp[k] = f->sw[j] * f->centre[3 * j + k];
+                for (int b = 0; b < 3; b++) Sqp[3 * k + b] = B[4 * k + b];
             }
+            if (f->bone > 0) W += bone_points(f, j, Sqp, Sq, Sp);
+            double H[9], qc[3], pc[3], tr = 0;
+            for (int k = 0; k < 3; k++) qc[k] = Sq[k] / W, pc[k] = Sp[k] / W;
+            for (int k = 0; k < 3; k++)
+                for (int b = 0; b < 3; b++) H[3 * k + b] = Sqp[3 * k + b] - W * qc[k] * pc[b];
             double Rp[9], R[9];
             int p = f->parent[j];
             if (p >= 0 && f->supported[p]) {   /* already rigid */
@@ -390,6 +437,7 @@ static void rigid_refine(mimic_skin_fit *f, const double *Y, double *M)
             for (int g = f->gstart[j]; g < f->gstart[j + 1]; g++) stale[f->gjoint[g]] = f->supported[f->gjoint[g]] && f->sw[f->gjoint[g]] > 0;
             for (int c = j + 1; c < nj; c++)
                 if (f->parent[c] == j) stale[c] = f->supported[c] && f->sw[c] > 0;
+            if (f->bone > 0 && p >= 0) stale[p] = f->supported[p] && f->sw[p] > 0;
         }
         if (!moved) break;
     }

@@ -28,6 +28,9 @@ typedef struct mimic_skin_fit {
     double steady;      /* pull of each joint's rotation towards its parent's, in the
                            normalised moments' units (0 after prepare: a rig's own
                            frames are read back exactly); see MIMIC_SKIN_FIT_STEADY */
+    double bone;        /* weight of bone rigidity (a supported joint and its
+                           supported parent carry their joint to one place),
+                           relative to the lighter one's Σ w²; 0 after prepare */
     unsigned char *supported;   /* nj: 1 if the joint's weights sum to 3 or more */
     int *parent;        /* nj parents (roots -1) */
     double lam;         /* coupling weight */
@@ -54,6 +57,15 @@ typedef struct mimic_skin_fit {
  * 0.333%. */
 #define MIMIC_SKIN_FIT_STEADY 5e-5
 
+/* The bone rigidity (mimic_skin_fit.bone) for transforms read through
+ * estimated weights: a joint and its parent must carry the joint between
+ * them to one place (the weights bend each transform towards a neighbour's
+ * alone, the bone between them does not stretch). snoutx10k → mrfixit, a
+ * sequence onto the rig, 22 clips, with trusted vertices (skin_trust.h):
+ * 0.228% → 0.209% of the height from the exact answer, and 0.319% →
+ * 0.288% the other way; 0.1: 0.216/0.297, 1: 0.208/0.291. */
+#define MIMIC_SKIN_FIT_BONE 0.3
+
 /* Prepares the fit for one mesh and skin.
  *   m        the mesh (rest positions `rest`, nv×3 raw; NULL: m->v)
  *   skin     CSR weights over m->nv raw vertices
@@ -65,6 +77,13 @@ typedef struct mimic_skin_fit {
 mimic_result mimic_skin_fit_prepare(mimic_skin_fit *f, const mimic_mesh *m, const double *rest,
                                     const mimic_skin *skin, const mimic_skeleton *s,
                                     mimic_error *err);
+
+/* The same with a trust per raw vertex (nv, ≥ 0; NULL: all 1): each
+ * vertex's rows count t times in the least squares (an outlier's trust near
+ * 0 lets the joints follow the others). */
+mimic_result mimic_skin_fit_prepare_trusted(mimic_skin_fit *f, const mimic_mesh *m, const double *rest,
+                                            const mimic_skin *skin, const mimic_skeleton *s,
+                                            const double *trust, mimic_error *err);
 
 /* One frame (nv×3 float, raw order) → M (nj×16 row-major 4×4, model space:
  * frame ≈ Σ w M_j rest). */

@@ -8,6 +8,7 @@
 
 #include "rig/auto_skin.h"
 #include "rig/skin_refine.h"
+#include "rig/skin_trust.h"
 #include "util/util.h"
 
 mimic_result mimic_skin_bones(const mimic_mesh *m, const double *verts, const mimic_skeleton *s,
@@ -272,8 +273,19 @@ mimic_result mimic_skinned_create(mimic_skinned *sk, const mimic_character *src,
                               o->refine_iterations ? o->refine_iterations : MIMIC_DEFAULT_REFINE_ITERATIONS, err);
         info->source_refined = !r;
     }
-    if (!r) r = mimic_skin_fit_prepare(&sk->lane[0].fit, &src->mesh, NULL, sk->skin[0], &src->skel, err);
-    if (!r && info->source_auto_skin) sk->lane[0].fit.steady = MIMIC_SKIN_FIT_STEADY;
+    double *trust = NULL;
+    if (!r && info->source_auto_skin && mo && mo->nv == src->mesh.nv && mo->frames >= 2) {
+        if (!(trust = mimic_calloc((size_t)src->mesh.nv, sizeof(double))))
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        else
+            r = mimic_skin_trust(&src->mesh, sk->skin[0], &src->skel, mo->pos, mo->frames, trust, err);
+    }
+    if (!r) r = mimic_skin_fit_prepare_trusted(&sk->lane[0].fit, &src->mesh, NULL, sk->skin[0], &src->skel, trust, err);
+    free(trust);
+    if (!r && info->source_auto_skin) {   /* the weights are estimates */
+        sk->lane[0].fit.steady = MIMIC_SKIN_FIT_STEADY;
+        sk->lane[0].fit.bone = MIMIC_SKIN_FIT_BONE;
+    }
     if (!r && sk->nlanes > 1) r = mimic_skin_fit_share(&sk->lane[1].fit, &sk->lane[0].fit, err);
     if (!r) r = target_rows(sk, err);
     if (r) goto done;

@@ -1,0 +1,96 @@
+/* Vertices to trust in a mesh sequence's transform fit; see skin_trust.h. */
+#include "rig/skin_trust.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rig/skin_fit.h"
+#include "util/util.h"
+
+#define MAX_FRAMES 64
+/* How much worse than its best single influence a vertex's dominant joint
+ * may follow it and still count. snoutx10k → mrfixit, a sequence onto the
+ * rig, 22 clips (no bone rigidity): none 0.322% of the height from the
+ * exact answer, 1 (strict) 0.275%, 1.2: 0.238%, 1.5: 0.228%, 2: 0.236%;
+ * thighs 8° → 1.6°. Strict leaves the Hips, whose few vertices the thighs
+ * and spine also follow, too few (16° off). Alone it costs the other way
+ * (mrfixit's spine: 0.304% → 0.319%); with the bone rigidity of
+ * MIMIC_SKIN_FIT_BONE both gain (0.209%, 0.288%). A floor on the error, or
+ * partial trust for the rest (0.1, 0.3), did no better. */
+#define MIMIC_SKIN_TRUST_RATIO 1.5
+/* as skin_fit.c's MIN_SUPPORT */
+#define KEEP_SUPPORT 3.0
+
+static double path_error(const double *M, int nj, int nf, int j, const double p[3], const float *frames,
+                         const int *pick, size_t fs, int i)
+{
+    double sum = 0;
+    for (int k = 0; k < nf; k++) {
+        const double *T = M + ((size_t)k * nj + j) * 16;
+        const float *y = frames + (size_t)pick[k] * fs + 3 * (size_t)i;
+        double d2 = 0;
+        for (int r = 0; r < 3; r++) {
+            double o = T[4 * r] * p[0] + T[4 * r + 1] * p[1] + T[4 * r + 2] * p[2] + T[4 * r + 3] - y[r];
+            d2 += o * o;
+        }
+        sum += sqrt(d2);
+    }
+    return sum;
+}
+
+mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const mimic_skeleton *s,
+                              const float *frames, int nframes, double *trust, mimic_error *err)
+{
+    int nv = m->nv, nj = s->njoints;
+    for (int i = 0; i < nv; i++) trust[i] = 1;
+    if (nframes < 2) return MIMIC_OK;
+    int nf = nframes < MAX_FRAMES ? nframes : MAX_FRAMES;
+    size_t fs = 3 * (size_t)nv;
+    double *M = mimic_calloc((size_t)nf * 16 * nj, sizeof(double));
+    double *kept = mimic_calloc((size_t)nj, sizeof(double)), *mass = mimic_calloc((size_t)nj, sizeof(double));
+    int *pick = mimic_calloc((size_t)nf, sizeof(int)), *dom = mimic_calloc((size_t)nv + 1, sizeof(int));
+    int *rep = mimic_calloc((size_t)m->nwelded + 1, sizeof(int));
+    if (!M || !kept || !mass || !pick || !dom || !rep) {
+        free(M), free(kept), free(mass), free(pick), free(dom), free(rep);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    mimic_skin_fit fit;
+    mimic_result r = mimic_skin_fit_prepare(&fit, m, NULL, skin, s, err);
+    if (!r) {
+        fit.steady = MIMIC_SKIN_FIT_STEADY;
+        for (int k = 0; k < nf; k++) {
+            pick[k] = (int)((long)k * (nframes - 1) / (nf > 1 ? nf - 1 : 1));
+            mimic_skin_fit_frame(&fit, frames + (size_t)pick[k] * fs, M + (size_t)k * 16 * nj);
+        }
+        mimic_skin_fit_free(&fit);
+        for (int w = 0; w < m->nwelded; w++) rep[w] = -1;
+        for (int i = 0; i < nv; i++)
+            if (rep[m->weld[i]] < 0) rep[m->weld[i]] = i;
+        for (int i = 0; i < nv; i++) {
+            dom[i] = -1;
+            if (rep[m->weld[i]] != i) continue;
+            float best_w = 0;
+            for (int q = skin->start[i]; q < skin->start[i + 1]; q++)
+                if (skin->joint[q] >= 0 && skin->joint[q] < nj && skin->weight[q] > best_w)
+                    best_w = skin->weight[q], dom[i] = skin->joint[q];
+            if (dom[i] < 0) continue;
+            const double *p = m->v + 3 * (size_t)i;
+            double own = path_error(M, nj, nf, dom[i], p, frames, pick, fs, i), best = own;
+            for (int q = skin->start[i]; q <= skin->start[i + 1]; q++) {
+                int j = q < skin->start[i + 1] ? skin->joint[q] : s->joints[dom[i]].parent;
+                if (j < 0 || j >= nj || j == dom[i]) continue;
+                best = fmin(best, path_error(M, nj, nf, j, p, frames, pick, fs, i));
+            }
+            trust[i] = own <= MIMIC_SKIN_TRUST_RATIO * best;
+            mass[dom[i]] += best_w;
+            if (trust[i] > 0) kept[dom[i]] += best_w;
+        }
+        /* A joint left with too little weight keeps all its vertices. */
+        for (int i = 0; i < nv; i++)
+            if (dom[i] >= 0 && kept[dom[i]] < KEEP_SUPPORT && mass[dom[i]] >= KEEP_SUPPORT) trust[i] = 1;
+        for (int i = 0; i < nv; i++) trust[i] = trust[rep[m->weld[i]]];
+    }
+    free(M), free(kept), free(mass), free(pick), free(dom), free(rep);
+    return r;
+}
