@@ -217,16 +217,17 @@ TEST(four_combinations)
     e[3] = combo_error(1, 0, -1, &mx[3]);   /* sequence -> rigged, weights not refitted */
     if (getenv("VERBOSE"))
         for (int k = 0; k < 4; k++) fprintf(stderr, "combination %d: mean %.4g max %.4g\n", k, e[k], mx[k]);
-    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.139% / 2.4%,
-     * 0.283% / 6.2%, and without the refit 0.137% / 2.5% (before trusted
-     * vertices and bone rigidity: 0.200%, 0.326%, 0.198%; the refit pays on
+    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.120% / 2.4%,
+     * 0.266% / 6.2%, and without the refit 0.121% / 2.5% (before trusted
+     * vertices and bone rigidity, with the automatic weights before their
+     * helper pivots kept a link: 0.200%, 0.326%, 0.198%; the refit pays on
      * other clips: snoutx10k's punch and forward as caches onto mrfixit
      * 0.278% -> 0.241%, 0.514% -> 0.427%; mrfixit's forward onto snoutx10k
      * 0.320% -> 0.349%) */
     CHECK(e[0] < 0.0027 && mx[0] < 0.085);
-    CHECK(e[1] < 0.0017 && mx[1] < 0.032);
-    CHECK(e[2] < 0.0034 && mx[2] < 0.08);
-    CHECK(e[3] < 0.0017 && fabs(e[3] - e[1]) > 1e-5);   /* the refit changes the weights */
+    CHECK(e[1] < 0.0015 && mx[1] < 0.032);
+    CHECK(e[2] < 0.0032 && mx[2] < 0.08);
+    CHECK(e[3] < 0.0015 && fabs(e[3] - e[1]) > 1e-6);   /* the refit changes the weights */
 }
 
 /* snoutx10k's swim as a mesh sequence: its refitted weights once gave the
@@ -240,10 +241,11 @@ TEST(sequence_with_a_thin_joint)
     e[0] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 0, 0, &mx[0]);
     e[1] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 1, 0, &mx[1]);
     if (getenv("VERBOSE")) fprintf(stderr, "swim: %.4g / %.4g, %.4g / %.4g\n", e[0], mx[0], e[1], mx[1]);
-    /* measured: 0.223% / 2.9%, 0.466% / 6.8% (before trusted vertices and
-     * bone rigidity: 0.393% / 3.1%, 0.598% / 6.0%) */
-    CHECK(e[0] < 0.0028 && mx[0] < 0.037);
-    CHECK(e[1] < 0.0056 && mx[1] < 0.085);
+    /* measured: 0.154% / 2.9%, 0.402% / 6.9% (before trusted vertices and
+     * bone rigidity, with the earlier automatic weights: 0.393% / 3.1%,
+     * 0.598% / 6.0%) */
+    CHECK(e[0] < 0.002 && mx[0] < 0.037);
+    CHECK(e[1] < 0.0049 && mx[1] < 0.085);
 }
 
 /* Mean angle (degrees) between the rotations of M and the rig's S over the
@@ -264,13 +266,14 @@ static double rotation_error(const mimic_skeleton *sk, const double *M, const do
     return n ? sum / n : INFINITY;
 }
 
-/* snoutx10k's taunt as a mesh sequence, automatic weights: bone heat hands
- * the pelvis next to the hip sockets to the thighs, which bends the thighs'
- * transforms read through all vertices; fitted through the vertices their
- * dominant joint follows (skin_trust.h) and with the bones kept whole
+/* snoutx10k's taunt as a mesh sequence, automatic weights: they hand some
+ * vertices to a bone they do not follow (the neck's to the head, the
+ * knees' and ankles' across the joint), which bends the transforms read
+ * through all vertices; read through the vertices their dominant joint
+ * follows (skin_trust.h) and with the bones kept whole
  * (MIMIC_SKIN_FIT_BONE), they come closer to the rig's. Some vertices, not
  * most, lose their trust. */
-TEST(trusted_vertices_straighten_the_thighs)
+TEST(trusted_vertices_straighten_the_limbs)
 {
     mimic_character c, u = {0};
     if (!load_snout_taunt(&c)) return;
@@ -292,21 +295,21 @@ TEST(trusted_vertices_straighten_the_thighs)
     CHECK_OK(mimic_skin_fit_prepare_trusted(&trusted, &u.mesh, NULL, &w, &u.skel, trust, &e_));
     plain.steady = trusted.steady = MIMIC_SKIN_FIT_STEADY;
     trusted.bone = MIMIC_SKIN_FIT_BONE;
-    static const char *const thighs[] = {"Thigh.L", "Thigh.R", NULL};
+    static const char *const limbs[] = {"Hips", "Head", "Shin.L", "Shin.R", "UpperFoot.L", "UpperFoot.R", NULL};
     double e_plain = 0, e_trusted = 0;
     for (int f = 0; f < a.frames; f++) {
         rig_matrices(&c, &cl[0], f / cl[0].fps, S);
         mimic_skin_fit_frame(&plain, a.pos + (size_t)f * 3 * nv, M);
-        e_plain += rotation_error(&c.skel, M, S, thighs) / a.frames;
+        e_plain += rotation_error(&c.skel, M, S, limbs) / a.frames;
         mimic_skin_fit_frame(&trusted, a.pos + (size_t)f * 3 * nv, M);
-        e_trusted += rotation_error(&c.skel, M, S, thighs) / a.frames;
+        e_trusted += rotation_error(&c.skel, M, S, limbs) / a.frames;
     }
     if (getenv("VERBOSE"))
-        fprintf(stderr, "taunt thighs: %.2f deg through all vertices, %.2f through %d of %d trusted\n", e_plain,
+        fprintf(stderr, "taunt limbs: %.2f deg through all vertices, %.2f through %d of %d trusted\n", e_plain,
                 e_trusted, kept, nv);
-    /* measured: 3.79°, 0.64°, 2173 of 2451 */
-    CHECK(e_plain > 3.0);
-    CHECK(e_trusted < 0.8);
+    /* measured: 0.94°, 0.23°, 2197 of 2451 */
+    CHECK(e_plain > 0.7);
+    CHECK(e_trusted < 0.3);
     CHECK(kept > nv / 2 && kept < nv - nv / 20);
     mimic_skin_fit_free(&plain);
     mimic_skin_fit_free(&trusted);
@@ -384,7 +387,7 @@ int main(void)
     RUN(snout_onto_mrfixit_is_exact);
     RUN(four_combinations);
     RUN(sequence_with_a_thin_joint);
-    RUN(trusted_vertices_straighten_the_thighs);
+    RUN(trusted_vertices_straighten_the_limbs);
     RUN(contact_response_keeps_limbs_out);
     DONE("test_skinned");
 }

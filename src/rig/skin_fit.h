@@ -63,7 +63,9 @@ typedef struct mimic_skin_fit {
  * alone, the bone between them does not stretch). snoutx10k → mrfixit, a
  * sequence onto the rig, 22 clips, with trusted vertices (skin_trust.h):
  * 0.228% → 0.209% of the height from the exact answer, and 0.319% →
- * 0.288% the other way; 0.1: 0.216/0.297, 1: 0.208/0.291. */
+ * 0.288% the other way; 0.1: 0.216/0.297, 1: 0.208/0.291. With today's
+ * automatic weights and the refit through trusted vertices: 0.172% →
+ * 0.159% and 0.321% → 0.290%. */
 #define MIMIC_SKIN_FIT_BONE 0.3
 
 /* Prepares the fit for one mesh and skin.

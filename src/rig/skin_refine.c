@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "rig/skin_fit.h"
+#include "rig/skin_trust.h"
 #include "util/util.h"
 
 #define MAX_FRAMES 64
@@ -36,8 +37,9 @@ mimic_result mimic_skin_refine(mimic_skin *skin, const mimic_mesh *m, const mimi
     float *weight = mimic_calloc((size_t)nv * KEEP + 1, sizeof(float));
     int *rep = mimic_calloc((size_t)m->nwelded + 1, sizeof(int));
     double *P = mimic_calloc((size_t)nf * 3 * MAX_CAND, sizeof(double));
-    if (!M || !start || !joint || !weight || !rep || !P) {
-        free(M), free(start), free(joint), free(weight), free(rep), free(P);
+    double *trust = mimic_calloc((size_t)nv + 1, sizeof(double));
+    if (!M || !start || !joint || !weight || !rep || !P || !trust) {
+        free(M), free(start), free(joint), free(weight), free(rep), free(P), free(trust);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     for (int w = 0; w < m->nwelded; w++) rep[w] = -1;
@@ -45,8 +47,13 @@ mimic_result mimic_skin_refine(mimic_skin *skin, const mimic_mesh *m, const mimi
         if (rep[m->weld[i]] < 0) rep[m->weld[i]] = i;
     mimic_result r = MIMIC_OK;
     for (int it = 0; it < iterations && !r; it++) {
+        /* The transforms through the vertices the current weights explain
+         * (skin_trust.h): snoutx10k → mrfixit, a sequence onto the rig, 22
+         * clips, 0.179% → 0.159% (mrfixit → snoutx10k 0.288% → 0.290%);
+         * the bone rigidity here as well changed neither. */
         mimic_skin_fit fit;
-        if ((r = mimic_skin_fit_prepare(&fit, m, NULL, skin, s, err))) break;
+        if ((r = mimic_skin_trust(m, skin, s, frames, nframes, trust, err))) break;
+        if ((r = mimic_skin_fit_prepare_trusted(&fit, m, NULL, skin, s, trust, err))) break;
         fit.steady = MIMIC_SKIN_FIT_STEADY;   /* the weights are estimates */
         for (int k = 0; k < nf; k++) {
             int f = (int)((long)k * (nframes - 1) / (nf > 1 ? nf - 1 : 1));
@@ -150,6 +157,6 @@ mimic_result mimic_skin_refine(mimic_skin *skin, const mimic_mesh *m, const mimi
             if (!ns || !nj2 || !nw) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         }
     }
-    free(M), free(start), free(joint), free(weight), free(rep), free(P);
+    free(M), free(start), free(joint), free(weight), free(rep), free(P), free(trust);
     return r;
 }

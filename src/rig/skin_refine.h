@@ -9,7 +9,8 @@
 /* Refits `skin` (CSR over m->nv raw vertices, modified in place: the same
  * or fewer influences per vertex, at most 4) to `nframes` frames (nframes ×
  * m->nv × 3 float). Alternates `iterations` times: the joints' transforms of
- * every frame under the current weights (skin_fit.h), then per welded vertex
+ * every frame under the current weights (skin_fit.h, through the vertices
+ * skin_trust.h trusts), then per welded vertex
  * the non-negative weights summing to 1, over its influences and their
  * parents, that best reproduce its path, pulled gently towards the weights
  * it had. Uses at most 64 frames, evenly spaced. */

@@ -11,13 +11,16 @@
 #define MAX_FRAMES 64
 /* How much worse than its best single influence a vertex's dominant joint
  * may follow it and still count. snoutx10k → mrfixit, a sequence onto the
- * rig, 22 clips (no bone rigidity): none 0.322% of the height from the
- * exact answer, 1 (strict) 0.275%, 1.2: 0.238%, 1.5: 0.228%, 2: 0.236%;
- * thighs 8° → 1.6°. Strict leaves the Hips, whose few vertices the thighs
- * and spine also follow, too few (16° off). Alone it costs the other way
- * (mrfixit's spine: 0.304% → 0.319%); with the bone rigidity of
- * MIMIC_SKIN_FIT_BONE both gain (0.209%, 0.288%). A floor on the error, or
- * partial trust for the rest (0.1, 0.3), did no better. */
+ * rig, 22 clips, the trust in the final fit alone, the automatic weights
+ * before their helper pivots kept a link: none 0.322% of the height from
+ * the exact answer, 1 (strict) 0.275%, 1.2: 0.238%, 1.5: 0.228%, 2: 0.236%
+ * (thighs 8° → 1.6°); strict leaves the Hips, whose few vertices the
+ * thighs and spine also follow, too few (16° off). With today's weights,
+ * the refit too and MIMIC_SKIN_FIT_BONE: 1.3: 0.154% / 0.291% (mrfixit →
+ * snoutx10k), 1.5: 0.159% / 0.290%, 2: 0.165% / 0.286%; without it 0.243%
+ * / 0.280% (mrfixit's Hips, 5.2° → 6.9°, is the one joint it costs). A
+ * floor on the error, partial trust for the rest, or keeping a joint's
+ * vertices when it would lose 20–50% of them did no better on both. */
 #define MIMIC_SKIN_TRUST_RATIO 1.5
 /* as skin_fit.c's MIN_SUPPORT */
 #define KEEP_SUPPORT 3.0
