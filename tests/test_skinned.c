@@ -273,11 +273,20 @@ static double rotation_error(const mimic_skeleton *sk, const double *M, const do
  * follows (skin_trust.h) and with the bones kept whole
  * (MIMIC_SKIN_FIT_BONE), they come closer to the rig's. Some vertices, not
  * most, lose their trust. */
-TEST(trusted_vertices_straighten_the_limbs)
+/* A character's clip as a mesh sequence with automatic weights: the mean
+ * rotation error of the joints `names` read through all vertices (*plain)
+ * and through the trusted ones with bone rigidity (*trusted); returns the
+ * trusted share of the vertices (0 if nothing loaded). */
+static double trusted_fit(const char *model, const char *clip, const char *const *names, double *plain_err,
+                          double *trusted_err)
 {
     mimic_character c, u = {0};
-    if (!load_snout_taunt(&c)) return;
-    const mimic_clip *cl = c.clips;
+    mimic_clip *cl = NULL;
+    int ncl = 0;
+    *plain_err = *trusted_err = INFINITY;
+    CHECK_OK(mimic_load(model, NULL, &c, &e_));
+    CHECK_OK(mimic_load_iqm_clips(clip, &c.skel, &cl, &ncl, &e_));
+    if (ncl < 1) return 0;
     mimic_mark_helper_joints(&c);
     CHECK_OK(mimic_character_unrigged_copy(&c, &u, &e_));
     mimic_anim a = {0};
@@ -295,29 +304,44 @@ TEST(trusted_vertices_straighten_the_limbs)
     CHECK_OK(mimic_skin_fit_prepare_trusted(&trusted, &u.mesh, NULL, &w, &u.skel, trust, &e_));
     plain.steady = trusted.steady = MIMIC_SKIN_FIT_STEADY;
     trusted.bone = MIMIC_SKIN_FIT_BONE;
-    static const char *const limbs[] = {"Hips", "Head", "Shin.L", "Shin.R", "UpperFoot.L", "UpperFoot.R", NULL};
-    double e_plain = 0, e_trusted = 0;
+    *plain_err = *trusted_err = 0;
     for (int f = 0; f < a.frames; f++) {
-        rig_matrices(&c, &cl[0], f / cl[0].fps, S);
         mimic_skin_fit_frame(&plain, a.pos + (size_t)f * 3 * nv, M);
-        e_plain += rotation_error(&c.skel, M, S, limbs) / a.frames;
+        rig_matrices(&c, &cl[0], f / cl[0].fps, S);
+        *plain_err += rotation_error(&c.skel, M, S, names) / a.frames;
         mimic_skin_fit_frame(&trusted, a.pos + (size_t)f * 3 * nv, M);
-        e_trusted += rotation_error(&c.skel, M, S, limbs) / a.frames;
+        *trusted_err += rotation_error(&c.skel, M, S, names) / a.frames;
     }
-    if (getenv("VERBOSE"))
-        fprintf(stderr, "taunt limbs: %.2f deg through all vertices, %.2f through %d of %d trusted\n", e_plain,
-                e_trusted, kept, nv);
-    /* measured: 0.94°, 0.23°, 2197 of 2451 */
-    CHECK(e_plain > 0.7);
-    CHECK(e_trusted < 0.3);
-    CHECK(kept > nv / 2 && kept < nv - nv / 20);
     mimic_skin_fit_free(&plain);
     mimic_skin_fit_free(&trusted);
     mimic_skin_free(&w);
     mimic_anim_free(&a);
     free(trust), free(S), free(M);
+    for (int i = 0; i < ncl; i++) mimic_clip_free(&cl[i]);
+    free(cl);
     mimic_character_free(&u);
     mimic_character_free(&c);
+    return (double)kept / nv;
+}
+
+/* snoutx10k's taunt: its automatic weights hand some vertices to a bone
+ * they do not follow (the neck's to the head, the knees' and ankles' across
+ * the joint), which bends the transforms read through all vertices; read
+ * through the vertices their dominant joint follows (skin_trust.h) and with
+ * the bones kept whole (MIMIC_SKIN_FIT_BONE), they come closer to the
+ * rig's. Some vertices, not most, lose their trust. */
+TEST(trusted_vertices_straighten_the_limbs)
+{
+    static const char *const limbs[] = {"Hips", "Head", "Shin.L", "Shin.R", "UpperFoot.L", "UpperFoot.R", NULL};
+    double plain, trusted;
+    double kept = trusted_fit(snout(), taunt(), limbs, &plain, &trusted);
+    if (getenv("VERBOSE"))
+        fprintf(stderr, "snoutx10k taunt limbs: %.2f deg through all vertices, %.2f through %.1f%% trusted\n", plain,
+                trusted, 100 * kept);
+    /* measured: 0.94°, 0.23°, 89.6% */
+    CHECK(plain > 0.7);
+    CHECK(trusted < 0.3);
+    CHECK(kept > 0.5 && kept < 0.95);
 }
 
 /* The skinned method's contact response (--contact): mrfixit's taunt onto

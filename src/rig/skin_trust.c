@@ -16,9 +16,9 @@
  * the exact answer, 1 (strict) 0.275%, 1.2: 0.238%, 1.5: 0.228%, 2: 0.236%
  * (thighs 8° → 1.6°); strict leaves the Hips, whose few vertices the
  * thighs and spine also follow, too few (16° off). With today's weights,
- * the refit too and MIMIC_SKIN_FIT_BONE: 1.3: 0.154% / 0.291% (mrfixit →
- * snoutx10k), 1.5: 0.159% / 0.290%, 2: 0.165% / 0.286%; without it 0.243%
- * / 0.280% (mrfixit's Hips, 5.2° → 6.9°, is the one joint it costs). A
+ * the refit too and MIMIC_SKIN_FIT_BONE, before roots were left out of
+ * the comparison: 1.3: 0.154% / 0.291% (mrfixit → snoutx10k), 1.5: 0.159%
+ * / 0.290%, 2: 0.165% / 0.286%; without it 0.243% / 0.280%. A
  * floor on the error, partial trust for the rest, or keeping a joint's
  * vertices when it would lose 20–50% of them did no better on both. */
 #define MIMIC_SKIN_TRUST_RATIO 1.5
@@ -54,8 +54,9 @@ mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const
     double *kept = mimic_calloc((size_t)nj, sizeof(double)), *mass = mimic_calloc((size_t)nj, sizeof(double));
     int *pick = mimic_calloc((size_t)nf, sizeof(int)), *dom = mimic_calloc((size_t)nv + 1, sizeof(int));
     int *rep = mimic_calloc((size_t)m->nwelded + 1, sizeof(int));
-    if (!M || !kept || !mass || !pick || !dom || !rep) {
-        free(M), free(kept), free(mass), free(pick), free(dom), free(rep);
+    unsigned char *sup = mimic_calloc((size_t)nj, 1);   /* the fit's supported joints */
+    if (!M || !kept || !mass || !pick || !dom || !rep || !sup) {
+        free(M), free(kept), free(mass), free(pick), free(dom), free(rep), free(sup);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     mimic_skin_fit fit;
@@ -66,6 +67,7 @@ mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const
             pick[k] = (int)((long)k * (nframes - 1) / (nf > 1 ? nf - 1 : 1));
             mimic_skin_fit_frame(&fit, frames + (size_t)pick[k] * fs, M + (size_t)k * 16 * nj);
         }
+        memcpy(sup, fit.supported, (size_t)nj);
         mimic_skin_fit_free(&fit);
         for (int w = 0; w < m->nwelded; w++) rep[w] = -1;
         for (int i = 0; i < nv; i++)
@@ -83,6 +85,16 @@ mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const
             for (int q = skin->start[i]; q <= skin->start[i + 1]; q++) {
                 int j = q < skin->start[i + 1] ? skin->joint[q] : s->joints[dom[i]].parent;
                 if (j < 0 || j >= nj || j == dom[i]) continue;
+                /* A joint that moves no vertex is placed by its parent and
+                 * turned towards its children (skin_fit.c); one with no
+                 * fitted parent (a rig's root) is a guess, no evidence:
+                 * mrfixit's Root "followed" a third of its Hips' vertices
+                 * better, and the Hips read from the rest came out 5.2° →
+                 * 6.9° off (mrfixit → snoutx10k, a sequence onto the rig, 22
+                 * clips: 0.290% → 0.284%, left and right 0.55 → 0.50). The
+                 * Neck, empty in snoutx10k's weights, still competes: it
+                 * takes the neck from the Head (1.2° → 0.3°). */
+                if (!sup[j] && (s->joints[j].parent < 0 || !sup[s->joints[j].parent])) continue;
                 best = fmin(best, path_error(M, nj, nf, j, p, frames, pick, fs, i));
             }
             trust[i] = own <= MIMIC_SKIN_TRUST_RATIO * best;
@@ -94,6 +106,6 @@ mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const
             if (dom[i] >= 0 && kept[dom[i]] < KEEP_SUPPORT && mass[dom[i]] >= KEEP_SUPPORT) trust[i] = 1;
         for (int i = 0; i < nv; i++) trust[i] = trust[rep[m->weld[i]]];
     }
-    free(M), free(kept), free(mass), free(pick), free(dom), free(rep);
+    free(M), free(kept), free(mass), free(pick), free(dom), free(rep), free(sup);
     return r;
 }

@@ -12,7 +12,8 @@
  * m->nv × 3 float) through `skin` (skin_fit.h, the steady prior of
  * estimated weights); a vertex is trusted when its dominant joint's
  * transform alone follows its path within MIMIC_SKIN_TRUST_RATIO of the best
- * of its other influences' (and that joint's parent's) transforms alone.
+ * of its other influences' (and that joint's parent's) transforms alone,
+ * leaving out joints that move no vertex and have no parent that does.
  * A joint that would keep less than MIN_SUPPORT (skin_fit.c) of its weight
  * keeps all its vertices. nframes < 2: all trusted. */
 mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const mimic_skeleton *s,
