@@ -336,7 +336,7 @@ static void joint_point(const mimic_skin_fit *f, int j, int a, double x[3], doub
 static double bone_points(const mimic_skin_fit *f, int j, double Sqp[9], double Sq[3], double Sp[3])
 {
     double added = 0;
-    for (int c = 0; c < f->nj; c++) {
+    for (int c = j; c < f->nj; c++) {   /* parents precede children */
         int a = f->parent[c];
         if (!(c == j || a == j) || a < 0 || !f->supported[a] || !f->supported[c] || !(f->sw[a] > 0 && f->sw[c] > 0)) continue;
         double mu = f->bone * fmin(f->sw[a], f->sw[c]), x[3], y[3];
