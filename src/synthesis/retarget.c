@@ -692,6 +692,14 @@ const double *mimic_retarget_calibration(const mimic_retarget *rt, int side)
     return rt->calib[side ? 1 : 0];
 }
 
+/* The skinned method's share of the info after n frames begun at t0. */
+static void skinned_account(mimic_retarget *rt, int n, double t0)
+{
+    rt->info.frames += n;
+    rt->info.synthesis_s += now_s() - t0;
+    if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+}
+
 /* Analysis of one source frame, then its synthesis solve: the target's
  * weights are left in rt->syn.Wt; the target vertices go to tgt_out unless
  * it is NULL (the batch path evaluates them later, all frames at once). */
@@ -703,9 +711,7 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
     double t0 = now_s();
     if (rt->sk) {
         mimic_result r = mimic_skinned_frame(rt->sk, src_frame, tgt_out, fit_out, err);
-        rt->info.frames++;
-        rt->info.synthesis_s += now_s() - t0;
-        if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+        skinned_account(rt, 1, t0);
         return r;
     }
     mimic_analysis_frame(&rt->an, src_frame, rt->W, rt->G, rt->fp);
@@ -785,9 +791,7 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
             return mimic_fail(err, MIMIC_ERR_INPUT, "source frame has non-finite positions");
         double t0 = now_s();
         mimic_result r = mimic_skinned_frames(rt->sk, n, src_frames, tgt_out, err);
-        rt->info.frames += n;
-        rt->info.synthesis_s += now_s() - t0;
-        if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+        skinned_account(rt, n, t0);
         if (r) return r;
         if (!mimic_all_finite_f(tgt_out, (size_t)n * nt))
             return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");
@@ -841,9 +845,7 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
         if (rig) {
             double t0 = now_s();
             r = mimic_skinned_frames_rig(rt->sk, n, src->globals + k * ng, out->pos + k * nt, err);
-            rt->info.frames += n;
-            rt->info.synthesis_s += now_s() - t0;
-            if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
+            skinned_account(rt, n, t0);
             if (!r && !mimic_all_finite_f(out->pos + k * nt, (size_t)n * nt))
                 r = mimic_fail(err, MIMIC_ERR_INPUT, "the source's rig gives non-finite transforms");
         } else
