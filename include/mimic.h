@@ -710,6 +710,20 @@ MIMIC_API mimic_result mimic_retarget_frame(mimic_retarget *rt, const float *src
 MIMIC_API mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_frames,
                                    float *tgt_out, mimic_error *err);
 
+/* n frames of a source on its own rig, given as poses: globals, n ×
+ * src->skel.njoints × 16 global joint transforms (what mimic_pose_globals
+ * writes, or a mimic_anim's globals) → tgt_out (n × target nv×3), in order.
+ * With the skinned method and a source skinned by its own weights, the
+ * rig's transforms drive the target directly, as mimic_retarget_anim does
+ * with a baked clip: exact between characters on one rig, where fitting
+ * transforms to the vertices cannot see a joint that moves none of them.
+ * Otherwise the source mesh is skinned by each pose (mimic_skin_positions)
+ * and retargeted as mimic_retarget_frames does. MIMIC_ERR_USAGE when the
+ * source has no skeleton or no skin of its mesh; MIMIC_ERR_INPUT when a
+ * pose gives non-finite positions. */
+MIMIC_API mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globals,
+                                  float *tgt_out, mimic_error *err);
+
 MIMIC_API void mimic_retarget_destroy(mimic_retarget *rt);
 
 /* ------------------------------------------------------------------ pipeline */

@@ -819,6 +819,33 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
     return MIMIC_OK;
 }
 
+mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globals,
+                                  float *tgt_out, mimic_error *err)
+{
+    const mimic_character *s = rt->src;
+    if (rt->analysis_only) return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: analysis only");
+    if (s->skel.njoints <= 0 || s->skin.nv != s->mesh.nv)
+        return mimic_fail(err, MIMIC_ERR_USAGE, "retarget: poses need a source skinned by its own rig");
+    if (n <= 0) return MIMIC_OK;
+    size_t ng = 16 * (size_t)s->skel.njoints, ns = 3 * (size_t)s->mesh.nv, nt = 3 * (size_t)rt->tgt->mesh.nv;
+    if (!mimic_all_finite_d(globals, (size_t)n * ng))
+        return mimic_fail(err, MIMIC_ERR_INPUT, "a source pose has non-finite transforms");
+    if (rt->sk && !rt->info.source_auto_skin) {
+        double t0 = now_s();
+        mimic_result r = mimic_skinned_frames_rig(rt->sk, n, globals, tgt_out, err);
+        skinned_account(rt, n, t0);
+        if (!r && !mimic_all_finite_f(tgt_out, (size_t)n * nt))
+            r = mimic_fail(err, MIMIC_ERR_INPUT, "the source's rig gives non-finite positions");
+        return r;
+    }
+    float *pos = malloc(sizeof(float) * ns * (size_t)n);
+    if (!pos) return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (%d poses)", n);
+    for (int f = 0; f < n; f++) mimic_skin_positions(s, globals + (size_t)f * ng, pos + (size_t)f * ns);
+    mimic_result r = mimic_retarget_frames(rt, n, pos, tgt_out, err);
+    free(pos);
+    return r;
+}
+
 mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int batch,
                                  mimic_progress_fn progress, void *user, mimic_anim *out,
                                  mimic_error *err)
@@ -834,21 +861,15 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     /* 16: the target vertices of a batch are one matrix product. */
     if (batch <= 0) batch = 16;
     size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv, ng = 16 * (size_t)src->njoints;
-    /* A source skinned by its own rig, baked from a clip: the skinned
-     * method takes the rig's transforms rather than fitting them to the
-     * vertices, which cannot show a joint that moves none of them
-     * (snoutx10k's toes and ears, which mrfixit's weights do follow). */
+    /* A source skinned by its own rig, baked from a clip: its transforms
+     * drive the skinned method (mimic_retarget_poses). */
     int rig = rt->sk && !rt->info.source_auto_skin && src->globals && src->njoints == rt->src->skel.njoints &&
               rt->src->skin.nv == rt->src->mesh.nv;
     for (int k = 0; k < src->frames && !r; k += batch) {
         int n = src->frames - k < batch ? src->frames - k : batch;
-        if (rig) {
-            double t0 = now_s();
-            r = mimic_skinned_frames_rig(rt->sk, n, src->globals + k * ng, out->pos + k * nt, err);
-            skinned_account(rt, n, t0);
-            if (!r && !mimic_all_finite_f(out->pos + k * nt, (size_t)n * nt))
-                r = mimic_fail(err, MIMIC_ERR_INPUT, "the source's rig gives non-finite transforms");
-        } else
+        if (rig)
+            r = mimic_retarget_poses(rt, n, src->globals + k * ng, out->pos + k * nt, err);
+        else
             r = batch == 1 ? mimic_retarget_frame(rt, src->pos + k * ns, out->pos + k * nt, NULL, err)
                            : mimic_retarget_frames(rt, n, src->pos + k * ns, out->pos + k * nt, err);
         if (!r && progress) progress("retarget", k + n, src->frames, user);
