@@ -684,8 +684,9 @@ typedef struct mimic_retarget_info {
  * the harmonic method's creation sets from opt->threads.
  * State between frames: each frame's result depends on that frame alone, in
  * any order, except with the skinned method's contact response (contact =
- * 1), which carries and smooths its correction from frame to frame (give the
- * frames in order). */
+ * 1), which carries and smooths its correction from frame to frame: give the
+ * frames in order, and call mimic_retarget_reset before another clip
+ * (mimic_retarget_anim does). */
 MIMIC_API mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);
@@ -723,6 +724,10 @@ MIMIC_API mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const fl
  * pose gives non-finite positions. */
 MIMIC_API mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globals,
                                   float *tgt_out, mimic_error *err);
+
+/* Forgets what a contact response carries from frame to frame, so that the
+ * next frame starts as a clip's first does. */
+MIMIC_API void mimic_retarget_reset(mimic_retarget *rt);
 
 MIMIC_API void mimic_retarget_destroy(mimic_retarget *rt);
 

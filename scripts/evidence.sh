@@ -58,7 +58,8 @@ def bars($r):
   (.methods.lbs | pen($r)) as $a |
   (if $a > 0.5 then (if $m <= $a / 2 and $m < $b then "holds" else "FAILS" end) else "n/a" end) as $ab |
   (if $m - $b <= 0.1 then "holds" else "FAILS" end) as $cg |
-  "\($ab) / \($cg)";
+  (if .methods.mimic.jerk_ratio <= 1.15 then "holds" else "FAILS" end) as $j |
+  "\($ab) / \($cg) / \($j)";
 "Written by `scripts/evidence.sh\(if $opts == "" then "" else " " + $opts end)` from `mimic eval retarget --json` (reports in",
 "out/evidence/; definitions below and in src/eval/metrics.h, src/eval/variants.h).",
 "Penetration: mean over the evaluated frames of the share of vertices inside",
@@ -66,11 +67,12 @@ def bars($r):
 "than the rest pose). F1: contact F1. ref: mean distance to the reference animation in",
 "% of the height, where an exact one exists (– otherwise). Bars: (1) where lbs",
 "penetrates > 0.5 points, mimic ≤ half of lbs and < no_context; (2) mimic ≤",
-"no_context + 0.1 points.\n",
-"| source → target | clip | source pen % | target rest pen % | pen mimic | pen lbs | pen no_context | F1 mimic | F1 lbs | F1 no_context | ref mimic | ref lbs | ref no_context | bars (1) / (2) |",
-"|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+"no_context + 0.1 points; (3) jerk (the mean third difference of the vertices over",
+"the source's, `jerk_ratio`) of mimic ≤ 1.15.\n",
+"| source → target | clip | source pen % | target rest pen % | pen mimic | pen lbs | pen no_context | F1 mimic | F1 lbs | F1 no_context | ref mimic | ref lbs | ref no_context | jerk mimic | jerk lbs | jerk no_context | bars (1) / (2) / (3) |",
+"|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
 (.[] | .target.rest_penetration as $r |
- "| \(.pair) | \(.clip_label) | \(.source.penetration_mean * 100 * 100 | round / 100) | \($r * 100 * 100 | round / 100) | \(.methods.mimic | pen($r)) | \(.methods.lbs | pen($r)) | \(.methods.no_context | pen($r)) | \(.methods.mimic.contact_f1 | f2) | \(.methods.lbs.contact_f1 | f2) | \(.methods.no_context.contact_f1 | f2) | \(.methods.mimic | ref) | \(.methods.lbs | ref) | \(.methods.no_context | ref) | \(bars($r)) |"),
+ "| \(.pair) | \(.clip_label) | \(.source.penetration_mean * 100 * 100 | round / 100) | \($r * 100 * 100 | round / 100) | \(.methods.mimic | pen($r)) | \(.methods.lbs | pen($r)) | \(.methods.no_context | pen($r)) | \(.methods.mimic.contact_f1 | f2) | \(.methods.lbs.contact_f1 | f2) | \(.methods.no_context.contact_f1 | f2) | \(.methods.mimic | ref) | \(.methods.lbs | ref) | \(.methods.no_context | ref) | \(.methods.mimic.jerk_ratio | f2) | \(.methods.lbs.jerk_ratio | f2) | \(.methods.no_context.jerk_ratio | f2) | \(bars($r)) |"),
 "",
 "Joints scaled by the re-proportioning (`--target-proportions`, by name tokens through",
 "mimic_joint_parts; src/eval/variants.h):\n",

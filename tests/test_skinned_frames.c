@@ -198,11 +198,42 @@ TEST(poses_stream_the_rig)
     mimic_character_free(&s), mimic_character_free(&t), mimic_character_free(&su);
 }
 
+/* The skinned method's contact response carries its field from frame to
+ * frame; each whole clip starts without one (mimic_retarget_anim resets), so
+ * a clip retargeted twice on one handle comes out the same, and a stream
+ * after mimic_retarget_reset matches it too. */
+TEST(contact_state_resets_between_clips)
+{
+    mimic_character s, t;
+    if (!load_snout_taunt(&s)) return;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    mimic_anim a, r1, r2;
+    CHECK_OK(mimic_bake_clip(&s, &s.clips[0], 0, &a, &e_));
+    mimic_retarget_options o = {.contact = 1};
+    mimic_retarget *rt = NULL;
+    CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
+    if (!rt) return;
+    CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &r1, &e_));
+    mimic_retarget_info info;
+    mimic_retarget_get_info(rt, &info);
+    CHECK(info.contact_rows > 0);   /* the fist does come to the face */
+    CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &r2, &e_));
+    size_t nt = 3 * (size_t)t.mesh.nv;
+    CHECK(!memcmp(r1.pos, r2.pos, sizeof(float) * nt * a.frames));
+    mimic_retarget_reset(rt);
+    CHECK_OK(mimic_retarget_poses(rt, a.frames, a.globals, r2.pos, &e_));
+    CHECK(!memcmp(r1.pos, r2.pos, sizeof(float) * nt * a.frames));
+    mimic_retarget_destroy(rt);
+    mimic_anim_free(&a), mimic_anim_free(&r1), mimic_anim_free(&r2);
+    mimic_character_free(&s), mimic_character_free(&t);
+}
+
 int main(void)
 {
     RUN(sweeps_converge_to_the_rig);
     RUN(welded_rows_skin_every_raw_vertex);
     RUN(batch_over_two_threads_equals_stream);
     RUN(poses_stream_the_rig);
+    RUN(contact_state_resets_between_clips);
     DONE("test_skinned_frames");
 }

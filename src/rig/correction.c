@@ -151,6 +151,15 @@ static mimic_result solve(mimic_correction *c, mimic_error *err)
     return MIMIC_OK;
 }
 
+void mimic_correction_reset(mimic_correction *c)
+{
+    size_t n = 3 * (size_t)c->nb * sizeof(double);
+    memset(c->W, 0, n);
+    memset(c->Wprev, 0, n);
+    memset(c->Z1, 0, n);
+    memset(c->Z2, 0, n);
+}
+
 mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err)
 {
     int nb = c->nb;

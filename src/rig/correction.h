@@ -41,5 +41,8 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
 /* Adds this frame's field to frame (target nv×3 float, in place). */
 mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err);
 
+/* Forgets the field carried from frame to frame, as before a first frame. */
+void mimic_correction_reset(mimic_correction *c);
+
 void mimic_correction_free(mimic_correction *c);
 #endif

@@ -819,6 +819,11 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
     return MIMIC_OK;
 }
 
+void mimic_retarget_reset(mimic_retarget *rt)
+{
+    if (rt->sk && rt->sk->corr) mimic_correction_reset(rt->sk->corr);
+}
+
 mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globals,
                                   float *tgt_out, mimic_error *err)
 {
@@ -860,6 +865,7 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     memcpy(out->name, src->name, sizeof out->name);
     /* 16: the target vertices of a batch are one matrix product. */
     if (batch <= 0) batch = 16;
+    mimic_retarget_reset(rt);   /* a clip starts without a contact carried in */
     size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv, ng = 16 * (size_t)src->njoints;
     /* A source skinned by its own rig, baked from a clip: its transforms
      * drive the skinned method (mimic_retarget_poses). */
