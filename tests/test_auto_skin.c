@@ -436,6 +436,36 @@ TEST(quality_snoutx10k) {
     quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0023, 0);   /* measured 0.186% pooled */
 }
 
+/* The heat constant is not a cliff: snoutx10k's right forearm plate holds
+ * just over half its heat at the default, under half at 1.8, and once fell
+ * back to a blend there (pain + taunt: 0.187% at heat 2, 0.225% at 1.6;
+ * now 0.189%). Heat 1.6 and 2.5 stay within 3% of the default. */
+TEST(heat_robust) {
+    char model[1024];
+    snprintf(model, sizeof model, "%s", cube2_model("snoutx10k/snoutx10k.iqm"));
+    mimic_character c;
+    CHECK_OK(mimic_load(model, NULL, &c, &e_));
+    const char *clips[] = {"snoutx10k/pain.md5anim.iqm", "snoutx10k/taunt.md5anim.iqm"};
+    for (int k = 0; k < 2; k++) CHECK_OK(mimic_load_iqm_clips(cube2_model(clips[k]), &c.skel, &c.clips, &c.nclips, &e_));
+    for (int k = 0; k < c.nclips; k++) {
+        if (!(c.clips[k].fps > 0)) c.clips[k].fps = 30;
+        c.clips[k].frames = (int)floor(c.clips[k].duration * c.clips[k].fps + 0.5) + 1;
+    }
+    double heat[3] = {MIMIC_DEFAULT_HEAT, 1.6, 2.5}, mean[3];
+    for (int h = 0; h < 3; h++) {
+        mimic_auto_skin_options o = {.heat = heat[h]};
+        mimic_skin_eval e;
+        CHECK_OK(mimic_eval_skin(&c, &o, &e, &e_));
+        mean[h] = e.mean;
+        printf("  snoutx10k pain + taunt, heat %.1f: mean %.4f%%\n", heat[h], 100 * e.mean);
+        mimic_skin_eval_free(&e);
+    }
+    CHECK(mean[0] > 0);
+    CHECK(fabs(mean[1] - mean[0]) <= 0.03 * mean[0]);
+    CHECK(fabs(mean[2] - mean[0]) <= 0.03 * mean[0]);
+    mimic_character_free(&c);
+}
+
 /* Issue 10's bar, automatic weights against the artist's driven by every
  * snoutx10k clip (33) on both characters: mean <= 0.3% of the height
  * (scripts/autoskin-eval.sh; measured 0.295% on each). Its max bar, 10%:
@@ -617,6 +647,7 @@ int main(void) {
     RUN(point_bone_and_degenerate);
     RUN(quality_mrfixit);
     RUN(quality_snoutx10k);
+    RUN(heat_robust);
     RUN(quality_every_clip);
     RUN(glb_skinned);
     RUN(cli_skin);

@@ -58,7 +58,7 @@
 #define COT_MAX 1e3
 #define MAX_TESTS 16    /* nearest bones tried for visibility per vertex */
 #define COLLINEAR_COS 0.9   /* ties between bones within 26° share the heat */
-#define RIGID_SHARE 0.5     /* a piece whose heat one joint holds in majority… */
+#define RIGID_SHARE 0.4     /* a piece whose heat one joint holds 40% of… */
 #define RIGID_RATIO 1.5     /* …and 1.5 times the next joint's moves with it… */
 #define RIGID_PIECE 0.25    /* …when it holds at most a quarter of the vertices */
 
@@ -277,7 +277,12 @@ static void *vis_run(void *arg) {
  * the piece's summed weights and RIGID_RATIO times the runner-up's, move
  * rigidly with it: X's rows there become that joint's indicator. A piece
  * spanning a joint (an arm, a leg of a soup) keeps its blend. snoutx10k's
- * plates are rigid in its own weights: all clips 0.584% → 0.377%. */
+ * plates are rigid in its own weights: all clips 0.584% → 0.377%. A share
+ * of 0.4, not a majority: its right forearm plate's LowerArm.R holds 0.504
+ * at heat 2 (twice the runner-up) and 0.497 at heat 1.8, where the plate
+ * fell back to a blend (0.295% → 0.333%); with 0.4, heat 1.5–3 stays within
+ * 0.293–0.300% on both characters, and heat 2 gives the same weights
+ * (mrfixit, snoutx10k, BCN_Epileptic, human.zae). */
 static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, const double *wv,
                                  const int *col, const mimic_skeleton *s, const double *jp,
                                  mimic_error *err) {
