@@ -471,9 +471,9 @@ TEST(heat_robust) {
  * (scripts/autoskin-eval.sh; measured 0.295% on each). Its max bar, 10%:
  * mrfixit 9.60%; snoutx10k 13.49%, held at 14%: its artist tears the flank
  * (a side of 0.4% of the height between a hips and a thigh vertex grows by
- * 18.5% of it), so no weights that keep the surface whole come within 9.15%
- * there (tear_floor), and 10% would need the blend centred on the artist's
- * seam within a vertex. */
+ * 18.5% of it), so weights that keep that side whole err by at least 9.2%
+ * at one of its ends (ours stretch it by 0.2%: 9.16%, tear_floor), and 10%
+ * would need the blend centred on the artist's seam within a vertex. */
 static const char *const every_clip[] = {
     "backward", "chainsaw_attack", "chainsaw_idle", "dead", "dead2", "dying", "dying2", "edit", "forward",
     "gl_idle", "gl_shoot", "idle", "jump", "lag", "left", "lose", "minigun_idle", "minigun_shoot", "pain",
