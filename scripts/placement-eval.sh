@@ -8,10 +8,11 @@
 # (fingers aside) to the rig's own joints posed the same way, % of height.
 # Then snoutx10k's clips retargeted (`mimic retarget`, the default skinned
 # method) onto the three upright mrfixit OBJs with the placed joints and with
-# the true ones: the mean and largest per-vertex distance between the two
+# the true ones, and mrfixit driven by the same clips onto the snoutx10k
+# OBJs: the mean and largest per-vertex distance between the two
 # results (% of height), which bounds how far apart their errors can be, and
-# each one's mean distance to the exact answer (mrfixit baked by the same
-# clip, `mimic bake`) with their difference in points.
+# each one's mean distance to the exact answer (the target's rig baked by
+# the same clip, `mimic bake`) with their difference in points.
 # Usage: scripts/placement-eval.sh [--supports] [--clips N|all] (default 3)
 set -eu
 cd "$(dirname "$0")/.."
@@ -61,20 +62,22 @@ done
 all=("$dir"/*.md5anim.iqm)
 [ "$clips" = all ] || all=("${all[@]:0:$clips}")
 echo
-echo "| clip | target pose | frames | placed vs true joints: mean % | max % | error, placed joints % | error, true joints % | difference, points |"
-echo "|---|---|---|---|---|---|---|---|"
-for pose in 0 45,8 80; do
-  base=$tmp/mrfixit-${pose/,/_}
+echo "| target | clip | target pose | frames | placed vs true joints: mean % | max % | error, placed joints % | error, true joints % | difference, points |"
+echo "|---|---|---|---|---|---|---|---|---|"
+for tgt in mrfixit snout; do
+ if [ $tgt = mrfixit ]; then rig=$mrfixit; other=$snout; else rig=$snout; other=$mrfixit; fi
+ for pose in 0 45,8 80; do
+  base=$tmp/$tgt-${pose/,/_}
   for clip in "${all[@]}"; do
     name=$(basename "$clip" .md5anim.iqm)
-    $mimic retarget "$snout" "$base.z.obj" --anim "$clip" -o "$tmp/placed.pc2" --quiet \
+    $mimic retarget "$other" "$base.z.obj" --anim "$clip" -o "$tmp/placed.pc2" --quiet \
       --target-joints "$base.z.placed.json" 2>/dev/null || continue  # 1-frame clips
-    $mimic retarget "$snout" "$base.z.obj" --anim "$clip" -o "$tmp/true.pc2" --quiet \
+    $mimic retarget "$other" "$base.z.obj" --anim "$clip" -o "$tmp/true.pc2" --quiet \
       --target-joints "$base.z.true.json"
-    $mimic bake "$mrfixit" --anim "$clip" -o "$tmp/exact.pc2" --quiet
-    python3 - "$name" "$pose" "$base.z.obj" "$tmp/placed.pc2" "$tmp/true.pc2" "$tmp/exact.pc2" <<'PY'
+    $mimic bake "$rig" --anim "$clip" -o "$tmp/exact.pc2" --quiet
+    python3 - "$tgt" "$name" "$pose" "$base.z.obj" "$tmp/placed.pc2" "$tmp/true.pc2" "$tmp/exact.pc2" <<'PY'
 import math, struct, sys
-name, pose, obj, a, b, x = sys.argv[1:7]
+tgt, name, pose, obj, a, b, x = sys.argv[1:8]
 zs = [float(l.split()[3]) for l in open(obj) if l.startswith("v ")]
 h = max(zs) - min(zs)
 def pc2(p):
@@ -89,8 +92,9 @@ def d(P, Q):
     return [math.dist(P[3 * i:3 * i + 3], Q[3 * i:3 * i + 3]) / h for i in range(n * f)]
 dist, ea, eb = d(A, B), d(A, X), d(B, X)
 mean = lambda v: 100 * sum(v) / len(v)
-print("| %s | %s | %d | %.3f | %.2f | %.3f | %.3f | %+.3f |" % (name, pose, f, mean(dist), 100 * max(dist),
+print("| %s | %s | %s | %d | %.3f | %.2f | %.3f | %.3f | %+.3f |" % (tgt, name, pose, f, mean(dist), 100 * max(dist),
       mean(ea), mean(eb), mean(ea) - mean(eb)))
 PY
   done
+ done
 done

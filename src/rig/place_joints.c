@@ -21,13 +21,14 @@
  * 1e-7 of the height once scaled) differ in backpacks, visors and boots, and a
  * joint tied to its surrounding vertices moves with them (1.5-2.0% mean,
  * 5-6% max with the supports; still 1.2-1.6% from Gaussian-smoothed
- * displacement fields up to 0.4 of the height). The rigid fit's floor
- * centre is first moved horizontally by trimmed ICP (the 70% closest pairs
- * both ways: a backpack shifts the area centroid by 2.3% of the height;
- * the skeleton so placed is within 0.8-1.0% mean, 1.6% max, on those two,
- * but 7% off at BCN_Epileptic's hands onto human.zae, whose proportions
- * differ), then by the trimmed mean offset of the registration's pairs
- * (along up too). Then each joint, placed by its parent's transform, turns and
+ * displacement fields up to 0.4 of the height). The rigid fit is first
+ * rescaled about the floor and moved across it by trimmed ICP (the 50%
+ * closest pairs both ways: a backpack shifts the area centroid by 2.3% of
+ * the height, a visor or soles the height ratio by 1.1%; the skeleton so
+ * placed is within 0.7-0.9% mean on those two, but 7% off at
+ * BCN_Epileptic's hands onto human.zae, whose proportions differ), then
+ * moved by the trimmed mean offset of the registration's pairs (along up
+ * too). Then each joint, placed by its parent's transform, turns and
  * scales its transform onto the surface the registration found for its
  * vertices (trimmed the same way): (a) its whole subtree's vertices, robust
  * to surface details (1.27% mean, 3.1% max) but an arm turned as one about
@@ -62,7 +63,9 @@
 #define SCORE_SAMPLES 1500
 #define KEEP 0.7                    /* trimmed fits keep the closest 70% of pairs (0.6, 0.8: */
                                     /* within 0.1% of the height on mrfixit/snoutx10k) */
-#define SHIFT_ITERS 20              /* trimmed ICP steps of the floor shift */
+#define FIT_ITERS 40                /* trimmed ICP steps of the scale and floor shift */
+#define FIT_KEEP 0.5                /* the pairs they keep (0.7: +0.03 to +0.10 points on the */
+                                    /* retarget from snoutx10k onto mrfixit) */
 #define SHIFT_SAMPLES 3000          /* points per side and step */
 #define MIN_SUBTREE 16              /* vertices' worth of weight a subtree's fit needs */
 #define SHORT_BONE 0.005            /* fraction of the height: a bone too short to place */
@@ -350,64 +353,84 @@ static double trim_threshold(double *v, int n)
     return v[(int)(KEEP * (n - 1))];
 }
 
-/* Moves the alignment M (posed source → turned target) across the floor,
- * never up nor turning it: trimmed ICP of the translation perpendicular to
- * up (su), pairs both ways (closest target point of source samples and the
- * reverse). The height (scale) and the floor stay those of the rigid fit,
- * whose heights match exactly; a free rotation or height tilted mrfixit by
- * 1.5° onto snoutx10k's boots. */
-static mimic_result shift_on_floor(const posed *p, int nsv, const target_frame *t, int ntv, int su,
-                                   double M[16], mimic_error *err)
+/* Refines the alignment M (posed source → turned target) by trimmed ICP of
+ * a uniform scale and a move across the floor, never up nor turning it:
+ * pairs both ways (closest target point of source samples and the
+ * reverse), the FIT_KEEP closest kept. The scale is that of the kept
+ * pairs' shapes (both centred, along up too), applied about the floor so
+ * that the feet stay on it: the height ratio of the rigid fit counts
+ * visors, hair and soles (mrfixit onto snoutx10k: 1.1% too small, which
+ * alone costs the retarget +0.47 points of the height), the shapes fit
+ * in the T-pose to 0.2%. A free rotation or height tilted mrfixit by 1.5°
+ * onto snoutx10k's boots. */
+static mimic_result fit_on_floor(const posed *p, int nsv, const target_frame *t, int ntv, int su, double M[16],
+                                 mimic_error *err)
 {
     int ss = nsv > SHIFT_SAMPLES ? nsv / SHIFT_SAMPLES : 1, ts = ntv > SHIFT_SAMPLES ? ntv / SHIFT_SAMPLES : 1;
     int cap = nsv / ss + ntv / ts + 2;
     double *d = mimic_calloc((size_t)cap, sizeof *d), *tmp = mimic_calloc((size_t)cap, sizeof *tmp);
-    double *off = mimic_calloc(3 * (size_t)cap, sizeof *off);
-    if (!d || !tmp || !off) {
+    double *A = mimic_calloc(3 * (size_t)cap, sizeof *A), *B = mimic_calloc(3 * (size_t)cap, sizeof *B);
+    if (!d || !tmp || !A || !B) {
         free(d);
         free(tmp);
-        free(off);
+        free(A);
+        free(B);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    for (int it = 0; it < SHIFT_ITERS; it++) {
+    const double *f = t->floor;
+    for (int it = 0; it < FIT_ITERS; it++) {
         double Mi[16];
         if (!mimic_mat4_invert(Mi, M)) break;
-        int n = 0;
-        /* off: target point minus source point, both in the target's frame. */
+        int n = 0; /* A: the source's point, B: the target's, both in the target's frame */
         for (int i = 0; i < nsv; i += ss) {
-            double q[3], c[3];
-            mimic_mat4_apply(M, p->v + 3 * (size_t)i, q);
-            if (!mimic_bvh_closest(&t->bvh, q, 0, c, NULL, NULL, &d[n])) continue;
-            for (int k = 0; k < 3; k++) off[3 * n + k] = c[k] - q[k];
-            n++;
+            mimic_mat4_apply(M, p->v + 3 * (size_t)i, A + 3 * (size_t)n);
+            if (mimic_bvh_closest(&t->bvh, A + 3 * (size_t)n, 0, B + 3 * (size_t)n, NULL, NULL, &d[n])) n++;
         }
         for (int i = 0; i < ntv; i += ts) {
-            double q[3], c[3], cs[3];
+            double q[3], c[3], e = 0;
             mimic_mat4_apply(Mi, t->v + 3 * (size_t)i, q);
             if (!mimic_bvh_closest(&p->bvh, q, 0, c, NULL, NULL, NULL)) continue;
-            mimic_mat4_apply(M, c, cs);
-            double e = 0;
+            mimic_mat4_apply(M, c, A + 3 * (size_t)n);
             for (int k = 0; k < 3; k++) {
-                off[3 * n + k] = t->v[3 * (size_t)i + k] - cs[k];
-                e += off[3 * n + k] * off[3 * n + k];
+                B[3 * (size_t)n + k] = t->v[3 * (size_t)i + k];
+                e += (A[3 * (size_t)n + k] - B[3 * (size_t)n + k]) * (A[3 * (size_t)n + k] - B[3 * (size_t)n + k]);
             }
             d[n++] = sqrt(e);
         }
+        if (!n) break;
         memcpy(tmp, d, (size_t)n * sizeof *d);
-        double thr = trim_threshold(tmp, n), mv[3] = {0, 0, 0};
+        qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
+        double thr = tmp[(int)(FIT_KEEP * (n - 1))], ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0}, ab = 0, aa = 0;
         int kept = 0;
         for (int i = 0; i < n; i++)
             if (d[i] <= thr) {
-                for (int k = 0; k < 3; k++) mv[k] += off[3 * i + k];
+                for (int k = 0; k < 3; k++) {
+                    ca[k] += A[3 * (size_t)i + k];
+                    cb[k] += B[3 * (size_t)i + k];
+                }
                 kept++;
             }
-        if (!kept) break;
-        for (int k = 0; k < 3; k++)
-            if (k != su) M[4 * k + 3] += mv[k] / kept;
+        for (int k = 0; k < 3; k++) {
+            ca[k] /= kept;
+            cb[k] /= kept;
+        }
+        for (int i = 0; i < n; i++)
+            if (d[i] <= thr)
+                for (int k = 0; k < 3; k++) {
+                    ab += (A[3 * (size_t)i + k] - ca[k]) * (B[3 * (size_t)i + k] - cb[k]);
+                    aa += (A[3 * (size_t)i + k] - ca[k]) * (A[3 * (size_t)i + k] - ca[k]);
+                }
+        double sc = aa > 0 && ab > 0 ? ab / aa : 1;
+        /* After M: x -> f + sc (x - f) + (cb - sc ca) across the floor. */
+        for (int r = 0; r < 3; r++) {
+            for (int q = 0; q < 4; q++) M[4 * r + q] *= sc;
+            M[4 * r + 3] += r == su ? (1 - sc) * f[r] : (1 - sc) * f[r] + (cb[r] - f[r]) - sc * (ca[r] - f[r]);
+        }
     }
     free(d);
     free(tmp);
-    free(off);
+    free(A);
+    free(B);
     return MIMIC_OK;
 }
 
@@ -458,8 +481,8 @@ static int similarity_about(const double c[3], const double *a, const double *b,
 /* The rigid copy's last step: M moved by the trimmed mean of the offsets
  * from the aligned source vertices (M·src) to their registered places dst
  * (KEEP of the pairs, 4 rounds), now also along up: the registration
- * pairs vertices (soles with soles), where shift_on_floor could only pair
- * closest points. Scale and turn stay the rigid fit's (a free scale from
+ * pairs vertices (soles with soles), where fit_on_floor could only pair
+ * closest points. Scale and turn stay fit_on_floor's (a free scale from
  * these pairs came out 3% off with arms down). */
 static mimic_result shift_onto_registration(const double *src, const double *dst, int nv, double M[16],
                                             mimic_error *err)
@@ -669,7 +692,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     double M[16];
     if ((r = find_pose(&w, su, &t, tgt->mesh.nv, &p, M, &rp.rigid_fit, err))) goto done;
     have_p = 1;
-    if (!o.supports && (r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
+    if (!o.supports && (r = fit_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
     rp.up_axis = axis;
     rp.up = up_of_axis(axis);
     rp.arm_deg = p.arm;
