@@ -488,8 +488,8 @@ TEST(cli_skin) {
     cJSON_Delete(j);
     CHECK(stat(glb, &st) == 0 && st.st_size > 1000);
     /* A joints file: the joints that lie inside the mesh with their bone
-       from the parent deform (35 of MakeHuman's 54: not the face's, on the
-       skin, nor the thumb tips), and mrfixit's own joints as a joints file
+       from the parent deform (41 of MakeHuman's 54: not most of the face's,
+       on the skin, nor the thumb tips), and mrfixit's own joints as a joints file
        leave out its IK goals hung under the spine (ArmIK, SpineIK2),
        ElbowRot poles and other helpers (68 of 75). */
     snprintf(a, sizeof a, "skin %s --joints data/human.joints.json -o %s --json",
@@ -497,7 +497,7 @@ TEST(cli_skin) {
     CHECK(run(a) == 0);
     j = cJSON_Parse(out);
     CHECK(j && jnum(j, "vertices_raw") == 57592 && jnum(j, "vertices_welded") == 14444 &&
-          jnum(j, "joints") == 54 && jnum(j, "deforming") == 35);
+          jnum(j, "joints") == 54 && jnum(j, "deforming") == 41);
     CHECK(j && !strcmp(cJSON_GetStringValue(cJSON_GetObjectItem(j, "from")), "joints file"));
     cJSON_Delete(j);
     char jf[512];

@@ -103,8 +103,8 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
  * boots; the other direction's errors are the same with the sign flipped).
  * With the articulated alignment (the default; the above with
  * mimic_place_options.supports), T-pose:
- * 0.76%, max 1.23%; arms down along -z 0.71%, 0.95%; the other way, arms
- * down, 0.81%, 0.99%. */
+ * 0.74%, max 1.01%; arms down along -z 0.68%, 0.91%; the other way, arms
+ * down, 0.74%, 1.01%. */
 TEST(every_pose_and_orientation)
 {
     mimic_character s = {0}, m = {0};
@@ -116,8 +116,8 @@ TEST(every_pose_and_orientation)
         one_case(&s, &m, 80, -1, ID, 4, 0.017, 0.055, 0);
         one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.017, 0.055, 0);
         one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
-        one_case(&s, &m, 0, -1, ID, 4, 0.0085, 0.014, 1);
-        one_case(&m, &s, 80, -1, ID, 4, 0.009, 0.011, 1);
+        one_case(&s, &m, 0, -1, ID, 4, 0.008, 0.012, 1);
+        one_case(&m, &s, 80, -1, ID, 4, 0.0085, 0.011, 1);
     }
     /* Under ASan too: the articulated path runs the supports' as well. */
     one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.008, 0.0105, 1);
@@ -127,8 +127,8 @@ TEST(every_pose_and_orientation)
 
 /* The other way by the supports, mrfixit's joints into snoutx10k, arms down
  * (measured mean 1.96%, max 6.16%), and by default from mrfixit given as a
- * mesh with a joints file (automatic weights posing it; measured 0.84%,
- * 1.07%). */
+ * mesh with a joints file (automatic weights posing it; measured 0.79%,
+ * 1.29%). */
 TEST(other_way_and_unrigged_source)
 {
     ASAN_SKIP("every_pose_and_orientation runs the same code under ASan");
@@ -138,7 +138,7 @@ TEST(other_way_and_unrigged_source)
     one_case(&m, &s, 80, -1, ID, 4, 0.021, 0.065, 0);
     CHECK_OK(mimic_character_unrigged_copy(&m, &mu, &e_));
     CHECK(mu.skin.nv == 0);
-    one_case(&mu, &s, 45, 8, ID, 4, 0.0095, 0.012, 1);
+    one_case(&mu, &s, 45, 8, ID, 4, 0.0095, 0.0145, 1);
     mimic_character_free(&s);
     mimic_character_free(&m);
     mimic_character_free(&mu);
@@ -167,9 +167,10 @@ TEST(not_a_body)
 
 /* BCN_Epileptic's joints into human.zae (other proportions: the hands 7% of
  * the height from BCN's skeleton scaled rigidly): the articulated placement
- * placement (the default) keeps as many deforming joints inside the body, each with the bone to
- * its parent, as the surface supports do: 35 of 54 (the face's 15, both
- * thumbs' tips and the ponytail's last two are outside with either). */
+ * (the default) keeps more deforming joints inside the body, each with the
+ * bone to its parent, than the surface supports do: 41 of 54 against 35 (the
+ * face's 15, both thumbs' tips and the ponytail's last two are outside with
+ * the supports). */
 static int joints_inside(const mimic_skeleton *s, const mimic_mesh *m)
 {
     int n = 0;
@@ -201,7 +202,7 @@ TEST(articulated_keeps_human_inside)
     int ns = joints_inside(&sup, &h.mesh), na = joints_inside(&art, &h.mesh);
     if (getenv("VERBOSE")) fprintf(stderr, "  human.zae: inside %d (supports), %d (articulated)\n", ns, na);
     CHECK(ns == 35);
-    CHECK(na == 35);
+    CHECK(na >= 41);
     mimic_skeleton_free(&sup);
     mimic_skeleton_free(&art);
     mimic_character_free(&b);

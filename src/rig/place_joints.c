@@ -44,8 +44,8 @@
  * goes. Last, a joint that deforms must lie inside the target with its
  * bone to its parent (winding number): else the middle, else the
  * supports', whichever is. On the 18 cases of scripts/placement-eval.sh
- * 0.70-0.87% mean, 0.92-1.24% max; on human.zae 35 of 54 deforming joints
- * inside with their bones, as with the supports. */
+ * 0.68-0.82% mean, 0.90-1.24% max; on human.zae 41 of 54 deforming joints
+ * inside with their bones (35 with the supports). */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
