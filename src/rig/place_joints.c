@@ -39,9 +39,11 @@
  * each coordinate keeps the middle of the three (1.16-1.35% mean, 2.5-2.9%
  * max). That middle still follows the surface's details: the rigid copy alone is 0.72-0.86% mean, 1.2% max off,
  * but 10.6% at BCN's hands in human.zae. So the middle's departure d from
- * the rigid copy is kept in proportion d²/(d² + τ²), τ = 5% of the height:
- * a difference of proportions (BCN's arms, 7%) stays, a boot's (2%) mostly
- * goes. Last, a joint that deforms must lie inside the target with its
+ * the rigid copy is kept in proportion d⁴/(d⁴ + τ⁴), τ = 6% of the height:
+ * a difference of proportions (BCN's arms, 7%: 65% kept) stays, a boot's
+ * or an ear's (2-3%: 1-6%) goes. (d²/(d² + τ²) with τ = 5% kept the ears
+ * and the feet of snoutx10k onto mrfixit 0.3-0.7% of the height off the
+ * rigid copy, +0.06 to +0.13 points on the retarget.) Last, a joint that deforms must lie inside the target with its
  * bone to its parent (winding number): else the middle, else the
  * supports', whichever is. On the 18 cases of scripts/placement-eval.sh
  * 0.68-0.82% mean, 0.90-1.24% max; on human.zae 41 of 54 deforming joints
@@ -69,8 +71,9 @@
 #define SHIFT_SAMPLES 3000          /* points per side and step */
 #define MIN_SUBTREE 16              /* vertices' worth of weight a subtree's fit needs */
 #define SHORT_BONE 0.005            /* fraction of the height: a bone too short to place */
-#define SHRINK 0.05                 /* fraction of the height: the articulated correction's */
-                                    /* scale (0.03: 0.80% mean, 0.08: 0.74%, on snoutx10k → mrfixit) */
+#define SHRINK 0.06                 /* fraction of the height: the articulated correction's */
+                                    /* scale (see the top of the file) */
+#define POSE_PASSES 5               /* arm angle search: 7.5° steps, then halved 4 times (0.47°) */
 #define INSIDE 0.5                  /* winding number above which a point is inside the target */
 
 const char *mimic_axis_name(int axis)
@@ -298,7 +301,9 @@ static mimic_result find_up(const mimic_character *w, int su, const mimic_mesh *
 }
 
 /* The source pose that fits the target best: arms every 7.5° from
- * horizontal to 90° below, then refined to 1.9°; legs as bound or 8°
+ * horizontal to 90° below, then refined to 0.47° (at 1.9°, mrfixit's A-pose
+ * target was met at 43.1° instead of 45°, its hands 0.5% of the height off,
+ * +0.09 points on the retarget); legs as bound or 8°
  * apart. Leaves it in *out with its alignment M and score. */
 static mimic_result find_pose(const mimic_character *w, int su, const target_frame *t, int ntv,
                               posed *out, double M[16], double *score, mimic_error *err)
@@ -307,7 +312,7 @@ static mimic_result find_pose(const mimic_character *w, int su, const target_fra
     double best = DBL_MAX, best_arm = 0, best_thigh = -1;
     int have = 0;
     double step = 7.5;
-    for (int pass = 0; pass < 3; pass++) {
+    for (int pass = 0; pass < POSE_PASSES; pass++) {
         double lo = pass ? best_arm - step : 0, hi = pass ? best_arm + step : 90;
         double thighs[2] = {-1, 8};
         for (double arm = lo; arm <= hi + 1e-9; arm += step) {
@@ -738,14 +743,15 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, G, 1, own, err);
         if (!r) r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &carried, err);
         for (int j = 0; j < m && !r; j++) {
-            double g[3], d2 = 0, tau = SHRINK * t.height;
+            double g[3], d2 = 0, tau2 = SHRINK * SHRINK * t.height * t.height;
             mimic_mat4_apply(G, sk.joints[j].pos, g);
             for (int k = 0; k < 3; k++) {
                 double x = pos[3 * j + k], y = own[3 * j + k], z = carried.joints[j].pos[k];
                 own[3 * j + k] = fmax(fmin(x, y), fmin(fmax(x, y), z)); /* the middle */
                 d2 += (own[3 * j + k] - g[k]) * (own[3 * j + k] - g[k]);
             }
-            for (int k = 0; k < 3; k++) pos[3 * j + k] = g[k] + d2 / (d2 + tau * tau) * (own[3 * j + k] - g[k]);
+            double kept = d2 * d2 / (d2 * d2 + tau2 * tau2);
+            for (int k = 0; k < 3; k++) pos[3 * j + k] = g[k] + kept * (own[3 * j + k] - g[k]);
         }
         /* A joint that deforms must lie inside the target with its bone to
          * a parent that deforms: else the middle, else the supports', when
