@@ -103,8 +103,8 @@ static void one_case(const mimic_character *src, const mimic_character *tgt, dou
  * boots; the other direction's errors are the same with the sign flipped).
  * With the articulated alignment (the default; the above with
  * mimic_place_options.supports), T-pose:
- * 0.74%, max 1.01%; arms down along -z 0.68%, 0.91%; the other way, arms
- * down, 0.74%, 1.01%. */
+ * 0.72%, max 0.77%; arms down along -z 0.68%, 0.88%; the other way, arms
+ * down, 0.72%, 0.95%. */
 TEST(every_pose_and_orientation)
 {
     mimic_character s = {0}, m = {0};
@@ -116,19 +116,19 @@ TEST(every_pose_and_orientation)
         one_case(&s, &m, 80, -1, ID, 4, 0.017, 0.055, 0);
         one_case(&s, &m, 0, -1, Z_TO_X, 0, 0.017, 0.055, 0);
         one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.017, 0.055, 0);
-        one_case(&s, &m, 0, -1, ID, 4, 0.008, 0.012, 1);
-        one_case(&m, &s, 80, -1, ID, 4, 0.0085, 0.011, 1);
+        one_case(&s, &m, 0, -1, ID, 4, 0.008, 0.0095, 1);
+        one_case(&m, &s, 80, -1, ID, 4, 0.008, 0.011, 1);
     }
     /* Under ASan too: the articulated path runs the supports' as well. */
-    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.008, 0.0105, 1);
+    one_case(&s, &m, 80, -1, Z_TO_NZ, 5, 0.0078, 0.0100, 1);
     mimic_character_free(&s);
     mimic_character_free(&m);
 }
 
 /* The other way by the supports, mrfixit's joints into snoutx10k, arms down
  * (measured mean 1.96%, max 6.16%), and by default from mrfixit given as a
- * mesh with a joints file (automatic weights posing it; measured 0.79%,
- * 1.29%). */
+ * mesh with a joints file (automatic weights posing it; measured 0.78%,
+ * 1.24%). */
 TEST(other_way_and_unrigged_source)
 {
     ASAN_SKIP("every_pose_and_orientation runs the same code under ASan");

@@ -242,7 +242,7 @@ TEST(snoutx10k)
 /* Unrigged: inside/outside and the joints of its joints file. */
 TEST(human)
 {
-    check_subject(&(subject){assimp_model("Collada/human.zae"), "data/human.joints.json", NULL, 49, 55,
+    check_subject(&(subject){assimp_model("Collada/human.zae"), "data/human.joints.json", NULL, 50, 55,
                              0.11444}, 0);
 }
 
