@@ -43,10 +43,11 @@
  * a difference of proportions (BCN's arms, 7%: 65% kept) stays, a boot's
  * or an ear's (2-3%: 1-6%) goes. (d²/(d² + τ²) with τ = 5% kept the ears
  * and the feet of snoutx10k onto mrfixit 0.3-0.7% of the height off the
- * rigid copy, +0.06 to +0.13 points on the retarget.) Last, a joint that deforms must lie inside the target with its
- * bone to its parent (winding number): else the middle, else the
+ * rigid copy, +0.06 to +0.13 points on the retarget.) Last, a joint that
+ * deforms must lie inside the target with its bone to its parent (winding
+ * number): else the middle, else the
  * supports', whichever is. On the 18 cases of scripts/placement-eval.sh
- * 0.68-0.82% mean, 0.90-1.24% max; on human.zae 41 of 54 deforming joints
+ * 0.67-0.82% mean, 0.77-1.16% max; on human.zae 41 of 54 deforming joints
  * inside with their bones (35 with the supports). */
 #include <float.h>
 #include <math.h>
@@ -365,8 +366,8 @@ static double trim_threshold(double *v, int n)
  * pairs' shapes (both centred, along up too), applied about the floor so
  * that the feet stay on it: the height ratio of the rigid fit counts
  * visors, hair and soles (mrfixit onto snoutx10k: 1.1% too small, which
- * alone costs the retarget +0.47 points of the height), the shapes fit
- * in the T-pose to 0.2%. A free rotation or height tilted mrfixit by 1.5°
+ * alone costs the retarget +0.47 points of the height), the shapes' scale
+ * is within 0.1% in the T-pose, 0.2-0.3% with the arms lowered. A free rotation or height tilted mrfixit by 1.5°
  * onto snoutx10k's boots. */
 static mimic_result fit_on_floor(const posed *p, int nsv, const target_frame *t, int ntv, int su, double M[16],
                                  mimic_error *err)
