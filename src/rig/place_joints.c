@@ -21,13 +21,14 @@
  * 1e-7 of the height once scaled) differ in backpacks, visors and boots, and a
  * joint tied to its surrounding vertices moves with them (1.5-2.0% mean,
  * 5-6% max with the supports; still 1.2-1.6% from Gaussian-smoothed
- * displacement fields up to 0.4 of the height). The rigid fit's floor
- * centre is first moved horizontally by trimmed ICP (the 70% closest pairs
- * both ways: a backpack shifts the area centroid by 2.3% of the height;
- * the skeleton so placed is within 0.8-1.0% mean, 1.6% max, on those two,
- * but 7% off at BCN_Epileptic's hands onto human.zae, whose proportions
- * differ), then by the trimmed mean offset of the registration's pairs
- * (along up too). Then each joint, placed by its parent's transform, turns and
+ * displacement fields up to 0.4 of the height). The rigid fit is first
+ * rescaled about the floor and moved across it by trimmed ICP (the 50%
+ * closest pairs both ways: a backpack shifts the area centroid by 2.3% of
+ * the height, a visor or soles the height ratio by 1.1%; the skeleton so
+ * placed is within 0.7-0.9% mean on those two, but 7% off at
+ * BCN_Epileptic's hands onto human.zae, whose proportions differ), then
+ * moved by the trimmed mean offset of the registration's pairs (along up
+ * too). Then each joint, placed by its parent's transform, turns and
  * scales its transform onto the surface the registration found for its
  * vertices (trimmed the same way): (a) its whole subtree's vertices, robust
  * to surface details (1.27% mean, 3.1% max) but an arm turned as one about
@@ -38,13 +39,16 @@
  * each coordinate keeps the middle of the three (1.16-1.35% mean, 2.5-2.9%
  * max). That middle still follows the surface's details: the rigid copy alone is 0.72-0.86% mean, 1.2% max off,
  * but 10.6% at BCN's hands in human.zae. So the middle's departure d from
- * the rigid copy is kept in proportion d²/(d² + τ²), τ = 5% of the height:
- * a difference of proportions (BCN's arms, 7%) stays, a boot's (2%) mostly
- * goes. Last, a joint that deforms must lie inside the target with its
- * bone to its parent (winding number): else the middle, else the
+ * the rigid copy is kept in proportion d⁴/(d⁴ + τ⁴), τ = 6% of the height:
+ * a difference of proportions (BCN's arms, 7%: 65% kept) stays, a boot's
+ * or an ear's (2-3%: 1-6%) goes. (d²/(d² + τ²) with τ = 5% kept the ears
+ * and the feet of snoutx10k onto mrfixit 0.3-0.7% of the height off the
+ * rigid copy, +0.06 to +0.13 points on the retarget.) Last, a joint that
+ * deforms must lie inside the target with its bone to its parent (winding
+ * number): else the middle, else the
  * supports', whichever is. On the 18 cases of scripts/placement-eval.sh
- * 0.70-0.87% mean, 0.92-1.24% max; on human.zae 35 of 54 deforming joints
- * inside with their bones, as with the supports. */
+ * 0.67-0.82% mean, 0.77-1.16% max; on human.zae 41 of 54 deforming joints
+ * inside with their bones (35 with the supports). */
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -62,12 +66,15 @@
 #define SCORE_SAMPLES 1500
 #define KEEP 0.7                    /* trimmed fits keep the closest 70% of pairs (0.6, 0.8: */
                                     /* within 0.1% of the height on mrfixit/snoutx10k) */
-#define SHIFT_ITERS 20              /* trimmed ICP steps of the floor shift */
+#define FIT_ITERS 40                /* trimmed ICP steps of the scale and floor shift */
+#define FIT_KEEP 0.5                /* the pairs they keep (0.7: +0.03 to +0.10 points on the */
+                                    /* retarget from snoutx10k onto mrfixit) */
 #define SHIFT_SAMPLES 3000          /* points per side and step */
 #define MIN_SUBTREE 16              /* vertices' worth of weight a subtree's fit needs */
 #define SHORT_BONE 0.005            /* fraction of the height: a bone too short to place */
-#define SHRINK 0.05                 /* fraction of the height: the articulated correction's */
-                                    /* scale (0.03: 0.80% mean, 0.08: 0.74%, on snoutx10k → mrfixit) */
+#define SHRINK 0.06                 /* fraction of the height: the articulated correction's */
+                                    /* scale (see the top of the file) */
+#define POSE_PASSES 5               /* arm angle search: 7.5° steps, then halved 4 times (0.47°) */
 #define INSIDE 0.5                  /* winding number above which a point is inside the target */
 
 const char *mimic_axis_name(int axis)
@@ -295,7 +302,9 @@ static mimic_result find_up(const mimic_character *w, int su, const mimic_mesh *
 }
 
 /* The source pose that fits the target best: arms every 7.5° from
- * horizontal to 90° below, then refined to 1.9°; legs as bound or 8°
+ * horizontal to 90° below, then refined to 0.47° (at 1.9°, mrfixit's A-pose
+ * target was met at 43.1° instead of 45°, its hands 0.5% of the height off,
+ * +0.09 points on the retarget); legs as bound or 8°
  * apart. Leaves it in *out with its alignment M and score. */
 static mimic_result find_pose(const mimic_character *w, int su, const target_frame *t, int ntv,
                               posed *out, double M[16], double *score, mimic_error *err)
@@ -304,7 +313,7 @@ static mimic_result find_pose(const mimic_character *w, int su, const target_fra
     double best = DBL_MAX, best_arm = 0, best_thigh = -1;
     int have = 0;
     double step = 7.5;
-    for (int pass = 0; pass < 3; pass++) {
+    for (int pass = 0; pass < POSE_PASSES; pass++) {
         double lo = pass ? best_arm - step : 0, hi = pass ? best_arm + step : 90;
         double thighs[2] = {-1, 8};
         for (double arm = lo; arm <= hi + 1e-9; arm += step) {
@@ -350,64 +359,84 @@ static double trim_threshold(double *v, int n)
     return v[(int)(KEEP * (n - 1))];
 }
 
-/* Moves the alignment M (posed source → turned target) across the floor,
- * never up nor turning it: trimmed ICP of the translation perpendicular to
- * up (su), pairs both ways (closest target point of source samples and the
- * reverse). The height (scale) and the floor stay those of the rigid fit,
- * whose heights match exactly; a free rotation or height tilted mrfixit by
- * 1.5° onto snoutx10k's boots. */
-static mimic_result shift_on_floor(const posed *p, int nsv, const target_frame *t, int ntv, int su,
-                                   double M[16], mimic_error *err)
+/* Refines the alignment M (posed source → turned target) by trimmed ICP of
+ * a uniform scale and a move across the floor, never up nor turning it:
+ * pairs both ways (closest target point of source samples and the
+ * reverse), the FIT_KEEP closest kept. The scale is that of the kept
+ * pairs' shapes (both centred, along up too), applied about the floor so
+ * that the feet stay on it: the height ratio of the rigid fit counts
+ * visors, hair and soles (mrfixit onto snoutx10k: 1.1% too small, which
+ * alone costs the retarget +0.47 points of the height), the shapes' scale
+ * is within 0.1% in the T-pose, 0.2-0.3% with the arms lowered. A free rotation or height tilted mrfixit by 1.5°
+ * onto snoutx10k's boots. */
+static mimic_result fit_on_floor(const posed *p, int nsv, const target_frame *t, int ntv, int su, double M[16],
+                                 mimic_error *err)
 {
     int ss = nsv > SHIFT_SAMPLES ? nsv / SHIFT_SAMPLES : 1, ts = ntv > SHIFT_SAMPLES ? ntv / SHIFT_SAMPLES : 1;
     int cap = nsv / ss + ntv / ts + 2;
     double *d = mimic_calloc((size_t)cap, sizeof *d), *tmp = mimic_calloc((size_t)cap, sizeof *tmp);
-    double *off = mimic_calloc(3 * (size_t)cap, sizeof *off);
-    if (!d || !tmp || !off) {
+    double *A = mimic_calloc(3 * (size_t)cap, sizeof *A), *B = mimic_calloc(3 * (size_t)cap, sizeof *B);
+    if (!d || !tmp || !A || !B) {
         free(d);
         free(tmp);
-        free(off);
+        free(A);
+        free(B);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    for (int it = 0; it < SHIFT_ITERS; it++) {
+    const double *f = t->floor;
+    for (int it = 0; it < FIT_ITERS; it++) {
         double Mi[16];
         if (!mimic_mat4_invert(Mi, M)) break;
-        int n = 0;
-        /* off: target point minus source point, both in the target's frame. */
+        int n = 0; /* A: the source's point, B: the target's, both in the target's frame */
         for (int i = 0; i < nsv; i += ss) {
-            double q[3], c[3];
-            mimic_mat4_apply(M, p->v + 3 * (size_t)i, q);
-            if (!mimic_bvh_closest(&t->bvh, q, 0, c, NULL, NULL, &d[n])) continue;
-            for (int k = 0; k < 3; k++) off[3 * n + k] = c[k] - q[k];
-            n++;
+            mimic_mat4_apply(M, p->v + 3 * (size_t)i, A + 3 * (size_t)n);
+            if (mimic_bvh_closest(&t->bvh, A + 3 * (size_t)n, 0, B + 3 * (size_t)n, NULL, NULL, &d[n])) n++;
         }
         for (int i = 0; i < ntv; i += ts) {
-            double q[3], c[3], cs[3];
+            double q[3], c[3], e = 0;
             mimic_mat4_apply(Mi, t->v + 3 * (size_t)i, q);
             if (!mimic_bvh_closest(&p->bvh, q, 0, c, NULL, NULL, NULL)) continue;
-            mimic_mat4_apply(M, c, cs);
-            double e = 0;
+            mimic_mat4_apply(M, c, A + 3 * (size_t)n);
             for (int k = 0; k < 3; k++) {
-                off[3 * n + k] = t->v[3 * (size_t)i + k] - cs[k];
-                e += off[3 * n + k] * off[3 * n + k];
+                B[3 * (size_t)n + k] = t->v[3 * (size_t)i + k];
+                e += (A[3 * (size_t)n + k] - B[3 * (size_t)n + k]) * (A[3 * (size_t)n + k] - B[3 * (size_t)n + k]);
             }
             d[n++] = sqrt(e);
         }
+        if (!n) break;
         memcpy(tmp, d, (size_t)n * sizeof *d);
-        double thr = trim_threshold(tmp, n), mv[3] = {0, 0, 0};
+        qsort(tmp, (size_t)n, sizeof *tmp, cmp_double);
+        double thr = tmp[(int)(FIT_KEEP * (n - 1))], ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0}, ab = 0, aa = 0;
         int kept = 0;
         for (int i = 0; i < n; i++)
             if (d[i] <= thr) {
-                for (int k = 0; k < 3; k++) mv[k] += off[3 * i + k];
+                for (int k = 0; k < 3; k++) {
+                    ca[k] += A[3 * (size_t)i + k];
+                    cb[k] += B[3 * (size_t)i + k];
+                }
                 kept++;
             }
-        if (!kept) break;
-        for (int k = 0; k < 3; k++)
-            if (k != su) M[4 * k + 3] += mv[k] / kept;
+        for (int k = 0; k < 3; k++) {
+            ca[k] /= kept;
+            cb[k] /= kept;
+        }
+        for (int i = 0; i < n; i++)
+            if (d[i] <= thr)
+                for (int k = 0; k < 3; k++) {
+                    ab += (A[3 * (size_t)i + k] - ca[k]) * (B[3 * (size_t)i + k] - cb[k]);
+                    aa += (A[3 * (size_t)i + k] - ca[k]) * (A[3 * (size_t)i + k] - ca[k]);
+                }
+        double sc = aa > 0 && ab > 0 ? ab / aa : 1;
+        /* After M: x -> f + sc (x - f) + (cb - sc ca) across the floor. */
+        for (int r = 0; r < 3; r++) {
+            for (int q = 0; q < 4; q++) M[4 * r + q] *= sc;
+            M[4 * r + 3] += r == su ? (1 - sc) * f[r] : (1 - sc) * f[r] + (cb[r] - f[r]) - sc * (ca[r] - f[r]);
+        }
     }
     free(d);
     free(tmp);
-    free(off);
+    free(A);
+    free(B);
     return MIMIC_OK;
 }
 
@@ -458,8 +487,8 @@ static int similarity_about(const double c[3], const double *a, const double *b,
 /* The rigid copy's last step: M moved by the trimmed mean of the offsets
  * from the aligned source vertices (M·src) to their registered places dst
  * (KEEP of the pairs, 4 rounds), now also along up: the registration
- * pairs vertices (soles with soles), where shift_on_floor could only pair
- * closest points. Scale and turn stay the rigid fit's (a free scale from
+ * pairs vertices (soles with soles), where fit_on_floor could only pair
+ * closest points. Scale and turn stay fit_on_floor's (a free scale from
  * these pairs came out 3% off with arms down). */
 static mimic_result shift_onto_registration(const double *src, const double *dst, int nv, double M[16],
                                             mimic_error *err)
@@ -669,7 +698,7 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
     double M[16];
     if ((r = find_pose(&w, su, &t, tgt->mesh.nv, &p, M, &rp.rigid_fit, err))) goto done;
     have_p = 1;
-    if (!o.supports && (r = shift_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
+    if (!o.supports && (r = fit_on_floor(&p, src->mesh.nv, &t, tgt->mesh.nv, su, M, err))) goto done;
     rp.up_axis = axis;
     rp.up = up_of_axis(axis);
     rp.arm_deg = p.arm;
@@ -715,14 +744,15 @@ mimic_result mimic_place_joints(const mimic_character *src, const mimic_characte
         if (!r) r = articulate(&sk, &w.skin, p.v, reg.pos, src->mesh.nv, G, 1, own, err);
         if (!r) r = mimic_nicp_transfer_joints(&reg, &sm, &sk, &carried, err);
         for (int j = 0; j < m && !r; j++) {
-            double g[3], d2 = 0, tau = SHRINK * t.height;
+            double g[3], d2 = 0, tau2 = SHRINK * SHRINK * t.height * t.height;
             mimic_mat4_apply(G, sk.joints[j].pos, g);
             for (int k = 0; k < 3; k++) {
                 double x = pos[3 * j + k], y = own[3 * j + k], z = carried.joints[j].pos[k];
                 own[3 * j + k] = fmax(fmin(x, y), fmin(fmax(x, y), z)); /* the middle */
                 d2 += (own[3 * j + k] - g[k]) * (own[3 * j + k] - g[k]);
             }
-            for (int k = 0; k < 3; k++) pos[3 * j + k] = g[k] + d2 / (d2 + tau * tau) * (own[3 * j + k] - g[k]);
+            double kept = d2 * d2 / (d2 * d2 + tau2 * tau2);
+            for (int k = 0; k < 3; k++) pos[3 * j + k] = g[k] + kept * (own[3 * j + k] - g[k]);
         }
         /* A joint that deforms must lie inside the target with its bone to
          * a parent that deforms: else the middle, else the supports', when
