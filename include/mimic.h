@@ -683,9 +683,10 @@ typedef struct mimic_retarget_info {
  * characters (read only) and OpenBLAS's process-wide thread count, which
  * the harmonic method's creation sets from opt->threads.
  * State between frames: each frame's result depends on that frame alone, in
- * any order, except with the skinned method's contact response (contact =
- * 1), which carries and smooths its correction from frame to frame: give the
- * frames in order, and call mimic_retarget_reset before another clip
+ * any order, except with a contact response (the harmonic method's Context
+ * Graph, unless w_contact < 0; the skinned method's with contact = 1), which
+ * carries and smooths its correction from frame to frame: give the frames
+ * in order, and call mimic_retarget_reset before another clip
  * (mimic_retarget_anim does). */
 MIMIC_API mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,

@@ -195,11 +195,13 @@ TEST(context_terms_alone)
 
 /* The contact response and near edges on a bulkier body: mrfixit's taunt
  * (the fist comes to the face) onto mrfixit inflated by 3% of its height.
- * Measured over the whole clip (mimic eval retarget): 0.70 points of
+ * Measured over the whole clip (mimic eval retarget): 0.89 points of
  * penetration beyond the rest pose with them, 4.87 without the Context
- * Graph, 3.36 for skinning. Here three frames around the contact (measured
- * 12.4% of the vertices without, 2.46% with): the share of vertices inside
- * parts they may not touch must fall below 3.5%. */
+ * Graph, 3.36 for skinning. Here frames 0-16 in order, penetration at three
+ * frames around the contact (measured 12.4% of the vertices without, 3.0%
+ * with) must fall below 3.5%, and the jerk the per-frame rows add over those
+ * frames (measured 4.04 times that without; 4.68 when rows switched on and
+ * off) below 4.5. */
 TEST(contact_keeps_the_fist_out)
 {
     mimic_character s, t;
@@ -222,15 +224,28 @@ TEST(contact_keeps_the_fist_out)
     CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
     double rest = 0;
     CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
-    float *out = malloc(sizeof(float) * 3 * t.mesh.nv);
-    double pen[2] = {0, 0};
+    size_t nt = 3 * (size_t)t.mesh.nv;
+    float *all = malloc(sizeof(float) * nt * 17);
+    double pen[2] = {0, 0}, jerk[2] = {0, 0};
     for (int on = 0; on < 2; on++) {
         mimic_retarget_options o = {.method = MIMIC_METHOD_HARMONIC, .w_contact = on ? 0 : -1, .w_near = on ? 0 : -1};
         mimic_retarget *rt = NULL;
         CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
         if (!rt) break;
-        for (int k = 12; k <= 16; k += 2) {
+        for (int k = 0; k <= 16; k++) {   /* in order: the response carries over */
+            float *out = all + (size_t)k * nt;
             CHECK_OK(mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, out, NULL, &e_));
+            if (k >= 3)   /* the mean third difference of the vertices */
+                for (size_t i = 0; i < nt; i += 3) {
+                    double d2 = 0;
+                    for (int c = 0; c < 3; c++) {
+                        size_t q = (size_t)k * nt + i + c;
+                        double d = all[q] - 3.0 * all[q - nt] + 3.0 * all[q - 2 * nt] - all[q - 3 * nt];
+                        d2 += d * d;
+                    }
+                    jerk[on] += sqrt(d2);
+                }
+            if (k < 12 || k % 2) continue;
             double sh = 0;
             CHECK_OK(mimic_eval_penetration(&body, out, 2, &sh, &e_));
             pen[on] += (sh - rest) / 3;
@@ -244,7 +259,11 @@ TEST(contact_keeps_the_fist_out)
             100 * pen[0], 100 * pen[1]);
     CHECK(pen[0] > 0.02);   /* the frames do penetrate without them */
     CHECK(pen[1] < 0.035);
-    free(out);
+    /* and the response does not pop: jerk over frames 0-16 with the
+       Context Graph's per-frame rows over without */
+    fprintf(stderr, "inflated taunt: jerk with them / without %.3f (%.4g, %.4g)\n", jerk[1] / jerk[0], jerk[1], jerk[0]);
+    CHECK(jerk[1] < 4.5 * jerk[0]);
+    free(all);
     free(def);
     mimic_eval_body_free(&body);
     mimic_parts_free(&parts);

@@ -21,7 +21,7 @@
  * The radius is the best of the three; a wider margin or a smaller
  * tolerance would lower penetration further at about the same distance,
  * which a sweep over more clips and pairs should confirm before a change.
- * The ramp (the skinned method's correction only) was not swept. */
+ * The ramp was not swept. */
 #define CONTACT_RADIUS 0.05
 #define CONTACT_MARGIN 0.005
 #define CONTACT_TOLERANCE 0.002
@@ -220,12 +220,9 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         if (best < 0 || !normal_of(c, best, Wt)) continue;
         const double *pj = c->P + 3 * best, *n = c->N + 3 * best;
         double depth = -((p[0] - pj[0]) * n[0] + (p[1] - pj[1]) * n[1] + (p[2] - pj[2]) * n[2]);
-        double f = 1;
-        if (c->base_p) {
-            if (depth <= -c->ramp) continue;
-            double u = (depth + c->ramp) / (c->ramp + c->tolerance);
-            f = u >= 1 ? 1 : u * u * (3 - 2 * u);
-        } else if (depth <= c->tolerance) continue;
+        if (depth <= -c->ramp) continue;
+        double u = (depth + c->ramp) / (c->ramp + c->tolerance);
+        double f = u >= 1 ? 1 : u * u * (3 - 2 * u);
         /* The pair's offset, grown by the depth along n_j: relative, so the
            other terms decide which of the two moves. A row already there
            asks again from its last target (the solve falls short of each
@@ -244,7 +241,7 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
             memcpy(base, c->y + 3 * r, sizeof base);
         }
         double push = depth + c->margin;
-        if (c->base_p && push < 0) push = 0;   /* outside: hold, never pull in */
+        if (push < 0) push = 0;   /* outside: hold, never pull in */
         for (int k = 0; k < 3; k++) c->y[3 * r + k] = base[k] + push * n[k];
         c->row_w[r] = f;
         if (depth > c->tolerance) added++;

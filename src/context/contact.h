@@ -61,9 +61,9 @@ typedef struct mimic_contact {
     double *Kx;             /* nrows×nb (capacity ns) */
     double *y;              /* nrows×3 */
     int *row_pair;          /* nrows×2: the sample of each row and its nearest */
-    double *row_w;          /* nrows: with a base, each row's weight factor in [0, 1] */
-    double ramp;            /* with a base: samples up to this far outside (normalized)
-                               get rows too, weighted up from 0 as they near */
+    double *row_w;          /* nrows: each row's weight factor in [0, 1] */
+    double ramp;            /* samples up to this far outside (normalized) get rows
+                               too, weighted up from 0 as they near */
     /* A base the map is added to (mimic_contact_set_base), or NULL */
     const double *base_p, *base_n;
 } mimic_contact;
@@ -82,10 +82,7 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
  * is then a correction added to another deformation (the skinned method's
  * contact response). A row's target y stays the pair's whole offset: the
  * correction's share is y − (base_p[i] − base_p[j]), row_pair gives i, j.
- * With a base, detection is continuous in the depth: a sample from `ramp`
- * outside to the tolerance inside gets a row of weight row_w rising
- * smoothly from 0 to 1 (a barrier that stiffens as two parts near), its
- * target at least as far out as it is. NULL, NULL: the map alone. */
+ * NULL, NULL: the map alone. */
 void mimic_contact_set_base(mimic_contact *c, const double *base_p, const double *base_n);
 
 /* Starts a frame: forgets the rows of the previous one. */
@@ -93,7 +90,11 @@ void mimic_contact_reset(mimic_contact *c);
 
 /* One detection pass on the weights Wt (nb×3, target normalized): for every
  * sample found inside, appends its row (c->Kx, c->y) or moves its target on
- * (see above). Returns how many samples were found inside (0: none). */
+ * (see above). Detection is continuous in the depth: a sample from `ramp`
+ * outside to the tolerance inside gets a row of weight row_w rising
+ * smoothly from 0 to 1 (a barrier that stiffens as two parts near, so no
+ * row switches on at once between frames), its target at least as far out
+ * as it is. Returns how many samples were found inside (0: none). */
 int mimic_contact_detect(mimic_contact *c, const double *Wt);
 
 void mimic_contact_free(mimic_contact *c);

@@ -11,6 +11,12 @@
 #include "geometry/farthest_point.h"
 #include "util/util.h"
 
+/* Near edges fade in over the last NEAR_FADE of their length and while the
+ * cosine between the edge and either node's normal rises from 0 to
+ * NEAR_FACING. */
+#define NEAR_FADE 0.25
+#define NEAR_FACING 0.2
+
 /* No length pruning in practice (1 h): on the evidence (docs/evidence.md,
  * weights 30–200) the long edges lowered both penetration and reference error,
  * see add_context in src/synthesis/retarget.c for the measurements:
@@ -430,6 +436,12 @@ static void frame_point(const mimic_context_graph *g, const float *src_frame, in
     n[2] = e1[0] * e2[1] - e1[1] * e2[0];
 }
 
+/* 0 at u <= 0, 1 at u >= 1, smooth between. */
+static double smooth_ramp(double u)
+{
+    return u <= 0 ? 0 : u >= 1 ? 1 : u * u * (3 - 2 * u);
+}
+
 int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame, double max_len,
                                   double *Kx, double *y, int cap)
 {
@@ -443,14 +455,25 @@ int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame
             if (g->src_adj[g->near_part[i] * MIMIC_PART_COUNT + g->near_part[j]]) continue;
             const double *a = g->near_p + 3 * i, *b = g->near_p + 3 * j;
             double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > l2) continue;
+            double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if (d2 >= l2) continue;
             const double *na = g->near_n + 3 * i, *nbv = g->near_n + 3 * j;
-            if (d[0] * na[0] + d[1] * na[1] + d[2] * na[2] < 0) continue;
-            if (d[0] * nbv[0] + d[1] * nbv[1] + d[2] * nbv[2] > 0) continue;
+            double ca = d[0] * na[0] + d[1] * na[1] + d[2] * na[2];
+            double cb = -(d[0] * nbv[0] + d[1] * nbv[1] + d[2] * nbv[2]);
+            if (ca < 0 || cb < 0) continue;
+            /* The row's weight fades in as the pair comes within the length
+               and turns to face each other, so a pair never switches its
+               row on or off between two frames (a pop). */
+            double dl = sqrt(d2), la = sqrt(na[0] * na[0] + na[1] * na[1] + na[2] * na[2]),
+                   lb = sqrt(nbv[0] * nbv[0] + nbv[1] * nbv[1] + nbv[2] * nbv[2]);
+            double w = smooth_ramp((max_len - dl) / (NEAR_FADE * max_len));
+            if (dl > 0 && la > 0 && lb > 0)
+                w *= smooth_ramp(ca / (dl * la * NEAR_FACING)) * smooth_ramp(cb / (dl * lb * NEAR_FACING));
+            if (!(w > 0)) continue;
             const double *ki = g->near_K + (size_t)i * nb, *kj = g->near_K + (size_t)j * nb;
             double *row = Kx + (size_t)nr * nb;
-            for (int c = 0; c < nb; c++) row[c] = ki[c] - kj[c];
-            for (int c = 0; c < 3; c++) y[3 * nr + c] = -g->T * d[c];
+            for (int c = 0; c < nb; c++) row[c] = w * (ki[c] - kj[c]);
+            for (int c = 0; c < 3; c++) y[3 * nr + c] = -w * g->T * d[c];
             nr++;
         }
     return nr;

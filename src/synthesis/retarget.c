@@ -1,5 +1,6 @@
 /* The whole per-pair pipeline: calibration poses, joint matching, source
  * analysis and target synthesis (METHOD.md §1–4), one frame at a time. */
+#include <cblas.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -35,6 +36,9 @@ struct mimic_retarget {
     double w_near, near_len;    /* near edges of each frame (weight, 0: off; length) */
     int near_cap;               /* most near rows a frame */
     double *rows_K, *rows_y;    /* a frame's rows: near edges, then contacts */
+    double *cprior;             /* nb×nb: KᵀK/ns over the contact samples */
+    double *cbase, *cprev, *ccenter;    /* nb×3: a frame's solution before its contact rows,
+                                   the last frame's correction, this frame's prior centre */
     double *batch_w;            /* batch_cap×nb×3 target weights of a batch */
     int batch_cap;
     mimic_retarget_info info;
@@ -94,6 +98,27 @@ static const double SURFACE_DEPTHS[NDEPTH] = {0.9, 0.8, 0.7};
  * passes of a frame (the rows "4 passes" / "6 passes" above: at contact
  * 1000, 6 passes took m→s from 1.42 to 0.52). */
 #define CONTACT_PASSES 6
+
+/* Popping (jerk ratio over the source's, scripts/evidence.sh). Near edges
+ * and contact rows switched on and off between frames, and each row moves
+ * the whole map: BCN_Epileptic onto itself inflated 5.92 with nothing to
+ * push (no Context Graph 0.97), taunt rows 2.5–4.3. Now a near edge fades in
+ * over the last NEAR_FADE of its length and as its nodes turn to face
+ * (context/graph.c), a contact row weighs in with its sample's depth from
+ * 2% of the height outside (context/contact.c), and the contact rows'
+ * correction is drawn towards CONTACT_KEEP of the last frame's with
+ * CONTACT_PRIOR times their weight on its mean square over the samples:
+ * jerk lower on 19 of the 20 rows (BCN 5.92 → 3.55, taunt s→m 2.48 → 2.14,
+ * s→s' 4.31 → 3.32; punch m→m+ 1.93 → 1.27), every penetration bar kept.
+ * Measured and not taken: the correction through two smoothers (0.3: BCN
+ * 1.86, but penetration on m→s taunt 0.53 → 0.92, over bar (1)); smoothing
+ * only while it shrinks (0.5: m→s taunt 0.72, over the bar); near edges
+ * fading over their whole length (taunt m→m+ penetration 1.07 → 2.51). A
+ * contact that stops a limb still jolts it: no setting tried keeps the
+ * penetration bars and a jerk ratio of 1.15 (the skinned method's
+ * correction found the same, rig/correction.c). */
+#define CONTACT_PRIOR 10
+#define CONTACT_KEEP 0.8
 
 static double now_s(void)
 {
@@ -330,10 +355,18 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
         rt->near_cap = 4 * rt->cg.nnear;
     }
     if (!r && (rt->w_near > 0 || rt->w_contact > 0)) {
-        size_t cap = (size_t)rt->near_cap + (size_t)rt->contact.ns;
+        size_t cap = (size_t)rt->near_cap + (size_t)rt->contact.ns, nw = 3 * (size_t)rt->syn.nb;
         rt->rows_K = mimic_calloc(cap * (size_t)rt->syn.nb, sizeof(double));
         rt->rows_y = mimic_calloc(cap * 3, sizeof(double));
-        if (!rt->rows_K || !rt->rows_y) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        rt->cbase = mimic_calloc(nw, sizeof(double));
+        rt->cprev = mimic_calloc(nw, sizeof(double));
+        rt->ccenter = mimic_calloc(nw, sizeof(double));
+        if (rt->w_contact > 0 && (rt->cprior = mimic_calloc((size_t)rt->syn.nb * rt->syn.nb, sizeof(double))))
+            cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, rt->syn.nb, rt->contact.ns,
+                        1.0 / rt->contact.ns, rt->contact.K, rt->syn.nb, 0.0, rt->cprior, rt->syn.nb);
+        if (!rt->rows_K || !rt->rows_y || !rt->cbase || !rt->cprev || !rt->ccenter ||
+            (rt->w_contact > 0 && !rt->cprior))
+            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     return r;
 }
@@ -754,15 +787,27 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         double sw = sqrt(rt->w_contact);
         mimic_contact_reset(&rt->contact);
         if (!nnear) mimic_synthesis_rows_reset(&rt->syn);
-        int copied = 0;   /* a row never changes once made; only targets move */
+        memcpy(rt->cbase, rt->syn.Wt, 3 * (size_t)nb * sizeof(double));
+        for (int i = 0; i < 3 * nb; i++) rt->ccenter[i] = rt->cbase[i] + CONTACT_KEEP * rt->cprev[i];
+        /* Each row weighs in smoothly with its sample's depth (row_w: 0 from
+           the ramp outside, 1 at the tolerance inside), so a sample nearing
+           a part never switches its row on at once between frames; the
+           prior holds the correction near the last frame's. */
         for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
-            if (!mimic_contact_detect(&rt->contact, rt->syn.Wt)) break;
-            for (size_t i = (size_t)copied * nb; i < (size_t)c->nrows * nb; i++)
-                rt->rows_K[(size_t)nnear * nb + i] = sw * c->Kx[i];
-            copied = c->nrows;
-            for (int i = 0; i < 3 * c->nrows; i++) rt->rows_y[3 * nnear + i] = sw * c->y[i];
-            r = mimic_synthesis_rows_solve(&rt->syn, rt->rows_K, rt->rows_y, nnear + c->nrows, err);
+            int found = mimic_contact_detect(&rt->contact, rt->syn.Wt);
+            if (!c->nrows || (pass > 0 && !found)) break;
+            for (int q = 0; q < c->nrows; q++) {
+                double s = sw * sqrt(c->row_w[q]);
+                double *row = rt->rows_K + (size_t)(nnear + q) * nb;
+                const double *kx = c->Kx + (size_t)q * nb;
+                for (int b = 0; b < nb; b++) row[b] = s * kx[b];
+                for (int k = 0; k < 3; k++) rt->rows_y[3 * (nnear + q) + k] = s * c->y[3 * q + k];
+            }
+            mimic_synthesis_rows_reset(&rt->syn);   /* the rows' weights moved */
+            r = mimic_synthesis_rows_solve_prior(&rt->syn, rt->rows_K, rt->rows_y, nnear + c->nrows, rt->cprior,
+                                                 CONTACT_PRIOR * rt->w_contact, rt->ccenter, err);
         }
+        for (int i = 0; i < 3 * nb; i++) rt->cprev[i] = rt->syn.Wt[i] - rt->cbase[i];
         rt->info.contact_rows += c->nrows;
     }
     if (!r && tgt_out) mimic_mfs_eval_apply(&rt->syn.eval, rt->syn.Wt, tgt_out);
@@ -822,6 +867,7 @@ mimic_result mimic_retarget_frames(mimic_retarget *rt, int n, const float *src_f
 void mimic_retarget_reset(mimic_retarget *rt)
 {
     if (rt->sk && rt->sk->corr) mimic_correction_reset(rt->sk->corr);
+    if (rt->cprev) memset(rt->cprev, 0, 3 * (size_t)rt->syn.nb * sizeof(double));
 }
 
 mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globals,
@@ -900,6 +946,10 @@ void mimic_retarget_destroy(mimic_retarget *rt)
     mimic_contact_free(&rt->contact);
     free(rt->rows_K);
     free(rt->rows_y);
+    free(rt->cbase);
+    free(rt->cprev);
+    free(rt->ccenter);
+    free(rt->cprior);
     free(rt->crhs[0]);
     free(rt->crhs[1]);
     free(rt->batch_w);

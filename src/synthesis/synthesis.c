@@ -267,6 +267,13 @@ void mimic_synthesis_rows_reset(mimic_synthesis *s)
 mimic_result mimic_synthesis_rows_solve(mimic_synthesis *s, const double *Kx, const double *y,
                                         int nr, mimic_error *err)
 {
+    return mimic_synthesis_rows_solve_prior(s, Kx, y, nr, NULL, 0, NULL, err);
+}
+
+mimic_result mimic_synthesis_rows_solve_prior(mimic_synthesis *s, const double *Kx, const double *y,
+                                              int nr, const double *P, double lambda, const double *C,
+                                              mimic_error *err)
+{
     if (!s->factored || nr < s->rows_in_M1)
         return mimic_fail(err, MIMIC_ERR_USAGE, "synthesis: extra rows before a frame or removed");
     int nb = s->nb, add = nr - s->rows_in_M1;
@@ -279,6 +286,11 @@ mimic_result mimic_synthesis_rows_solve(mimic_synthesis *s, const double *Kx, co
     if (nr > 0)
         cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, 3, nr, 1.0, Kx, nb, y, 3, 1.0,
                     s->Wt, 3);
+    if (P && lambda > 0) {
+        for (int i = 0; i < nb; i++)
+            for (int j = i; j < nb; j++) s->M2[(size_t)i * nb + j] += lambda * P[(size_t)i * nb + j];
+        cblas_dsymm(CblasRowMajor, CblasLeft, CblasUpper, nb, 3, lambda, P, nb, C, 3, 1.0, s->Wt, 3);
+    }
     lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', nb, s->M2, nb);
     if (info == 0) info = LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', nb, 3, s->M2, nb, s->Wt, 3);
     if (info != 0)

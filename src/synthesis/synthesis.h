@@ -120,6 +120,14 @@ void mimic_synthesis_rows_reset(mimic_synthesis *s);
 mimic_result mimic_synthesis_rows_solve(mimic_synthesis *s, const double *Kx, const double *y,
                                         int nr, mimic_error *err);
 
+/* mimic_synthesis_rows_solve with a prior added to the energy,
+ *     + lambda · tr((Wt − C)ᵀ P (Wt − C))
+ * P nb×nb symmetric positive semi-definite (upper triangle read), C nb×3:
+ * what pulls a correction towards C where no row asks otherwise. */
+mimic_result mimic_synthesis_rows_solve_prior(mimic_synthesis *s, const double *Kx, const double *y,
+                                              int nr, const double *P, double lambda, const double *C,
+                                              mimic_error *err);
+
 void mimic_synthesis_free(mimic_synthesis *s);
 
 /* Interior points per bone for mimic_bone_points: measured self-retarget mean
