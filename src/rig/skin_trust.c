@@ -22,6 +22,11 @@
  * floor on the error, partial trust for the rest, or keeping a joint's
  * vertices when it would lose 20–50% of them did no better on both. */
 #define MIMIC_SKIN_TRUST_RATIO 1.5
+/* The least weight of its dominant joint for a vertex to count: a blend
+ * moves with a mix of transforms, which a rigid fit of that joint reads as
+ * its own (mrfixit's vertices that its refitted weights give ≥ 0.95 to
+ * Spine2 carry 0.81 of it, 0.15 of Spine1, in its artist's). */
+#define MIMIC_SKIN_TRUST_RIGID 0.9
 /* as skin_fit.c's MIN_SUPPORT */
 #define KEEP_SUPPORT 3.0
 
@@ -97,7 +102,7 @@ mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const
                 if (!sup[j] && (s->joints[j].parent < 0 || !sup[s->joints[j].parent])) continue;
                 best = fmin(best, path_error(M, nj, nf, j, p, frames, pick, fs, i));
             }
-            trust[i] = own <= MIMIC_SKIN_TRUST_RATIO * best;
+            trust[i] = own <= MIMIC_SKIN_TRUST_RATIO * best && best_w >= MIMIC_SKIN_TRUST_RIGID;
             mass[dom[i]] += best_w;
             if (trust[i] > 0) kept[dom[i]] += best_w;
         }
