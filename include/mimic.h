@@ -81,7 +81,7 @@ MIMIC_API mimic_result mimic_fail(mimic_error *err, mimic_result code, const cha
 #define MIMIC_DEFAULT_W_CONTACT_SKINNED 30 /* the skinned method's (contact = 1) */
 #define MIMIC_DEFAULT_GRAPH_MAX_EDGE 1     /* fraction of the height */
 #define MIMIC_DEFAULT_BONE_POINTS 8        /* Jacobian points per bone besides its joints */
-#define MIMIC_DEFAULT_REFINE_ITERATIONS 2
+#define MIMIC_DEFAULT_REFINE_ITERATIONS 1  /* a sequence onto the rig, 22 clips both ways: 0.272/0.133%; 2: 0.273/0.137% */
 #define MIMIC_DEFAULT_HEAT 2               /* bone heat c in H = c / d² (automatic weights;
                                               1.5..3 within 2% on the cube2 rigs) */
 #define MIMIC_DEFAULT_MAX_INFLUENCES 4     /* automatic weights kept per vertex */

@@ -23,9 +23,11 @@
  * vertices when it would lose 20–50% of them did no better on both. */
 #define MIMIC_SKIN_TRUST_RATIO 1.5
 /* The least weight of its dominant joint for a vertex to count: a blend
- * moves with a mix of transforms, which a rigid fit of that joint reads as
- * its own (mrfixit's vertices that its refitted weights give ≥ 0.95 to
- * Spine2 carry 0.81 of it, 0.15 of Spine1, in its artist's). */
+ * moves with a mix of transforms, which a rigid fit of one reads as its own.
+ * A sequence onto the rig, 22 clips, mrfixit → snoutx10k /
+ * snoutx10k → mrfixit: none 0.284% / 0.155%, 0.8: 0.275 / 0.140, 0.9:
+ * 0.273 / 0.137, 0.95: 0.298 / 0.138 (two refits each); snoutx10k's taunt,
+ * automatic weights, its limbs 0.10° → 0.07° from the rig's. */
 #define MIMIC_SKIN_TRUST_RIGID 0.9
 /* as skin_fit.c's MIN_SUPPORT */
 #define KEEP_SUPPORT 3.0

@@ -10,7 +10,8 @@
 /* Per raw vertex of m, trust 1 or 0 (out, m->nv): the transforms of every
  * joint are read from up to 64 evenly spaced frames of `frames` (nframes ×
  * m->nv × 3 float) through `skin` (skin_fit.h, the steady prior of
- * estimated weights); a vertex is trusted when its dominant joint's
+ * estimated weights); a vertex is trusted when its dominant joint carries
+ * MIMIC_SKIN_TRUST_RIGID of its weight or more and that joint's
  * transform alone follows its path within MIMIC_SKIN_TRUST_RATIO of the best
  * of its other influences' (and that joint's parent's) transforms alone,
  * leaving out joints that move no vertex and have no parent that does.
