@@ -242,8 +242,8 @@ TEST(four_combinations)
     e[3] = combo_error(1, 0, -1, &mx[3]);   /* sequence -> rigged, weights not refitted */
     if (getenv("VERBOSE"))
         for (int k = 0; k < 4; k++) fprintf(stderr, "combination %d: mean %.4g max %.4g\n", k, e[k], mx[k]);
-    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.096% / 2.5%,
-     * 0.246% / 6.2%, and without the refit 0.096% / 2.5% (counting blended
+    /* measured (raw vertices, every frame): 0.195% / 6.2%, 0.095% / 2.5%,
+     * 0.245% / 6.2%, and without the refit 0.094% / 2.6% (counting blended
      * vertices in the fit, two refits: 0.120%, 0.266%, 0.121%; before trusted
      * vertices and bone rigidity, with the automatic weights before their
      * helper pivots kept a link: 0.200%, 0.326%, 0.198%; the refit pays on
@@ -267,7 +267,7 @@ TEST(sequence_with_a_thin_joint)
     e[0] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 0, 0, &mx[0]);
     e[1] = combo_error_clip(cube2_model("snoutx10k/swim.md5anim.iqm"), 1, 1, 0, &mx[1]);
     if (getenv("VERBOSE")) fprintf(stderr, "swim: %.4g / %.4g, %.4g / %.4g\n", e[0], mx[0], e[1], mx[1]);
-    /* measured: 0.129% / 2.9%, 0.400% / 6.9% (0.154%, 0.402% counting
+    /* measured: 0.126% / 2.9%, 0.397% / 6.9% (0.154%, 0.402% counting
      * blended vertices in the fit, two refits; before trusted vertices and
      * bone rigidity, with the earlier automatic weights: 0.393% / 3.1%,
      * 0.598% / 6.0%) */
@@ -365,7 +365,7 @@ TEST(trusted_vertices_straighten_the_limbs)
     if (getenv("VERBOSE"))
         fprintf(stderr, "snoutx10k taunt limbs: %.2f deg through all vertices, %.2f through %.1f%% trusted\n", plain,
                 trusted, 100 * kept);
-    /* measured: 0.81°, 0.07°, 79.0% (0.10°, 89.2% counting blends too,
+    /* measured: 0.81°, 0.07°, 79.6% (0.10°, 89.2% counting blends too,
      * skin_trust.c's MIMIC_SKIN_TRUST_RIGID) */
     CHECK(plain > 0.7);
     CHECK(trusted < 0.09);

@@ -20,8 +20,11 @@
  * the comparison: 1.3: 0.154% / 0.291% (mrfixit → snoutx10k), 1.5: 0.159%
  * / 0.290%, 2: 0.165% / 0.286%; without it 0.243% / 0.280%. A
  * floor on the error, partial trust for the rest, or keeping a joint's
- * vertices when it would lose 20–50% of them did no better on both. */
-#define MIMIC_SKIN_TRUST_RATIO 1.5
+ * vertices when it would lose 20–50% of them did no better on both. With
+ * blends left out (MIMIC_SKIN_TRUST_RIGID), one refit: 1.3: 0.274% / 0.135%
+ * (snoutx10k → mrfixit), 1.5: 0.272 / 0.133, 2: 0.266 / 0.133, 3: 0.262 /
+ * 0.137, no path test: 0.270 / 0.176. */
+#define MIMIC_SKIN_TRUST_RATIO 2.0
 /* The least weight of its dominant joint for a vertex to count: a blend
  * moves with a mix of transforms, which a rigid fit of one reads as its own.
  * A sequence onto the rig, 22 clips, mrfixit → snoutx10k /
