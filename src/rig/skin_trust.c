@@ -20,8 +20,18 @@
  * the comparison: 1.3: 0.154% / 0.291% (mrfixit → snoutx10k), 1.5: 0.159%
  * / 0.290%, 2: 0.165% / 0.286%; without it 0.243% / 0.280%. A
  * floor on the error, partial trust for the rest, or keeping a joint's
- * vertices when it would lose 20–50% of them did no better on both. */
-#define MIMIC_SKIN_TRUST_RATIO 1.5
+ * vertices when it would lose 20–50% of them did no better on both. With
+ * blends left out (MIMIC_SKIN_TRUST_RIGID), one refit: 1.3: 0.274% / 0.135%
+ * (snoutx10k → mrfixit), 1.5: 0.272 / 0.133, 2: 0.266 / 0.133, 3: 0.262 /
+ * 0.137, no path test: 0.270 / 0.176. */
+#define MIMIC_SKIN_TRUST_RATIO 2.0
+/* The least weight of its dominant joint for a vertex to count: a blend
+ * moves with a mix of transforms, which a rigid fit of one reads as its own.
+ * A sequence onto the rig, 22 clips, mrfixit → snoutx10k /
+ * snoutx10k → mrfixit: none 0.284% / 0.155%, 0.8: 0.275 / 0.140, 0.9:
+ * 0.273 / 0.137, 0.95: 0.298 / 0.138 (two refits each); snoutx10k's taunt,
+ * automatic weights, its limbs 0.10° → 0.07° from the rig's. */
+#define MIMIC_SKIN_TRUST_RIGID 0.9
 /* as skin_fit.c's MIN_SUPPORT */
 #define KEEP_SUPPORT 3.0
 
@@ -97,7 +107,7 @@ mimic_result mimic_skin_trust(const mimic_mesh *m, const mimic_skin *skin, const
                 if (!sup[j] && (s->joints[j].parent < 0 || !sup[s->joints[j].parent])) continue;
                 best = fmin(best, path_error(M, nj, nf, j, p, frames, pick, fs, i));
             }
-            trust[i] = own <= MIMIC_SKIN_TRUST_RATIO * best;
+            trust[i] = own <= MIMIC_SKIN_TRUST_RATIO * best && best_w >= MIMIC_SKIN_TRUST_RIGID;
             mass[dom[i]] += best_w;
             if (trust[i] > 0) kept[dom[i]] += best_w;
         }
