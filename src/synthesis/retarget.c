@@ -108,8 +108,10 @@ static const double SURFACE_DEPTHS[NDEPTH] = {0.9, 0.8, 0.7};
  * 2% of the height outside (context/contact.c), and the contact rows'
  * correction is drawn towards CONTACT_KEEP of the last frame's with
  * CONTACT_PRIOR times their weight on its mean square over the samples:
- * jerk lower on 19 of the 20 rows (BCN 5.92 → 3.55, taunt s→m 2.48 → 2.14,
- * s→s' 4.31 → 3.32; punch m→m+ 1.93 → 1.27), every penetration bar kept.
+ * jerk lower on 14 of the 20 rows, unchanged on the 5 that make no contact
+ * row (BCN 5.92 → 3.55, taunt s→m 2.48 → 2.14, s→s' 4.31 → 3.32; punch
+ * m→m+ 1.93 → 1.27; inflated s→s taunt 3.03 → 3.14), every penetration bar
+ * kept.
  * Measured and not taken: the correction through two smoothers (0.3: BCN
  * 1.86, but penetration on m→s taunt 0.53 → 0.92, over bar (1)); smoothing
  * only while it shrinks (0.5: m→s taunt 0.72, over the bar); near edges
