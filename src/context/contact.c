@@ -185,6 +185,7 @@ static int normal_of(mimic_contact *c, int j, const double *Wt)
 int mimic_contact_detect(mimic_contact *c, const double *Wt)
 {
     int ns = c->ns, nb = c->nb, added = 0;
+    c->npush = 0;
     if (c->base_p) memcpy(c->P, c->base_p, 3 * (size_t)ns * sizeof(double));
     cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
                 c->base_p ? 1.0 : 0.0, c->P, 3);
@@ -242,6 +243,7 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         }
         double push = depth + c->margin;
         if (push < 0) push = 0;   /* outside: hold, never pull in */
+        if (push > 0) c->npush++;
         for (int k = 0; k < 3; k++) c->y[3 * r + k] = base[k] + push * n[k];
         c->row_w[r] = f;
         if (depth > c->tolerance) added++;

@@ -58,6 +58,7 @@ typedef struct mimic_contact {
                                armour plates): never pushed */
     int *row_of;            /* ns: the sample's row, -1 none */
     int nrows;
+    int npush;              /* rows whose target moves their sample (last pass) */
     double *Kx;             /* nrows×nb (capacity ns) */
     double *y;              /* nrows×3 */
     int *row_pair;          /* nrows×2: the sample of each row and its nearest */

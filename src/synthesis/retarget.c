@@ -121,6 +121,9 @@ static const double SURFACE_DEPTHS[NDEPTH] = {0.9, 0.8, 0.7};
  * correction found the same, rig/correction.c). */
 #define CONTACT_PRIOR 10
 #define CONTACT_KEEP 0.8
+/* A carried correction below this (root mean square over the samples,
+ * fraction of the height) is none. */
+#define CONTACT_CARRIED_MIN 1e-4
 
 static double now_s(void)
 {
@@ -790,14 +793,25 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         mimic_contact_reset(&rt->contact);
         if (!nnear) mimic_synthesis_rows_reset(&rt->syn);
         memcpy(rt->cbase, rt->syn.Wt, 3 * (size_t)nb * sizeof(double));
-        for (int i = 0; i < 3 * nb; i++) rt->ccenter[i] = rt->cbase[i] + CONTACT_KEEP * rt->cprev[i];
         /* Each row weighs in smoothly with its sample's depth (row_w: 0 from
            the ramp outside, 1 at the tolerance inside), so a sample nearing
            a part never switches its row on at once between frames; the
-           prior holds the correction near the last frame's. */
+           weights move from pass to pass, so each pass builds the normal
+           matrix anew. The prior holds the correction near the last
+           frame's. */
+        /* Rows that only hold their samples where they are, with no
+           correction carried in, leave the solution as it is: no solve. */
+        double carried = 0;
+        cblas_dsymm(CblasRowMajor, CblasLeft, CblasUpper, nb, 3, 1.0, rt->cprior, nb, rt->cprev, 3, 0.0,
+                    rt->ccenter, 3);
+        for (int i = 0; i < 3 * nb; i++) carried += rt->cprev[i] * rt->ccenter[i];
+        if (carried < CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN) memset(rt->cprev, 0, 3 * (size_t)nb * sizeof(double));
+        for (int i = 0; i < 3 * nb; i++) rt->ccenter[i] = rt->cbase[i] + CONTACT_KEEP * rt->cprev[i];
         for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
             int found = mimic_contact_detect(&rt->contact, rt->syn.Wt);
-            if (!c->nrows || (pass > 0 && !found)) break;
+            if (!c->nrows || (pass == 0 && !c->npush && !(carried >= CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN)) ||
+                (pass > 0 && !found))
+                break;
             for (int q = 0; q < c->nrows; q++) {
                 double s = sw * sqrt(c->row_w[q]);
                 double *row = rt->rows_K + (size_t)(nnear + q) * nb;
