@@ -222,8 +222,7 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         const double *pj = c->P + 3 * best, *n = c->N + 3 * best;
         double depth = -((p[0] - pj[0]) * n[0] + (p[1] - pj[1]) * n[1] + (p[2] - pj[2]) * n[2]);
         if (depth <= -c->ramp) continue;
-        double u = (depth + c->ramp) / (c->ramp + c->tolerance);
-        double f = u >= 1 ? 1 : u * u * (3 - 2 * u);
+        double f = mimic_smoothstep((depth + c->ramp) / (c->ramp + c->tolerance));
         /* The pair's offset, grown by the depth along n_j: relative, so the
            other terms decide which of the two moves. A row already there
            asks again from its last target (the solve falls short of each

@@ -436,12 +436,6 @@ static void frame_point(const mimic_context_graph *g, const float *src_frame, in
     n[2] = e1[0] * e2[1] - e1[1] * e2[0];
 }
 
-/* 0 at u <= 0, 1 at u >= 1, smooth between. */
-static double smooth_ramp(double u)
-{
-    return u <= 0 ? 0 : u >= 1 ? 1 : u * u * (3 - 2 * u);
-}
-
 int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame, double max_len,
                                   double *Kx, double *y, int cap)
 {
@@ -466,9 +460,9 @@ int mimic_context_graph_near_rows(mimic_context_graph *g, const float *src_frame
                row on or off between two frames (a pop). */
             double dl = sqrt(d2), la = sqrt(na[0] * na[0] + na[1] * na[1] + na[2] * na[2]),
                    lb = sqrt(nbv[0] * nbv[0] + nbv[1] * nbv[1] + nbv[2] * nbv[2]);
-            double w = smooth_ramp((max_len - dl) / (NEAR_FADE * max_len));
+            double w = mimic_smoothstep((max_len - dl) / (NEAR_FADE * max_len));
             if (dl > 0 && la > 0 && lb > 0)
-                w *= smooth_ramp(ca / (dl * la * NEAR_FACING)) * smooth_ramp(cb / (dl * lb * NEAR_FACING));
+                w *= mimic_smoothstep(ca / (dl * la * NEAR_FACING)) * mimic_smoothstep(cb / (dl * lb * NEAR_FACING));
             if (!(w > 0)) continue;
             const double *ki = g->near_K + (size_t)i * nb, *kj = g->near_K + (size_t)j * nb;
             double *row = Kx + (size_t)nr * nb;

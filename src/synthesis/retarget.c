@@ -360,18 +360,21 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
         rt->near_cap = 4 * rt->cg.nnear;
     }
     if (!r && (rt->w_near > 0 || rt->w_contact > 0)) {
-        size_t cap = (size_t)rt->near_cap + (size_t)rt->contact.ns, nw = 3 * (size_t)rt->syn.nb;
+        size_t cap = (size_t)rt->near_cap + (size_t)rt->contact.ns;
         rt->rows_K = mimic_calloc(cap * (size_t)rt->syn.nb, sizeof(double));
         rt->rows_y = mimic_calloc(cap * 3, sizeof(double));
+        if (!rt->rows_K || !rt->rows_y) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+    }
+    if (!r && rt->w_contact > 0) {
+        size_t nw = 3 * (size_t)rt->syn.nb;
         rt->cbase = mimic_calloc(nw, sizeof(double));
         rt->cprev = mimic_calloc(nw, sizeof(double));
         rt->ccenter = mimic_calloc(nw, sizeof(double));
-        if (rt->w_contact > 0 && (rt->cprior = mimic_calloc((size_t)rt->syn.nb * rt->syn.nb, sizeof(double))))
-            cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, rt->syn.nb, rt->contact.ns,
-                        1.0 / rt->contact.ns, rt->contact.K, rt->syn.nb, 0.0, rt->cprior, rt->syn.nb);
-        if (!rt->rows_K || !rt->rows_y || !rt->cbase || !rt->cprev || !rt->ccenter ||
-            (rt->w_contact > 0 && !rt->cprior))
-            r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        rt->cprior = mimic_calloc((size_t)rt->syn.nb * rt->syn.nb, sizeof(double));
+        if (!rt->cbase || !rt->cprev || !rt->ccenter || !rt->cprior)
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, rt->syn.nb, rt->contact.ns, 1.0 / rt->contact.ns,
+                    rt->contact.K, rt->syn.nb, 0.0, rt->cprior, rt->syn.nb);
     }
     return r;
 }
@@ -738,6 +741,13 @@ static void skinned_account(mimic_retarget *rt, int n, double t0)
     if (rt->sk->corr) rt->info.contact_rows = rt->sk->corr->rows;
 }
 
+/* 1 when the skinned method can take the source's rig transforms as they
+ * are: the source is skinned by its own weights. */
+static int drives_by_rig(const mimic_retarget *rt)
+{
+    return rt->sk && !rt->info.source_auto_skin && rt->src->skin.nv == rt->src->mesh.nv;
+}
+
 /* Analysis of one source frame, then its synthesis solve: the target's
  * weights are left in rt->syn.Wt; the target vertices go to tgt_out unless
  * it is NULL (the batch path evaluates them later, all frames at once). */
@@ -797,21 +807,19 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
            the ramp outside, 1 at the tolerance inside), so a sample nearing
            a part never switches its row on at once between frames; the
            weights move from pass to pass, so each pass builds the normal
-           matrix anew. The prior holds the correction near the last
-           frame's. */
-        /* Rows that only hold their samples where they are, with no
+           matrix anew. The prior holds the correction near the last frame's.
+           Rows that only hold their samples where they are, with no
            correction carried in, leave the solution as it is: no solve. */
         double carried = 0;
         cblas_dsymm(CblasRowMajor, CblasLeft, CblasUpper, nb, 3, 1.0, rt->cprior, nb, rt->cprev, 3, 0.0,
                     rt->ccenter, 3);
         for (int i = 0; i < 3 * nb; i++) carried += rt->cprev[i] * rt->ccenter[i];
-        if (carried < CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN) memset(rt->cprev, 0, 3 * (size_t)nb * sizeof(double));
+        int carried_in = carried >= CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN;
+        if (!carried_in) memset(rt->cprev, 0, 3 * (size_t)nb * sizeof(double));
         for (int i = 0; i < 3 * nb; i++) rt->ccenter[i] = rt->cbase[i] + CONTACT_KEEP * rt->cprev[i];
         for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
             int found = mimic_contact_detect(&rt->contact, rt->syn.Wt);
-            if (!c->nrows || (pass == 0 && !c->npush && !(carried >= CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN)) ||
-                (pass > 0 && !found))
-                break;
+            if (!c->nrows || (pass == 0 && !c->npush && !carried_in) || (pass > 0 && !found)) break;
             for (int q = 0; q < c->nrows; q++) {
                 double s = sw * sqrt(c->row_w[q]);
                 double *row = rt->rows_K + (size_t)(nnear + q) * nb;
@@ -897,7 +905,7 @@ mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globa
     size_t ng = 16 * (size_t)s->skel.njoints, ns = 3 * (size_t)s->mesh.nv, nt = 3 * (size_t)rt->tgt->mesh.nv;
     if (!mimic_all_finite_d(globals, (size_t)n * ng))
         return mimic_fail(err, MIMIC_ERR_INPUT, "a source pose has non-finite transforms");
-    if (rt->sk && !rt->info.source_auto_skin) {
+    if (drives_by_rig(rt)) {
         double t0 = now_s();
         mimic_result r = mimic_skinned_frames_rig(rt->sk, n, globals, tgt_out, err);
         skinned_account(rt, n, t0);
@@ -931,8 +939,7 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv, ng = 16 * (size_t)src->njoints;
     /* A source skinned by its own rig, baked from a clip: its transforms
      * drive the skinned method (mimic_retarget_poses). */
-    int rig = rt->sk && !rt->info.source_auto_skin && src->globals && src->njoints == rt->src->skel.njoints &&
-              rt->src->skin.nv == rt->src->mesh.nv;
+    int rig = drives_by_rig(rt) && src->globals && src->njoints == rt->src->skel.njoints;
     for (int k = 0; k < src->frames && !r; k += batch) {
         int n = src->frames - k < batch ? src->frames - k : batch;
         if (rig)

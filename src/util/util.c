@@ -250,3 +250,8 @@ int mimic_all_finite_f(const float *x, size_t n)
         if (!isfinite(x[i])) return 0;
     return 1;
 }
+
+double mimic_smoothstep(double u)
+{
+    return u <= 0 ? 0 : u >= 1 ? 1 : u * u * (3 - 2 * u);
+}

@@ -65,4 +65,8 @@ void mimic_put_bef32(unsigned char *p, float f);
 /* 1 if every one of the n values is finite. */
 int mimic_all_finite_d(const double *x, size_t n);
 int mimic_all_finite_f(const float *x, size_t n);
+
+/* 0 at u <= 0, 1 at u >= 1, 3u² − 2u³ between: a weight that fades in
+ * without a jump in value or slope. */
+double mimic_smoothstep(double u);
 #endif
