@@ -78,6 +78,8 @@ MIMIC_API mimic_result mimic_fail(mimic_error *err, mimic_result code, const cha
 #define MIMIC_DEFAULT_W_NEAR 100
 #define MIMIC_DEFAULT_NEAR_EDGE 0.05       /* fraction of the source height */
 #define MIMIC_DEFAULT_W_CONTACT 3000       /* the harmonic method's contact response */
+#define MIMIC_DEFAULT_CONTEXT_SMOOTH 0.1   /* seconds over which a whole clip's per-frame
+                                              Context Graph corrections grow and fade */
 #define MIMIC_DEFAULT_W_CONTACT_SKINNED 30 /* the skinned method's (contact = 1) */
 #define MIMIC_DEFAULT_GRAPH_MAX_EDGE 1     /* fraction of the height */
 #define MIMIC_DEFAULT_BONE_POINTS 8        /* Jacobian points per bone besides its joints */
@@ -609,6 +611,14 @@ typedef struct mimic_retarget_options {
                                touch, closer than near_edge in a frame, keep their
                                offset; < 0 off; no_context too */
     double near_edge;       /* their longest length, fraction of the source height */
+    double context_smooth;  /* whole clips (mimic_retarget_anim): the per-frame
+                               correction of the harmonic method's near edges and
+                               contacts, and of the skinned method's contact
+                               response, is solved frame by frame on its own, then
+                               smoothed in time (a Gaussian of this many seconds)
+                               keeping each frame's push; 0: the default; < 0: off,
+                               each frame's correction carried to the next as for
+                               frames given one by one */
     mimic_method method;    /* MIMIC_METHOD_SKINNED (0) or MIMIC_METHOD_HARMONIC; the
                                options above from `singularities` to `near_edge`
                                and `calibration` are the harmonic method's */
@@ -650,6 +660,8 @@ typedef struct mimic_retarget_info {
                                        Jacobians; Jacobians → target vertices */
     long near_rows, contact_rows;   /* Context Graph near edges and contact rows,
                                        summed over the frames */
+    double context_smooth_s;        /* the last whole clip's smoothing of the contact
+                                       correction, seconds (0: none) */
     mimic_method method;
     int source_auto_skin, target_auto_skin;  /* 1: weights computed from the joints */
     int source_refined;             /* 1: the source's weights refitted to its motion */
@@ -687,7 +699,8 @@ typedef struct mimic_retarget_info {
  * Graph, unless w_contact < 0; the skinned method's with contact = 1), which
  * carries and smooths its correction from frame to frame: give the frames
  * in order, and call mimic_retarget_reset before another clip
- * (mimic_retarget_anim does). */
+ * (mimic_retarget_anim does, and over a whole clip it smooths the
+ * correction both ways in time instead: context_smooth). */
 MIMIC_API mimic_result mimic_retarget_create(mimic_retarget **rt, const mimic_character *src,
                                    const mimic_character *tgt, const mimic_retarget_options *opt,
                                    mimic_error *err);
@@ -774,9 +787,13 @@ MIMIC_API mimic_result mimic_character_add_clips(mimic_character *c, const char 
  * the target's nv). batch: frames per mimic_retarget_frames call (<= 0: 16,
  * the size `mimic retarget` uses); 1: frame by frame (mimic_retarget_frame;
  * the harmonic method's batched product differs from it by float rounding,
- * 3.6e-7 of the height at most on snoutx10k's punch onto mrfixit).
- * progress (may be NULL) is called after each batch with label
- * "retarget". On failure out is empty. */
+ * 3.6e-7 of the height at most on snoutx10k's punch onto mrfixit). With a
+ * contact response (or the harmonic method's near edges) and at least 4
+ * frames, the clip's correction is smoothed in time unless
+ * opt->context_smooth < 0, so a frame's result depends on its neighbours
+ * (within 4 sigma) and batch does not matter. progress (may be NULL) is
+ * called after each batch (or frame) with label "retarget". On failure out
+ * is empty. */
 MIMIC_API mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int batch,
                                  mimic_progress_fn progress, void *user, mimic_anim *out,
                                  mimic_error *err);

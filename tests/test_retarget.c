@@ -272,6 +272,76 @@ TEST(contact_keeps_the_fist_out)
     mimic_character_free(&t);
 }
 
+/* A whole clip (mimic_retarget_anim) smooths the per-frame rows'
+ * correction in time, keeping each frame's push: mrfixit's taunt, frames
+ * 0-24, onto mrfixit inflated by 3%. Measured: penetration beyond the rest
+ * pose (mean over the frames) 6.85 points without the per-frame rows, 1.37
+ * frame by frame, 0.34 smoothed; jerk over that without them 4.79 frame by
+ * frame, 1.04 smoothed. */
+TEST(whole_clip_contact_smoothed)
+{
+    mimic_character s, t;
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
+    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
+    CHECK_OK(mimic_load_iqm_clips(cube2_model("snoutx10k/taunt.md5anim.iqm"), &s.skel, &s.clips,
+                                  &s.nclips, &e_));
+    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
+    mimic_anim a = {0};
+    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
+    CHECK(a.frames >= 25);
+    if (a.frames < 25) return;
+    a.frames = 25;
+    mimic_parts parts = {0};
+    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
+    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
+    mimic_deforming_joints(&t, def);
+    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
+    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
+    mimic_eval_body body;
+    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
+    double rest = 0;
+    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
+    /* 0: no per-frame rows; 1: frame by frame; 2: smoothed (the default) */
+    const mimic_retarget_options opts[3] = {
+        {.method = MIMIC_METHOD_HARMONIC, .w_contact = -1, .w_near = -1},
+        {.method = MIMIC_METHOD_HARMONIC, .context_smooth = -1},
+        {.method = MIMIC_METHOD_HARMONIC}};
+    double pen[3] = {0, 0, 0}, jerk[3] = {0, 0, 0};
+    for (int m = 0; m < 3; m++) {
+        mimic_retarget *rt = NULL;
+        mimic_anim out = {0};
+        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &opts[m], &e_));
+        if (!rt) break;
+        CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &out, &e_));
+        mimic_retarget_info info;
+        mimic_retarget_get_info(rt, &info);
+        CHECK(m == 2 ? info.context_smooth_s == MIMIC_DEFAULT_CONTEXT_SMOOTH : info.context_smooth_s == 0);
+        mimic_retarget_destroy(rt);
+        if (!out.pos) break;
+        jerk[m] = mimic_eval_jerk(&body, out.pos, out.frames);
+        for (int k = 0; k < out.frames; k++) {
+            double sh = 0;
+            CHECK_OK(mimic_eval_penetration(&body, out.pos + (size_t)k * 3 * out.nv, 2, &sh, &e_));
+            pen[m] += (sh - rest) / out.frames;
+        }
+        mimic_anim_free(&out);
+    }
+    fprintf(stderr, "inflated taunt, whole clip: penetration beyond rest %.2f / %.2f / %.2f points, "
+            "jerk over the first %.2f / %.2f (no rows / frame by frame / smoothed)\n",
+            100 * pen[0], 100 * pen[1], 100 * pen[2], jerk[1] / jerk[0], jerk[2] / jerk[0]);
+    CHECK(pen[0] > 0.05);                 /* the frames do penetrate without the rows */
+    CHECK(pen[2] < 0.005);
+    CHECK(pen[2] < pen[1]);               /* smoothing lets nothing further in */
+    CHECK(jerk[1] > 3 * jerk[0]);         /* frame by frame pops... */
+    CHECK(jerk[2] < 1.15 * jerk[0]);      /* ...smoothed it does not */
+    free(def);
+    mimic_eval_body_free(&body);
+    mimic_parts_free(&parts);
+    mimic_anim_free(&a);
+    mimic_character_free(&s);
+    mimic_character_free(&t);
+}
+
 TEST(refuses_without_joints)
 {
     mimic_character s, t;
@@ -454,6 +524,7 @@ int main(void)
     RUN(jacobians_alone_reproduce_the_analysis);
     RUN(context_terms_alone);
     RUN(contact_keeps_the_fist_out);
+    RUN(whole_clip_contact_smoothed);
     RUN(refuses_without_joints);
     RUN(scaled_copy_target);
     RUN(unmatched_root_is_no_error);

@@ -198,10 +198,11 @@ TEST(poses_stream_the_rig)
     mimic_character_free(&s), mimic_character_free(&t), mimic_character_free(&su);
 }
 
-/* The skinned method's contact response carries its field from frame to
- * frame; each whole clip starts without one (mimic_retarget_anim resets), so
- * a clip retargeted twice on one handle comes out the same, and a stream
- * after mimic_retarget_reset matches it too. */
+/* The skinned method's contact response, frame by frame, carries its field
+ * from frame to frame; each whole clip starts without one
+ * (mimic_retarget_anim resets), so a clip retargeted twice on one handle
+ * comes out the same, and a stream after mimic_retarget_reset matches it
+ * too. (Whole clips smoothed in time, the default, carry nothing.) */
 TEST(contact_state_resets_between_clips)
 {
     mimic_character s, t;
@@ -209,7 +210,7 @@ TEST(contact_state_resets_between_clips)
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
     mimic_anim a, r1, r2;
     CHECK_OK(mimic_bake_clip(&s, &s.clips[0], 0, &a, &e_));
-    mimic_retarget_options o = {.contact = 1};
+    mimic_retarget_options o = {.contact = 1, .context_smooth = -1};
     mimic_retarget *rt = NULL;
     CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
     if (!rt) return;

@@ -71,6 +71,9 @@ static int apply_option(mimic_batch_job *j, const char *key, const char *v, mimi
         if (!parse_int(v, 0, 1, &o->no_context)) goto bad;
     } else if (!strcmp(key, "contact")) {
         if (!parse_int(v, 0, 1, &o->contact)) goto bad;
+    } else if (!strcmp(key, "context_smooth")) {
+        if (!parse_num(v, 0, 2, &o->context_smooth)) goto bad;
+        if (o->context_smooth == 0) o->context_smooth = -1;   /* explicit none */
     } else if (!strcmp(key, "singularities")) {
         if (!parse_int(v, 8, 4000, &o->singularities)) goto bad;
     } else if (!strcmp(key, "offset")) {

@@ -96,6 +96,7 @@ int cmd_retarget(int argc, char **argv)
         cJSON_AddNumberToObject(o, "frame_ms", per_frame_ms);
         cJSON_AddNumberToObject(o, "near_rows", (double)info.near_rows);
         cJSON_AddNumberToObject(o, "contact_rows", (double)info.contact_rows);
+        cJSON_AddNumberToObject(o, "context_smooth_s", info.context_smooth_s);
         cJSON_AddStringToObject(o, "method", info.method == MIMIC_METHOD_HARMONIC ? "harmonic" : "skinned");
         cJSON_AddNumberToObject(o, "calibration_pose_disagreement_deg", info.pose_aligned_deg);
         if (info.method == MIMIC_METHOD_SKINNED) {

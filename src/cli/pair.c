@@ -40,6 +40,9 @@ const char *cli_pair_help =
     "  --near-edge L          their longest length, fraction of height (" CLI_STR(MIMIC_DEFAULT_NEAR_EDGE) ")\n"
     "  --w-contact W          contact response: target points found inside a part\n"
     "                         they may not touch are pushed out (" CLI_STR(MIMIC_DEFAULT_W_CONTACT) ")\n"
+    "  --context-smooth S     harmonic, whole clips: the near edges' and contacts'\n"
+    "                         correction grows and fades over about S seconds,\n"
+    "                         keeping what each frame needs (" CLI_STR(MIMIC_DEFAULT_CONTEXT_SMOOTH) "; 0: frame by frame)\n"
     "  --contact              skinned: add the contact response (a harmonic field\n"
     "                         that pushes limbs out of the body; --w-contact W its\n"
     "                         weight, " CLI_STR(MIMIC_DEFAULT_W_CONTACT_SKINNED) ")\n"
@@ -101,6 +104,11 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     else if ((v = cli_opt(argc, argv, i, "--near-edge"))) {
         o->near_edge = cli_num("--near-edge", v);
         if (!(o->near_edge > 0 && o->near_edge <= 1)) exit(cli_usage(argv[0], "--near-edge must be in (0, 1]"));
+    }
+    else if ((v = cli_opt(argc, argv, i, "--context-smooth"))) {
+        o->context_smooth = cli_num("--context-smooth", v);
+        if (!(o->context_smooth <= 2)) exit(cli_usage(argv[0], "--context-smooth must be at most 2 (seconds; < 0: off)"));
+        if (o->context_smooth == 0) o->context_smooth = -1;   /* explicit none */
     }
     else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
     else if (!strcmp(argv[*i], "--contact")) o->contact = 1;

@@ -7,9 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "context/contact_log.h"
 #include "context/segment.h"
 #include "geometry/normals.h"
 #include "harmonic/singularities.h"
+#include "util/smooth_peaks.h"
 #include "util/util.h"
 
 /* Weight of a contact row (MIMIC_DEFAULT_W_CONTACT_SKINNED) against the
@@ -27,7 +29,11 @@
  *   keep 0.5 / 0.9, smoothing 0.3           0.39 / 1.20, 0.37 / 1.18   0.63 / 1.40, 0.52 / 1.28
  * The response keeps the penetration bar (half of skinning's) but a limb
  * stopped at a body still jolts: no setting here keeps both the bar and a
- * jerk ratio of 1.15. */
+ * jerk ratio of 1.15. Over a whole clip (mimic_correction_clip: each frame
+ * on its own, then smoothed in time keeping each frame's push, as the
+ * harmonic method's rows, synthesis/retarget.c) it does: s→m 0.03 / 1.14,
+ * m→m+ 0.12 / 1.03 (distance to the exact answer on s→m 0.10% of the
+ * height, 0.07 frame by frame, 0.00 without the response). */
 #define KEEP 0.8
 #define PASSES 4
 #define SMOOTH 0.3
@@ -160,7 +166,9 @@ void mimic_correction_reset(mimic_correction *c)
     memset(c->Z2, 0, n);
 }
 
-mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err)
+/* This frame's field W from its skinned positions, on its own: detection
+ * passes from W_prev·keep (W_prev zeroed beforehand: none carried). */
+static mimic_result frame_field(mimic_correction *c, const float *frame, mimic_error *err)
 {
     int nb = c->nb;
     frame_samples(c, frame);
@@ -175,21 +183,55 @@ mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_err
     }
     c->rows += c->contact.nrows;
     mimic_contact_set_base(&c->contact, NULL, NULL);
+    return r;
+}
+
+/* Adds the field of weights Z (nb×3) to frame, in model units: the
+ * evaluator denormalizes a map, so its centre comes off a displacement. */
+static void add_field(mimic_correction *c, const double *Z, float *frame)
+{
+    double mag = 0;
+    for (int i = 0; i < 3 * c->nb; i++) mag = fmax(mag, fabs(Z[i]));
+    if (!(mag > 1e-12)) return;
+    mimic_mfs_eval_apply(&c->eval, Z, c->field);
+    for (int i = 0; i < c->mesh->nv; i++)
+        for (int k = 0; k < 3; k++) frame[3 * (size_t)i + k] += (float)(c->field[3 * (size_t)i + k] - c->eval.center[k]);
+}
+
+mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err)
+{
+    int nb = c->nb;
+    mimic_result r = frame_field(c, frame, err);
     if (r) return r;
     memcpy(c->Wprev, c->W, (size_t)nb * 3 * sizeof(double));
     /* What is applied: the solutions through two first-order smoothers, so
      * that a contact that starts or ends bends the motion without a jolt. */
-    double mag = 0;
     for (int i = 0; i < 3 * nb; i++) {
         c->Z1[i] = c->smooth * c->Z1[i] + (1 - c->smooth) * c->W[i];
         c->Z2[i] = c->smooth * c->Z2[i] + (1 - c->smooth) * c->Z1[i];
-        mag = fmax(mag, fabs(c->Z2[i]));
     }
-    if (!(mag > 1e-12)) return MIMIC_OK;
-    /* The field in model units: the evaluator denormalizes a map, so its
-     * centre comes off a displacement. */
-    mimic_mfs_eval_apply(&c->eval, c->Z2, c->field);
-    for (int i = 0; i < c->mesh->nv; i++)
-        for (int k = 0; k < 3; k++) frame[3 * (size_t)i + k] += (float)(c->field[3 * (size_t)i + k] - c->eval.center[k]);
+    add_field(c, c->Z2, frame);
     return MIMIC_OK;
+}
+
+mimic_result mimic_correction_clip(mimic_correction *c, int nf, float *frames, double sigma,
+                                   double goal, mimic_error *err)
+{
+    size_t d = 3 * (size_t)c->nb, nt = 3 * (size_t)c->mesh->nv;
+    double *Ws = mimic_calloc((size_t)nf * d, sizeof(double));
+    mimic_contact_log log = {0};
+    mimic_result r = mimic_contact_log_init(&log, &c->contact, nf, err);
+    if (!r && !Ws) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact response, %d frames)", nf);
+    for (int k = 0; k < nf && !r; k++) {
+        memset(c->Wprev, 0, d * sizeof(double));
+        r = frame_field(c, frames + k * nt, err);
+        if (!r) r = mimic_contact_log_add(&log, 0, err);
+        memcpy(Ws + k * d, c->W, d * sizeof(double));
+    }
+    if (!r) r = mimic_smooth_keep_peaks(nf, (int)d, Ws, sigma, goal, mimic_contact_log_metric, &log, 30, err);
+    for (int k = 0; k < nf && !r; k++) add_field(c, Ws + k * d, frames + k * nt);
+    mimic_correction_reset(c);
+    free(Ws);
+    mimic_contact_log_free(&log);
+    return r;
 }

@@ -13,9 +13,11 @@
 #include "harmonic/singularities.h"
 #include "synthesis/correspondence.h"
 #include "context/contact.h"
+#include "context/contact_log.h"
 #include "context/graph.h"
 #include "context/segment.h"
 #include "rig/skinned.h"
+#include "util/smooth_peaks.h"
 #include "synthesis/synthesis.h"
 #include "util/util.h"
 
@@ -39,6 +41,9 @@ struct mimic_retarget {
     double *cprior;             /* nb×nb: KᵀK/ns over the contact samples */
     double *cbase, *cprev, *ccenter;    /* nb×3: a frame's solution before its contact rows,
                                    the last frame's correction, this frame's prior centre */
+    double *wpre;               /* nb×3: a frame's solution before its per-frame rows */
+    double smooth_s;            /* whole clips: the rows' correction smoothed over this (s), 0: not */
+    int clip_mode;              /* 1: frames of a clip solved on their own (smoothed_clip) */
     double *batch_w;            /* batch_cap×nb×3 target weights of a batch */
     int batch_cap;
     mimic_retarget_info info;
@@ -121,6 +126,39 @@ static const double SURFACE_DEPTHS[NDEPTH] = {0.9, 0.8, 0.7};
  * correction found the same, rig/correction.c). */
 #define CONTACT_PRIOR 10
 #define CONTACT_KEEP 0.8
+
+/* Popping, continued: a whole clip (mimic_retarget_anim) is known in
+ * advance, so its rows' correction is smoothed in time, both ways, keeping
+ * what each frame needs (smoothed_clip, util/smooth_peaks.h). On the 20
+ * rows of scripts/evidence.sh the jerk bar (≤ 1.15) then holds on 18 (6
+ * before; BCN 3.55 → 1.00, taunt s→s' 3.32 → 0.94, m→s 2.69 → 0.88); the
+ * two left, s→m and s→s+ taunt (1.21, 1.35), jerk as much without the
+ * Context Graph (1.20, 1.41). Measured on taunt (penetration beyond rest,
+ * points of %, s→s' / s→m / m→s; bar (1) asks ≤ 0.87 / 0.42 / 0.60; then
+ * jerk; then distance to the exact answer, % of the height), first with a
+ * Whittaker smoother (third differences, penalty (s·fps)⁶):
+ *   frame by frame (CONTACT_KEEP)        0.65 0.07 0.49   3.32 2.14 2.69   1.38 1.06 1.53
+ *   0.1 s, goal 1, the prior kept        0.79 0.22 0.62   0.91 1.19 0.87   1.51 1.17 1.57
+ *     the same over every sample         0.78 0.30 0.62   (instead of the frame's rows)
+ *   0.1 s, goal 1.3, the prior kept      0.91 0.21 0.32   0.91 1.20 0.87   1.69 1.27 1.63
+ *   0.1 s, goal 1, frames on their own   0.69 0.24 0.58   0.91 1.19 0.87   1.44 1.17 1.56
+ *   0.07 s, goal 1, frames on their own  0.64 0.15 0.65   0.94 1.21 0.89   1.40 1.12 1.54
+ *   0.1 s, goal 1.15, on their own       0.60 0.22 0.44   0.91 1.20 0.87   1.51 1.22 1.59
+ * then a Gaussian (no swing to the other side of a peak; BCN jerk):
+ *   sigma 0.05 s                         0.56 0.06 0.47   1.28 1.38 1.06   1.41 1.11 1.54   1.17
+ *   sigma 0.075 s                        0.58 0.12 0.48   1.00 1.25 0.92   1.44 1.14 1.56   1.04
+ *   sigma 0.1 s (chosen)                 0.60 0.19 0.46   0.94 1.21 0.88   1.47 1.18 1.57   1.00
+ *   sigma 0.15 s                         0.60 0.25 0.44   0.91 1.19 0.87   1.52 1.26 1.61   0.98
+ * (0.05 s Whittaker, goal 1, prior kept: BCN jerk 1.07, m→s taunt 0.65.)
+ * Not taken: re-solving, from the smoothed solution with the synthesis
+ * energy centred there, whatever still penetrates, and smoothing that in
+ * turn: one pass 1.28 0.06 0.27, two 1.58 0.29 2.69 with distances up to
+ * 3.8 (the pushes pile up). Over all 20 rows bars (1) and (2) hold;
+ * penetration rose where it was lowest (s→s' punch 0.22 → 0.62, s→m taunt
+ * 0.07 → 0.19) and fell where it was highest (s→s+ taunt 1.61 → 0.92, m→m+
+ * taunt 0.89 → 0.15). */
+#define SMOOTH_GOAL 1.15
+#define SMOOTH_RAISES 30            /* rounds of raises (taunt: within 0.2% of the goal) */
 /* A carried correction below this (root mean square over the samples,
  * fraction of the height) is none. */
 #define CONTACT_CARRIED_MIN 1e-4
@@ -363,7 +401,10 @@ static mimic_result add_context(mimic_retarget *rt, const mimic_retarget_options
         size_t cap = (size_t)rt->near_cap + (size_t)rt->contact.ns;
         rt->rows_K = mimic_calloc(cap * (size_t)rt->syn.nb, sizeof(double));
         rt->rows_y = mimic_calloc(cap * 3, sizeof(double));
-        if (!rt->rows_K || !rt->rows_y) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        rt->wpre = mimic_calloc(3 * (size_t)rt->syn.nb, sizeof(double));
+        double sm = o->context_smooth ? o->context_smooth : MIMIC_DEFAULT_CONTEXT_SMOOTH;
+        rt->smooth_s = sm > 0 ? sm : 0;
+        if (!rt->rows_K || !rt->rows_y || !rt->wpre) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     if (!r && rt->w_contact > 0) {
         size_t nw = 3 * (size_t)rt->syn.nb;
@@ -474,6 +515,8 @@ static mimic_result skinned_create(mimic_retarget **out, const mimic_character *
         mimic_retarget_destroy(rt);
         return r;
     }
+    double sm = o->context_smooth ? o->context_smooth : MIMIC_DEFAULT_CONTEXT_SMOOTH;
+    rt->smooth_s = rt->sk->corr && sm > 0 ? sm : 0;
     rt->info.source_height = mimic_height(src->mesh.v, src->mesh.nv, src->up);
     rt->info.target_height = mimic_height(tgt->mesh.v, tgt->mesh.nv, tgt->up);
     rt->info.calib_s = now_s() - t0;
@@ -748,6 +791,32 @@ static int drives_by_rig(const mimic_retarget *rt)
     return rt->sk && !rt->info.source_auto_skin && rt->src->skin.nv == rt->src->mesh.nv;
 }
 
+/* The contact response's detection passes from rt->syn.Wt: rows after the
+ * frame's nnear near rows, drawn towards rt->ccenter. carried_in: solve
+ * even when nothing is pushed in the first pass. */
+static mimic_result contact_passes(mimic_retarget *rt, int nnear, int carried_in, mimic_error *err)
+{
+    const mimic_contact *c = &rt->contact;
+    double sw = sqrt(rt->w_contact);
+    int nb = rt->syn.nb;
+    mimic_result r = MIMIC_OK;
+    for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
+        int found = mimic_contact_detect(&rt->contact, rt->syn.Wt);
+        if (!c->nrows || (pass == 0 && !c->npush && !carried_in) || (pass > 0 && !found)) break;
+        for (int q = 0; q < c->nrows; q++) {
+            double s = sw * sqrt(c->row_w[q]);
+            double *row = rt->rows_K + (size_t)(nnear + q) * nb;
+            const double *kx = c->Kx + (size_t)q * nb;
+            for (int b = 0; b < nb; b++) row[b] = s * kx[b];
+            for (int k = 0; k < 3; k++) rt->rows_y[3 * (nnear + q) + k] = s * c->y[3 * q + k];
+        }
+        mimic_synthesis_rows_reset(&rt->syn);   /* the rows' weights moved */
+        r = mimic_synthesis_rows_solve_prior(&rt->syn, rt->rows_K, rt->rows_y, nnear + c->nrows, rt->cprior,
+                                             CONTACT_PRIOR * rt->w_contact, rt->ccenter, err);
+    }
+    return r;
+}
+
 /* Analysis of one source frame, then its synthesis solve: the target's
  * weights are left in rt->syn.Wt; the target vertices go to tgt_out unless
  * it is NULL (the batch path evaluates them later, all frames at once). */
@@ -784,6 +853,7 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
             if (rt->blk[b] >= 0) brhs[rt->blk[b]] = rt->crhs[b];
     }
     mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, brhs, NULL, err);
+    if (!r && rt->wpre) memcpy(rt->wpre, rt->syn.Wt, 3 * (size_t)rt->syn.nb * sizeof(double));
     /* Per-frame rows (Context Graph near edges, then contacts), weights
        folded in as square roots so one resolve takes them all. */
     int nnear = 0, nb = rt->syn.nb;
@@ -798,8 +868,6 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         rt->info.near_rows += nnear;
     }
     if (!r && rt->w_contact > 0) {
-        const mimic_contact *c = &rt->contact;
-        double sw = sqrt(rt->w_contact);
         mimic_contact_reset(&rt->contact);
         if (!nnear) mimic_synthesis_rows_reset(&rt->syn);
         memcpy(rt->cbase, rt->syn.Wt, 3 * (size_t)nb * sizeof(double));
@@ -814,25 +882,12 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
         cblas_dsymm(CblasRowMajor, CblasLeft, CblasUpper, nb, 3, 1.0, rt->cprior, nb, rt->cprev, 3, 0.0,
                     rt->ccenter, 3);
         for (int i = 0; i < 3 * nb; i++) carried += rt->cprev[i] * rt->ccenter[i];
-        int carried_in = carried >= CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN;
+        int carried_in = carried >= CONTACT_CARRIED_MIN * CONTACT_CARRIED_MIN && !rt->clip_mode;
         if (!carried_in) memset(rt->cprev, 0, 3 * (size_t)nb * sizeof(double));
         for (int i = 0; i < 3 * nb; i++) rt->ccenter[i] = rt->cbase[i] + CONTACT_KEEP * rt->cprev[i];
-        for (int pass = 0; pass < CONTACT_PASSES && !r; pass++) {
-            int found = mimic_contact_detect(&rt->contact, rt->syn.Wt);
-            if (!c->nrows || (pass == 0 && !c->npush && !carried_in) || (pass > 0 && !found)) break;
-            for (int q = 0; q < c->nrows; q++) {
-                double s = sw * sqrt(c->row_w[q]);
-                double *row = rt->rows_K + (size_t)(nnear + q) * nb;
-                const double *kx = c->Kx + (size_t)q * nb;
-                for (int b = 0; b < nb; b++) row[b] = s * kx[b];
-                for (int k = 0; k < 3; k++) rt->rows_y[3 * (nnear + q) + k] = s * c->y[3 * q + k];
-            }
-            mimic_synthesis_rows_reset(&rt->syn);   /* the rows' weights moved */
-            r = mimic_synthesis_rows_solve_prior(&rt->syn, rt->rows_K, rt->rows_y, nnear + c->nrows, rt->cprior,
-                                                 CONTACT_PRIOR * rt->w_contact, rt->ccenter, err);
-        }
+        if (!r) r = contact_passes(rt, nnear, carried_in, err);
         for (int i = 0; i < 3 * nb; i++) rt->cprev[i] = rt->syn.Wt[i] - rt->cbase[i];
-        rt->info.contact_rows += c->nrows;
+        rt->info.contact_rows += rt->contact.nrows;
     }
     if (!r && tgt_out) mimic_mfs_eval_apply(&rt->syn.eval, rt->syn.Wt, tgt_out);
     rt->info.synthesis_s += now_s() - t1;
@@ -921,6 +976,53 @@ mimic_result mimic_retarget_poses(mimic_retarget *rt, int n, const double *globa
     return r;
 }
 
+/* The harmonic method over a whole clip with per-frame rows: each frame is
+ * solved on its own (no correction carried in), then the rows' correction
+ * (the solution less the frame's solution without them) is smoothed in time
+ * keeping each frame's push (util/smooth_peaks.h: SMOOTH_GOAL of it along
+ * itself at its contact rows), so a contact grows in and fades out over
+ * about rt->smooth_s instead of from one frame to the next. Holds three
+ * nb×3 solutions a frame (and the smoother two more), less than the clip's
+ * target vertices once they are over 6 nb. */
+static mimic_result smoothed_clip(mimic_retarget *rt, const mimic_anim *src, mimic_progress_fn progress,
+                                  void *user, mimic_anim *out, mimic_error *err)
+{
+    int nf = src->frames, nb = rt->syn.nb;
+    double fps = src->fps > 0 ? src->fps : MIMIC_DEFAULT_FPS;
+    size_t d = 3 * (size_t)nb, ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv;
+    double *base = mimic_calloc((size_t)nf * d, sizeof(double));
+    double *corr = mimic_calloc((size_t)nf * d, sizeof(double));
+    mimic_contact_log log = {0};
+    mimic_result r = mimic_contact_log_init(&log, &rt->contact, nf, err);
+    if (!r && (!base || !corr)) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (%d frames)", nf);
+    rt->clip_mode = 1;
+    for (int k = 0; k < nf && !r; k++) {
+        r = solve_frame(rt, src->pos + k * ns, NULL, NULL, 1, err);
+        if (r) break;
+        memcpy(base + k * d, rt->wpre, d * sizeof(double));
+        for (size_t i = 0; i < d; i++) corr[k * d + i] = rt->syn.Wt[i] - rt->wpre[i];
+        r = mimic_contact_log_add(&log, !(rt->w_contact > 0), err);
+        if (progress) progress("retarget", k + 1, nf, user);
+    }
+    rt->clip_mode = 0;
+    double t0 = now_s();
+    if (!r) r = mimic_smooth_keep_peaks(nf, (int)d, corr, rt->smooth_s * fps, SMOOTH_GOAL,
+                                        mimic_contact_log_metric, &log, SMOOTH_RAISES, err);
+    for (size_t i = 0; i < (size_t)nf * d && !r; i++) base[i] += corr[i];
+    for (int k = 0; k < nf && !r; k += 16) {
+        int n = nf - k < 16 ? nf - k : 16;
+        r = mimic_mfs_eval_apply_batch(&rt->syn.eval, n, base + k * d, out->pos + k * nt, err);
+    }
+    rt->info.synthesis_s += now_s() - t0;
+    rt->info.context_smooth_s = rt->smooth_s;
+    if (!r && !mimic_all_finite_f(out->pos, (size_t)nf * nt))
+        r = mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis produced non-finite positions");
+    free(base);
+    free(corr);
+    mimic_contact_log_free(&log);
+    return r;
+}
+
 mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int batch,
                                  mimic_progress_fn progress, void *user, mimic_anim *out,
                                  mimic_error *err)
@@ -940,6 +1042,15 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     /* A source skinned by its own rig, baked from a clip: its transforms
      * drive the skinned method (mimic_retarget_poses). */
     int rig = drives_by_rig(rt) && src->globals && src->njoints == rt->src->skel.njoints;
+    if (!rt->sk && rt->wpre && rt->smooth_s > 0 && src->frames >= 4) {
+        r = smoothed_clip(rt, src, progress, user, out, err);
+        if (r) mimic_anim_free(out);
+        return r;
+    }
+    /* The skinned method's contact response over the whole clip at once,
+       after its skinned frames (which then run without it, threaded). */
+    mimic_correction *corr = rt->sk && rt->smooth_s > 0 && src->frames >= 4 ? rt->sk->corr : NULL;
+    if (corr) rt->sk->corr = NULL;
     for (int k = 0; k < src->frames && !r; k += batch) {
         int n = src->frames - k < batch ? src->frames - k : batch;
         if (rig)
@@ -948,6 +1059,14 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
             r = batch == 1 ? mimic_retarget_frame(rt, src->pos + k * ns, out->pos + k * nt, NULL, err)
                            : mimic_retarget_frames(rt, n, src->pos + k * ns, out->pos + k * nt, err);
         if (!r && progress) progress("retarget", k + n, src->frames, user);
+    }
+    if (corr) {
+        rt->sk->corr = corr;
+        double t0 = now_s(), fps = src->fps > 0 ? src->fps : MIMIC_DEFAULT_FPS;
+        if (!r) r = mimic_correction_clip(corr, out->frames, out->pos, rt->smooth_s * fps, SMOOTH_GOAL, err);
+        rt->info.synthesis_s += now_s() - t0;
+        rt->info.contact_rows = corr->rows;
+        rt->info.context_smooth_s = rt->smooth_s;
     }
     if (r) mimic_anim_free(out);
     return r;
@@ -976,6 +1095,7 @@ void mimic_retarget_destroy(mimic_retarget *rt)
     free(rt->crhs[0]);
     free(rt->crhs[1]);
     free(rt->batch_w);
+    free(rt->wpre);
     free(rt->W);
     free(rt->G);
     free(rt->fp);
