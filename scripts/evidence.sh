@@ -2,7 +2,8 @@
 # The Context Graph's evidence (issue 4, item 7): `mimic eval retarget --json
 # --method harmonic` (the Context Graph is the harmonic method's) on real
 # clips with self-contact or near contact, onto targets whose body differs
-# from the source's, for mimic / lbs / no_context; writes the JSON
+# from the source's, for mimic / lbs / no_context (and the default skinned
+# method without and with --contact); writes the JSON
 # reports to out/evidence/ and the tables to docs/evidence.md.
 #   scripts/evidence.sh [extra options for every mimic eval retarget]
 # e.g. scripts/evidence.sh --w-spatial 20 (then docs/evidence.md is left
@@ -30,9 +31,17 @@ run() {   # name label source target clip-label [options...]
     shift 5
     n=$((n + 1))
     echo "[$n] $label, $clip" >&2
+    local f=$out/$(printf %02d $n)_$name.json
     $mimic eval retarget "$src" "$tgt" --json --quiet --method harmonic --methods mimic,no_context,lbs "$@" |
         jq -c --arg pair "$label" --arg clip "$clip" --arg cmd "mimic eval retarget $src $tgt $*" \
-            '. + {pair: $pair, clip_label: $clip, command: $cmd}' >"$out/$(printf %02d $n)_$name.json"
+            '. + {pair: $pair, clip_label: $clip, command: $cmd}' >"$f"
+    # The default (skinned) method without and with its contact response.
+    $mimic eval retarget "$src" "$tgt" --json --quiet --methods mimic "$@" >"$f.plain"
+    $mimic eval retarget "$src" "$tgt" --json --quiet --methods mimic --contact "$@" >"$f.contact"
+    jq -c --slurpfile p "$f.plain" --slurpfile c "$f.contact" \
+        '. + {skinned: {plain: $p[0].methods.mimic, contact: $c[0].methods.mimic}}' "$f" >"$f.all"
+    mv "$f.all" "$f"
+    rm "$f.plain" "$f.contact"
 }
 
 for c in punch taunt pain; do
@@ -73,6 +82,16 @@ def bars($r):
 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
 (.[] | .target.rest_penetration as $r |
  "| \(.pair) | \(.clip_label) | \(.source.penetration_mean * 100 * 100 | round / 100) | \($r * 100 * 100 | round / 100) | \(.methods.mimic | pen($r)) | \(.methods.lbs | pen($r)) | \(.methods.no_context | pen($r)) | \(.methods.mimic.contact_f1 | f2) | \(.methods.lbs.contact_f1 | f2) | \(.methods.no_context.contact_f1 | f2) | \(.methods.mimic | ref) | \(.methods.lbs | ref) | \(.methods.no_context | ref) | \(.methods.mimic.jerk_ratio | f2) | \(.methods.lbs.jerk_ratio | f2) | \(.methods.no_context.jerk_ratio | f2) | \(bars($r)) |"),
+"",
+"The default (skinned) method on the same rows, without (`default`) and with its",
+"contact response (`--contact`, a harmonic correction field pushing limbs out, smoothed",
+"over the clip): `mimic eval retarget --methods mimic [--contact]`. Bars as above for",
+"`--contact`, with `default` in place of no_context.\n",
+"| source → target | clip | pen default | pen --contact | pen lbs | ref default | ref --contact | jerk default | jerk --contact | bars (1) / (2) / (3) |",
+"|---|---|---|---|---|---|---|---|---|---|",
+(.[] | .target.rest_penetration as $r | (.skinned.contact | pen($r)) as $m | (.skinned.plain | pen($r)) as $b |
+ (.methods.lbs | pen($r)) as $a |
+ "| \(.pair) | \(.clip_label) | \($b) | \($m) | \($a) | \(.skinned.plain | ref) | \(.skinned.contact | ref) | \(.skinned.plain.jerk_ratio | f2) | \(.skinned.contact.jerk_ratio | f2) | \(if $a > 0.5 then (if $m <= $a / 2 and $m < $b then "holds" else "FAILS" end) else "n/a" end) / \(if $m - $b <= 0.1 then "holds" else "FAILS" end) / \(if .skinned.contact.jerk_ratio <= 1.15 then "holds" else "FAILS" end) |"),
 "",
 "Joints scaled by the re-proportioning (`--target-proportions`, by name tokens through",
 "mimic_joint_parts; src/eval/variants.h):\n",

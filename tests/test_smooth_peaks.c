@@ -88,9 +88,40 @@ TEST(constant_ramp_and_short_left_alone)
     CHECK(y[40] == keep);
 }
 
+/* A metric that sees the first value of each frame only. */
+static void first_only(void *user, int t, const double *x, double *mx)
+{
+    (void)t;
+    memset(mx, 0, (size_t)*(const int *)user * sizeof(double));
+    mx[0] = x[0];
+}
+
+/* A frame whose own correction barely reaches what the metric sees (the
+ * rest of it elsewhere), while its neighbours push the other way, cannot be
+ * reached at any sensible raise: the raises stop at twice what a frame
+ * alone would need (17 times its own here), not at the 10⁴ the goal would
+ * take, and with them the rest of its correction. */
+TEST(raises_are_bounded)
+{
+    enum { NF = 30, D = 3 };
+    double x[NF * D] = {0}, y[NF * D];
+    for (int t = 12; t < 18; t++) x[t * D] = -1;
+    x[15 * D] = 1e-4, x[15 * D + 1] = 1;
+    memcpy(y, x, sizeof x);
+    int d = D;
+    CHECK_OK(mimic_smooth_keep_peaks(NF, D, y, 3, 1.15, first_only, &d, 30, &e_));
+    double most = 0;
+    for (int t = 0; t < NF; t++) most = fmax(most, fabs(y[t * D + 1]));
+    fprintf(stderr, "bounded: largest smoothed second value %.3f\n", most);
+    /* measured 2.43: raised to 1 + 2 × 1.15 × 7.5 times itself, then smoothed
+       (centre weight 0.133); without the bound about 1300 */
+    CHECK(most > 2 && most < 3);
+}
+
 int main(void)
 {
     RUN(pulse_kept_and_smoothed);
     RUN(constant_ramp_and_short_left_alone);
+    RUN(raises_are_bounded);
     DONE("test_smooth_peaks");
 }

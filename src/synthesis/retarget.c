@@ -1038,6 +1038,7 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     /* 16: the target vertices of a batch are one matrix product. */
     if (batch <= 0) batch = 16;
     mimic_retarget_reset(rt);   /* a clip starts without a contact carried in */
+    rt->info.context_smooth_s = 0;
     size_t ns = 3 * (size_t)src->nv, nt = 3 * (size_t)out->nv, ng = 16 * (size_t)src->njoints;
     /* A source skinned by its own rig, baked from a clip: its transforms
      * drive the skinned method (mimic_retarget_poses). */

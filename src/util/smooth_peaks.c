@@ -22,6 +22,12 @@ static void convolve(size_t n, size_t d, const double *T, const double *g, int r
     }
 }
 
+/* The most of a frame's own correction added to its target, in what a frame
+ * alone needs (the kernel's sum over its centre, sigma·√(2π)): a frame whose
+ * correction barely reaches its rows (their push came from its neighbours)
+ * would otherwise be raised without end, and its whole correction with it. */
+#define RAISE_MOST 2
+
 mimic_result mimic_smooth_keep_peaks(int nf, int dim, double *X, double sigma, double goal,
                                      mimic_frame_metric_fn metric, void *user, int iters,
                                      mimic_error *err)
@@ -35,7 +41,9 @@ mimic_result mimic_smooth_keep_peaks(int nf, int dim, double *X, double sigma, d
     double *MX = mimic_calloc(n * d, sizeof(double));  /* M_t X_t */
     double *own = mimic_calloc(n, sizeof(double));
     double *gain = mimic_calloc(n, sizeof(double));
-    if (!g || !T || !B || !MX || !own || !gain) {
+    double *raised = mimic_calloc(n, sizeof(double));   /* X_t added to T_t so far */
+    if (!g || !T || !B || !MX || !own || !gain || !raised) {
+        free(raised);
         free(MX);
         free(gain);
         free(g);
@@ -44,7 +52,9 @@ mimic_result mimic_smooth_keep_peaks(int nf, int dim, double *X, double sigma, d
         free(own);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (smoothing %d frames)", nf);
     }
-    for (int k = -r; k <= r; k++) g[k + r] = exp(-0.5 * k * k / (sigma * sigma));
+    double gsum = 0;
+    for (int k = -r; k <= r; k++) gsum += g[k + r] = exp(-0.5 * k * k / (sigma * sigma));
+    double most_up = RAISE_MOST * goal * gsum;
     double most = 0;
     for (size_t t = 0; t < n; t++) {
         metric(user, (int)t, X + t * d, MX + t * d);
@@ -73,9 +83,11 @@ mimic_result mimic_smooth_keep_peaks(int nf, int dim, double *X, double sigma, d
         for (size_t t = 0; t < n; t++) {
             if (!own[t]) continue;
             double a = cblas_ddot(dim, B + t * d, 1, MX + t * d, 1) / own[t];
-            if (a < goal - 1e-3) {
+            double up = fmin((goal - a) / gain[t], most_up - raised[t]);
+            if (a < goal - 1e-3 && up > 0) {
                 short_of = 1;
-                cblas_daxpy((int)d, (goal - a) / gain[t], X + t * d, 1, T + t * d, 1);
+                raised[t] += up;
+                cblas_daxpy((int)d, up, X + t * d, 1, T + t * d, 1);
             }
         }
         if (!short_of || it >= iters) break;
@@ -87,5 +99,6 @@ mimic_result mimic_smooth_keep_peaks(int nf, int dim, double *X, double sigma, d
     free(MX);
     free(own);
     free(gain);
+    free(raised);
     return MIMIC_OK;
 }

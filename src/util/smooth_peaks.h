@@ -11,7 +11,8 @@
  * at X and is raised frame by frame
  * until every frame's smoothed correction reaches `goal` times its own
  * along itself: ⟨X̃_t, X_t⟩ ≥ (goal − 1e-3)⟨X_t, X_t⟩ (at most `iters`
- * rounds of raises). So a correction needed in a frame is kept there, and
+ * rounds of raises, and at most twice what a frame alone would need added
+ * to a frame's target). So a correction needed in a frame is kept there, and
  * grows in and fades out over the frames around it instead of in one step.
  * The kernel is positive, so a correction never swings to the other side
  * around its peak (a Whittaker smoother, a third-difference penalty, did so
