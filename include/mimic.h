@@ -632,9 +632,12 @@ typedef struct mimic_retarget_options {
                                correction field pushing limbs out of the body,
                                synthesis/correction.h; frames in order); off by
                                default: it costs accuracy where the source itself
-                               touches or penetrates (snoutx10k taunt as a vertex
-                               cache onto mrfixit 0.28% -> 0.51% of the height
-                               from the exact answer) and the limbs it stops jolt */
+                               touches or penetrates (snoutx10k taunt onto mrfixit,
+                               whole clip: 0.10% -> 0.18% of the height from the
+                               exact answer as a vertex cache, 0.00 -> 0.10
+                               rigged; penetration 0.87 -> 0.02 points); over a
+                               whole clip it is smoothed in time (context_smooth),
+                               frame by frame the limbs it stops jolt */
     /* The skinned method's automatic weights of an unrigged side, computed
      * earlier by mimic_retarget_auto_weights (e.g. read from a cache); NULL:
      * computed here. Ignored for a side with its own skin; refused when its

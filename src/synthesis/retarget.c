@@ -154,7 +154,7 @@ static const double SURFACE_DEPTHS[NDEPTH] = {0.9, 0.8, 0.7};
  * energy centred there, whatever still penetrates, and smoothing that in
  * turn: one pass 1.28 0.06 0.27, two 1.58 0.29 2.69 with distances up to
  * 3.8 (the pushes pile up). Over all 20 rows bars (1) and (2) hold;
- * penetration rose where it was lowest (s→s' punch 0.22 → 0.62, s→m taunt
+ * penetration rose where it was lowest (s→s' punch 0.22 → 0.61, s→m taunt
  * 0.07 → 0.19) and fell where it was highest (s→s+ taunt 1.61 → 0.92, m→m+
  * taunt 0.89 → 0.15). */
 #define SMOOTH_GOAL 1.15
