@@ -112,7 +112,21 @@ TEST(retarget_frames_and_json)
     CHECK(o && cJSON_GetObjectItem(o, "target_vertices")->valueint == 1861);
     CHECK(o && cJSON_IsNumber(cJSON_GetObjectItem(o, "near_rows")) &&
           cJSON_IsNumber(cJSON_GetObjectItem(o, "contact_rows")));
+    /* no contact response: nothing smoothed over the clip */
+    CHECK(o && cJSON_IsNumber(cJSON_GetObjectItem(o, "context_smooth_s")) &&
+          cJSON_GetObjectItem(o, "context_smooth_s")->valuedouble == 0);
     cJSON_Delete(o);
+    /* with one, its correction is smoothed over the clip (0.1 s) */
+    snprintf(a, sizeof a, "retarget %s %s --frames 10:20 -o %s --json --quiet --contact",
+             assimp_model("IQM/mrfixit.iqm"), assimp_model("IQM/mrfixit.iqm"), dst);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
+    o = cJSON_Parse(out);
+    CHECK(o && cJSON_GetObjectItem(o, "context_smooth_s")->valuedouble == MIMIC_DEFAULT_CONTEXT_SMOOTH);
+    cJSON_Delete(o);
+    snprintf(a, sizeof a, "retarget %s %s -o %s --context-smooth 3", assimp_model("IQM/mrfixit.iqm"),
+             assimp_model("IQM/mrfixit.iqm"), dst);
+    CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 1);
+    CHECK(strstr(err, "--context-smooth") != NULL);
     snprintf(a, sizeof a, "info %s --json", dst);
     CHECK(test_run_mimic(a, out, sizeof out, err, sizeof err) == 0);
     o = cJSON_Parse(out);

@@ -107,7 +107,7 @@ int cli_pair_opt(int argc, char **argv, int *i, cli_pair *p)
     }
     else if ((v = cli_opt(argc, argv, i, "--context-smooth"))) {
         o->context_smooth = cli_num("--context-smooth", v);
-        if (!(o->context_smooth <= 2)) exit(cli_usage(argv[0], "--context-smooth must be at most 2 (seconds; < 0: off)"));
+        if (!(o->context_smooth <= 2)) exit(cli_usage(argv[0], "--context-smooth must be at most 2 (seconds; 0: frame by frame)"));
         if (o->context_smooth == 0) o->context_smooth = -1;   /* explicit none */
     }
     else if (!strcmp(argv[*i], "--no-context")) o->no_context = 1;
