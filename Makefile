@@ -42,7 +42,7 @@ $(BUILD)/libmimic.so: $(LIB_OBJ)
 $(BUILD)/mimic: $(CLI_OBJ) $(BUILD)/libmimic.a
 	@echo "  LD  $@"
 	@$(CC) $(CFLAGS) -o $@ $(CLI_OBJ) $(BUILD)/libmimic.a $(LDLIBS)
-$(BUILD)/tests/%: tests/%.c tests/check.h $(BUILD)/libmimic.a
+$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(BUILD)/libmimic.a
 	@mkdir -p $(dir $@)
 	@echo "  LD  $@"
 	@$(CC) $(CFLAGS) -o $@ $< $(BUILD)/libmimic.a $(LDLIBS)

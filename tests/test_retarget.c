@@ -5,6 +5,7 @@
 #include "context/segment.h"
 #include "eval/metrics.h"
 #include "eval/variants.h"
+#include "inflated_taunt.h"
 
 /* These tests measure the paper's harmonic method. */
 static const mimic_retarget_options HARMONIC = {.method = MIMIC_METHOD_HARMONIC};
@@ -204,37 +205,22 @@ TEST(context_terms_alone)
  * off) below 4.5. */
 TEST(contact_keeps_the_fist_out)
 {
-    mimic_character s, t;
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
-    CHECK_OK(mimic_load_iqm_clips(cube2_model("snoutx10k/taunt.md5anim.iqm"), &s.skel, &s.clips,
-                                  &s.nclips, &e_));
-    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
-    mimic_anim a = {0};
-    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
-    CHECK(a.frames >= 20);
-    if (a.frames < 20) return;
-    mimic_parts parts = {0};
-    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
-    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
-    mimic_deforming_joints(&t, def);
-    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
-    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
-    mimic_eval_body body;
-    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
-    double rest = 0;
-    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
-    size_t nt = 3 * (size_t)t.mesh.nv;
+    inflated_taunt x;
+    if (!inflated_taunt_load(&x)) {
+        inflated_taunt_free(&x);
+        return;
+    }
+    size_t nt = 3 * (size_t)x.t.mesh.nv;
     float *all = malloc(sizeof(float) * nt * 17);
     double pen[2] = {0, 0}, jerk[2] = {0, 0};
     for (int on = 0; on < 2; on++) {
         mimic_retarget_options o = {.method = MIMIC_METHOD_HARMONIC, .w_contact = on ? 0 : -1, .w_near = on ? 0 : -1};
         mimic_retarget *rt = NULL;
-        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
+        CHECK_OK(mimic_retarget_create(&rt, &x.s, &x.t, &o, &e_));
         if (!rt) break;
         for (int k = 0; k <= 16; k++) {   /* in order: the response carries over */
             float *out = all + (size_t)k * nt;
-            CHECK_OK(mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, out, NULL, &e_));
+            CHECK_OK(mimic_retarget_frame(rt, x.a.pos + (size_t)k * 3 * x.a.nv, out, NULL, &e_));
             if (k >= 3)   /* the mean third difference of the vertices */
                 for (size_t i = 0; i < nt; i += 3) {
                     double d2 = 0;
@@ -245,10 +231,7 @@ TEST(contact_keeps_the_fist_out)
                     }
                     jerk[on] += sqrt(d2);
                 }
-            if (k < 12 || k % 2) continue;
-            double sh = 0;
-            CHECK_OK(mimic_eval_penetration(&body, out, 2, &sh, &e_));
-            pen[on] += (sh - rest) / 3;
+            if (k >= 12 && k % 2 == 0) pen[on] += inflated_taunt_penetration(&x, out) / 3;
         }
         mimic_retarget_info info;
         mimic_retarget_get_info(rt, &info);
@@ -264,12 +247,7 @@ TEST(contact_keeps_the_fist_out)
     fprintf(stderr, "inflated taunt: jerk with them / without %.3f (%.4g, %.4g)\n", jerk[1] / jerk[0], jerk[1], jerk[0]);
     CHECK(jerk[1] < 4.5 * jerk[0]);
     free(all);
-    free(def);
-    mimic_eval_body_free(&body);
-    mimic_parts_free(&parts);
-    mimic_anim_free(&a);
-    mimic_character_free(&s);
-    mimic_character_free(&t);
+    inflated_taunt_free(&x);
 }
 
 /* A whole clip (mimic_retarget_anim) smooths the per-frame rows'
@@ -280,27 +258,11 @@ TEST(contact_keeps_the_fist_out)
  * frame, 1.04 smoothed. */
 TEST(whole_clip_contact_smoothed)
 {
-    mimic_character s, t;
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
-    CHECK_OK(mimic_load_iqm_clips(cube2_model("snoutx10k/taunt.md5anim.iqm"), &s.skel, &s.clips,
-                                  &s.nclips, &e_));
-    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
-    mimic_anim a = {0};
-    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
-    CHECK(a.frames >= 25);
-    if (a.frames < 25) return;
-    a.frames = 25;
-    mimic_parts parts = {0};
-    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
-    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
-    mimic_deforming_joints(&t, def);
-    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
-    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
-    mimic_eval_body body;
-    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
-    double rest = 0;
-    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
+    inflated_taunt x;
+    if (!inflated_taunt_load(&x)) {
+        inflated_taunt_free(&x);
+        return;
+    }
     /* 0: no per-frame rows; 1: frame by frame; 2: smoothed (the default) */
     const mimic_retarget_options opts[3] = {
         {.method = MIMIC_METHOD_HARMONIC, .w_contact = -1, .w_near = -1},
@@ -308,23 +270,9 @@ TEST(whole_clip_contact_smoothed)
         {.method = MIMIC_METHOD_HARMONIC}};
     double pen[3] = {0, 0, 0}, jerk[3] = {0, 0, 0};
     for (int m = 0; m < 3; m++) {
-        mimic_retarget *rt = NULL;
-        mimic_anim out = {0};
-        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &opts[m], &e_));
-        if (!rt) break;
-        CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &out, &e_));
         mimic_retarget_info info;
-        mimic_retarget_get_info(rt, &info);
+        if (!inflated_taunt_clip(&x, &opts[m], 25, &pen[m], &jerk[m], &info)) break;
         CHECK(m == 2 ? info.context_smooth_s == MIMIC_DEFAULT_CONTEXT_SMOOTH : info.context_smooth_s == 0);
-        mimic_retarget_destroy(rt);
-        if (!out.pos) break;
-        jerk[m] = mimic_eval_jerk(&body, out.pos, out.frames);
-        for (int k = 0; k < out.frames; k++) {
-            double sh = 0;
-            CHECK_OK(mimic_eval_penetration(&body, out.pos + (size_t)k * 3 * out.nv, 2, &sh, &e_));
-            pen[m] += (sh - rest) / out.frames;
-        }
-        mimic_anim_free(&out);
     }
     fprintf(stderr, "inflated taunt, whole clip: penetration beyond rest %.2f / %.2f / %.2f points, "
             "jerk over the first %.2f / %.2f (no rows / frame by frame / smoothed)\n",
@@ -334,12 +282,7 @@ TEST(whole_clip_contact_smoothed)
     CHECK(pen[2] < pen[1]);               /* smoothing lets nothing further in */
     CHECK(jerk[1] > 3 * jerk[0]);         /* frame by frame pops... */
     CHECK(jerk[2] < 1.15 * jerk[0]);      /* ...smoothed it does not */
-    free(def);
-    mimic_eval_body_free(&body);
-    mimic_parts_free(&parts);
-    mimic_anim_free(&a);
-    mimic_character_free(&s);
-    mimic_character_free(&t);
+    inflated_taunt_free(&x);
 }
 
 TEST(refuses_without_joints)

@@ -6,6 +6,7 @@
 #include "context/segment.h"
 #include "eval/metrics.h"
 #include "eval/variants.h"
+#include "inflated_taunt.h"
 #include "rig/pose_transfer.h"
 #include "rig/skin_fit.h"
 #include "rig/skin_trust.h"
@@ -378,38 +379,23 @@ TEST(trusted_vertices_straighten_the_limbs)
  * without it. */
 TEST(contact_response_keeps_limbs_out)
 {
-    mimic_character s, t;
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
-    CHECK_OK(mimic_load_iqm_clips(taunt(), &s.skel, &s.clips, &s.nclips, &e_));
-    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
-    mimic_anim a = {0};
-    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
-    if (a.frames < 20) return;
-    mimic_parts parts = {0};
-    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
-    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
-    mimic_deforming_joints(&t, def);
-    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
-    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
-    mimic_eval_body body;
-    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
-    double rest = 0;
-    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
-    float *out = malloc(sizeof(float) * 3 * t.mesh.nv);
+    inflated_taunt x;
+    if (!inflated_taunt_load(&x)) {
+        inflated_taunt_free(&x);
+        return;
+    }
+    float *out = malloc(sizeof(float) * 3 * x.t.mesh.nv);
     double pen[2] = {0, 0};
     for (int on = 0; on < 2; on++) {
         mimic_retarget_options o = {.contact = on};
         mimic_retarget *rt = NULL;
-        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &o, &e_));
+        CHECK_OK(mimic_retarget_create(&rt, &x.s, &x.t, &o, &e_));
         if (!rt) break;
         int n = 0;
-        for (int k = 0; k < a.frames; k++) {
-            CHECK_OK(mimic_retarget_frame(rt, a.pos + (size_t)k * 3 * a.nv, out, NULL, &e_));
+        for (int k = 0; k < x.a.frames; k++) {
+            CHECK_OK(mimic_retarget_frame(rt, x.a.pos + (size_t)k * 3 * x.a.nv, out, NULL, &e_));
             if (k % 4) continue;
-            double sh = 0;
-            CHECK_OK(mimic_eval_penetration(&body, out, 2, &sh, &e_));
-            pen[on] += sh - rest;
+            pen[on] += inflated_taunt_penetration(&x, out);
             n++;
         }
         pen[on] /= n;
@@ -424,12 +410,7 @@ TEST(contact_response_keeps_limbs_out)
     CHECK(pen[0] > 0.015);          /* measured 2.5%: the frames do penetrate */
     CHECK(pen[1] < 0.12 * pen[0]);  /* measured 0.199%, 0.08 of it */
     free(out);
-    free(def);
-    mimic_eval_body_free(&body);
-    mimic_parts_free(&parts);
-    mimic_anim_free(&a);
-    mimic_character_free(&s);
-    mimic_character_free(&t);
+    inflated_taunt_free(&x);
 }
 
 /* The same over the whole clip (mimic_retarget_anim): each frame's field on
@@ -439,46 +420,19 @@ TEST(contact_response_keeps_limbs_out)
  * 1.03 / 1.34 of no response's (mimic eval retarget: 1.006 → 1.031). */
 TEST(contact_response_whole_clip)
 {
-    mimic_character s, t;
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &s, &e_));
-    CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &t, &e_));
-    CHECK_OK(mimic_load_iqm_clips(taunt(), &s.skel, &s.clips, &s.nclips, &e_));
-    CHECK_OK(mimic_variant_inflate(&t, 0.03, &e_));
-    mimic_anim a = {0};
-    CHECK_OK(mimic_bake_clip(&s, &s.clips[s.nclips - 1], 0, &a, &e_));
-    if (a.frames < 20) return;
-    mimic_parts parts = {0};
-    unsigned char adj[MIMIC_PART_COUNT * MIMIC_PART_COUNT];
-    unsigned char *def = calloc((size_t)t.skel.njoints, 1);
-    mimic_deforming_joints(&t, def);
-    CHECK_OK(mimic_segment(&t.mesh, &t.skel, def, t.up, &parts, &e_));
-    CHECK_OK(mimic_parts_adjacency(&parts, &t.mesh, &t.skel, 0, adj, &e_));
-    mimic_eval_body body;
-    CHECK_OK(mimic_eval_body_init(&body, &t.mesh, &parts, adj, mimic_height(t.mesh.v, t.mesh.nv, t.up), &e_));
-    double rest = 0;
-    CHECK_OK(mimic_eval_penetration(&body, NULL, 2, &rest, &e_));
+    inflated_taunt x;
+    if (!inflated_taunt_load(&x)) {
+        inflated_taunt_free(&x);
+        return;
+    }
     /* no response; smoothed over the clip (the default); frame by frame */
     const mimic_retarget_options opts[3] = {{0}, {.contact = 1}, {.contact = 1, .context_smooth = -1}};
     double pen[3] = {0, 0, 0}, jerk[3] = {0, 0, 0};
     for (int m = 0; m < 3; m++) {
-        mimic_retarget *rt = NULL;
-        mimic_anim out = {0};
-        CHECK_OK(mimic_retarget_create(&rt, &s, &t, &opts[m], &e_));
-        if (!rt) break;
-        CHECK_OK(mimic_retarget_anim(rt, &a, 0, NULL, NULL, &out, &e_));
         mimic_retarget_info info;
-        mimic_retarget_get_info(rt, &info);
+        if (!inflated_taunt_clip(&x, &opts[m], x.a.frames, &pen[m], &jerk[m], &info)) break;
         CHECK(m ? info.contact_rows > 0 : info.contact_rows == 0);
         CHECK(m == 1 ? info.context_smooth_s == MIMIC_DEFAULT_CONTEXT_SMOOTH : info.context_smooth_s == 0);
-        mimic_retarget_destroy(rt);
-        if (!out.pos) break;
-        jerk[m] = mimic_eval_jerk(&body, out.pos, out.frames);
-        for (int k = 0; k < out.frames; k++) {
-            double sh = 0;
-            CHECK_OK(mimic_eval_penetration(&body, out.pos + (size_t)k * 3 * out.nv, 2, &sh, &e_));
-            pen[m] += (sh - rest) / out.frames;
-        }
-        mimic_anim_free(&out);
     }
     fprintf(stderr, "inflated taunt, skinned, whole clip: penetration beyond rest %.2f / %.2f / %.2f points, "
             "jerk over none's %.3f / %.3f (none / smoothed / frame by frame)\n",
@@ -488,12 +442,7 @@ TEST(contact_response_whole_clip)
     CHECK(pen[1] < pen[2]);
     CHECK(jerk[1] < 1.06 * jerk[0]);
     CHECK(jerk[2] > 1.2 * jerk[0]);
-    free(def);
-    mimic_eval_body_free(&body);
-    mimic_parts_free(&parts);
-    mimic_anim_free(&a);
-    mimic_character_free(&s);
-    mimic_character_free(&t);
+    inflated_taunt_free(&x);
 }
 
 int main(void)
