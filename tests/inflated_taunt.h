@@ -15,8 +15,11 @@ typedef struct inflated_taunt {
     double rest;            /* t's own penetration at rest */
 } inflated_taunt;
 
-/* 1 when loaded (every step CHECKed); the clip has at least 20 frames. */
-static int inflated_taunt_load(inflated_taunt *x)
+static void inflated_taunt_free(inflated_taunt *x);
+
+/* 1 when loaded (every step CHECKed; the clip has at least 20 frames); 0
+ * with everything freed. */
+static int inflated_taunt_fill(inflated_taunt *x)
 {
     memset(x, 0, sizeof *x);
     CHECK_OK(mimic_load(assimp_model("IQM/mrfixit.iqm"), NULL, &x->s, &e_));
@@ -38,6 +41,13 @@ static int inflated_taunt_load(inflated_taunt *x)
                                   mimic_height(x->t.mesh.v, x->t.mesh.nv, x->t.up), &e_));
     CHECK_OK(mimic_eval_penetration(&x->body, NULL, 2, &x->rest, &e_));
     return 1;
+}
+
+static int inflated_taunt_load(inflated_taunt *x)
+{
+    if (inflated_taunt_fill(x)) return 1;
+    inflated_taunt_free(x);
+    return 0;
 }
 
 /* Penetration beyond the rest pose of one target frame (nv×3). */

@@ -206,10 +206,7 @@ TEST(context_terms_alone)
 TEST(contact_keeps_the_fist_out)
 {
     inflated_taunt x;
-    if (!inflated_taunt_load(&x)) {
-        inflated_taunt_free(&x);
-        return;
-    }
+    if (!inflated_taunt_load(&x)) return;
     size_t nt = 3 * (size_t)x.t.mesh.nv;
     float *all = malloc(sizeof(float) * nt * 17);
     double pen[2] = {0, 0}, jerk[2] = {0, 0};
@@ -259,10 +256,7 @@ TEST(contact_keeps_the_fist_out)
 TEST(whole_clip_contact_smoothed)
 {
     inflated_taunt x;
-    if (!inflated_taunt_load(&x)) {
-        inflated_taunt_free(&x);
-        return;
-    }
+    if (!inflated_taunt_load(&x)) return;
     /* 0: no per-frame rows; 1: frame by frame; 2: smoothed (the default) */
     const mimic_retarget_options opts[3] = {
         {.method = MIMIC_METHOD_HARMONIC, .w_contact = -1, .w_near = -1},

@@ -380,10 +380,7 @@ TEST(trusted_vertices_straighten_the_limbs)
 TEST(contact_response_keeps_limbs_out)
 {
     inflated_taunt x;
-    if (!inflated_taunt_load(&x)) {
-        inflated_taunt_free(&x);
-        return;
-    }
+    if (!inflated_taunt_load(&x)) return;
     float *out = malloc(sizeof(float) * 3 * x.t.mesh.nv);
     double pen[2] = {0, 0};
     for (int on = 0; on < 2; on++) {
@@ -421,10 +418,7 @@ TEST(contact_response_keeps_limbs_out)
 TEST(contact_response_whole_clip)
 {
     inflated_taunt x;
-    if (!inflated_taunt_load(&x)) {
-        inflated_taunt_free(&x);
-        return;
-    }
+    if (!inflated_taunt_load(&x)) return;
     /* no response; smoothed over the clip (the default); frame by frame */
     const mimic_retarget_options opts[3] = {{0}, {.contact = 1}, {.contact = 1, .context_smooth = -1}};
     double pen[3] = {0, 0, 0}, jerk[3] = {0, 0, 0};

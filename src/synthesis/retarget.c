@@ -853,7 +853,7 @@ static mimic_result solve_frame(mimic_retarget *rt, const float *src_frame, floa
             if (rt->blk[b] >= 0) brhs[rt->blk[b]] = rt->crhs[b];
     }
     mimic_result r = mimic_synthesis_frame(&rt->syn, rt->W, rt->fp, brhs, NULL, err);
-    if (!r && rt->wpre) memcpy(rt->wpre, rt->syn.Wt, 3 * (size_t)rt->syn.nb * sizeof(double));
+    if (!r && rt->clip_mode) memcpy(rt->wpre, rt->syn.Wt, 3 * (size_t)rt->syn.nb * sizeof(double));
     /* Per-frame rows (Context Graph near edges, then contacts), weights
        folded in as square roots so one resolve takes them all. */
     int nnear = 0, nb = rt->syn.nb;
