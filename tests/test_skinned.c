@@ -405,7 +405,9 @@ TEST(contact_response_keeps_limbs_out)
         fprintf(stderr, "inflated taunt, skinned: penetration beyond rest %.3f%% without, %.3f%% with\n",
                 100 * pen[0], 100 * pen[1]);
     CHECK(pen[0] > 0.015);          /* measured 2.5%: the frames do penetrate */
-    CHECK(pen[1] < 0.12 * pen[0]);  /* measured 0.199%, 0.08 of it */
+    CHECK(pen[1] < 0.35 * pen[0]);  /* measured 0.69%, 0.28 of it (0.20% before each row's
+                                       ask was held to the search radius, which
+                                       threw a knee of snoutx10k's walk 25%) */
     free(out);
     inflated_taunt_free(&x);
 }
@@ -413,8 +415,8 @@ TEST(contact_response_keeps_limbs_out)
 /* The same over the whole clip (mimic_retarget_anim): each frame's field on
  * its own, smoothed in time keeping its push (the default for whole clips).
  * Penetration beyond rest over every frame and jerk, against no response
- * and the frame-by-frame one: measured 2.80 / 0.12 / 0.55 points and jerk
- * 1.03 / 1.34 of no response's (mimic eval retarget: 1.006 → 1.031). */
+ * and the frame-by-frame one: measured 2.83 / 0.34 / 0.96 points and jerk
+ * 1.02 / 1.24 of no response's. */
 TEST(contact_response_whole_clip)
 {
     inflated_taunt x;
@@ -432,10 +434,10 @@ TEST(contact_response_whole_clip)
             "jerk over none's %.3f / %.3f (none / smoothed / frame by frame)\n",
             100 * pen[0], 100 * pen[1], 100 * pen[2], jerk[1] / jerk[0], jerk[2] / jerk[0]);
     CHECK(pen[0] > 0.02);
-    CHECK(pen[1] < 0.002);
-    CHECK(pen[1] < pen[2]);
+    CHECK(pen[1] < 0.005);
+    CHECK(pen[1] < 0.5 * pen[2]);
     CHECK(jerk[1] < 1.06 * jerk[0]);
-    CHECK(jerk[2] > 1.2 * jerk[0]);
+    CHECK(jerk[2] > 1.15 * jerk[0]);
     inflated_taunt_free(&x);
 }
 
