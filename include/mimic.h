@@ -630,14 +630,15 @@ typedef struct mimic_retarget_options {
     int refine_iterations;  /* that refit's iterations; < 0: none */
     int contact;            /* skinned method: 1 adds the contact response (a harmonic
                                correction field pushing limbs out of the body,
-                               synthesis/correction.h; frames in order); off by
+                               rig/correction.h; frames in order); off by
                                default: it costs accuracy where the source itself
                                touches or penetrates (snoutx10k taunt onto mrfixit,
-                               whole clip: 0.10% -> 0.18% of the height from the
-                               exact answer as a vertex cache, 0.00 -> 0.10
-                               rigged; penetration 0.87 -> 0.02 points); over a
-                               whole clip it is smoothed in time (context_smooth),
-                               frame by frame the limbs it stops jolt */
+                               rigged, whole clip: 0.00% -> 0.09% of the height
+                               from the exact answer, penetration 0.83 -> 0.01
+                               points) and time (BCN_Epileptic's 100 frames onto
+                               the MakeHuman body: 0.7 s -> 2.2 s); over a whole clip it is
+                               smoothed in time (context_smooth), frame by frame
+                               the limbs it stops jolt */
     /* The skinned method's automatic weights of an unrigged side, computed
      * earlier by mimic_retarget_auto_weights (e.g. read from a cache); NULL:
      * computed here. Ignored for a side with its own skin; refused when its

@@ -37,6 +37,9 @@
 #define KEEP 0.8
 #define PASSES 4
 #define SMOOTH 0.3
+/* Frames whose fields a whole clip evaluates in one product (the kernel
+ * matrix read once for all of them). */
+#define FIELD_BATCH 16
 
 void mimic_correction_free(mimic_correction *c)
 {
@@ -81,7 +84,14 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     if (!r) r = mimic_contact_build(&c->contact, &c->basis, m, m->v, parts.vertex_part, adj, NULL, err);
     free(def);
     mimic_parts_free(&parts);
-    if (!r) r = mimic_mfs_eval_prepare(&c->eval, &c->basis, m->v, m->nv, err);
+    int nw = m->nwelded > 0 ? m->nwelded : m->nv;
+    double *at = NULL;
+    if (!r && m->nwelded > 0) {
+        if (!(at = mimic_calloc(3 * (size_t)nw, sizeof *at))) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
+        for (int i = 0; !r && i < m->nv; i++) memcpy(at + 3 * (size_t)m->weld[i], m->v + 3 * (size_t)i, 3 * sizeof *at);
+    }
+    if (!r) r = mimic_mfs_eval_prepare(&c->eval, &c->basis, at ? at : m->v, nw, err);
+    free(at);
     if (r) {
         mimic_correction_free(c);
         return r;
@@ -95,8 +105,8 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     c->rhs = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->bp = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->bn = mimic_calloc(3 * (size_t)ns, sizeof(double));
-    c->vn = mimic_calloc(3 * (size_t)(m->nwelded > 0 ? m->nwelded : m->nv), sizeof(double));
-    c->field = mimic_calloc(3 * (size_t)m->nv, sizeof(float));
+    c->vn = mimic_calloc(3 * (size_t)nw, sizeof(double));
+    c->field = mimic_calloc(FIELD_BATCH * 3 * (size_t)nw, sizeof(float));
     c->Z1 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Z2 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->smooth = SMOOTH;
@@ -199,16 +209,33 @@ static mimic_result frame_field(mimic_correction *c, const float *frame, mimic_e
     return r;
 }
 
-/* Adds the field of weights Z (nb×3) to frame, in model units: the
- * evaluator denormalizes a map, so its centre comes off a displacement. */
-static void add_field(mimic_correction *c, const double *Z, float *frame)
+/* Adds a field evaluated at the welded vertices (f, nwelded×3, model
+ * units) to frame: the evaluator denormalizes a map, so its centre comes
+ * off a displacement. */
+static void scatter_field(const mimic_correction *c, const float *f, float *frame)
+{
+    const mimic_mesh *m = c->mesh;
+    for (int i = 0; i < m->nv; i++) {
+        size_t w = 3 * (size_t)(m->nwelded > 0 ? m->weld[i] : i);
+        for (int k = 0; k < 3; k++) frame[3 * (size_t)i + k] += (float)(f[w + k] - c->eval.center[k]);
+    }
+}
+
+/* Whether the weights Z (nb×3) move anything: a frame without is left
+ * exactly as it was, not shifted by the float rounding of the centre. */
+static int has_field(const mimic_correction *c, const double *Z)
 {
     double mag = 0;
     for (int i = 0; i < 3 * c->nb; i++) mag = fmax(mag, fabs(Z[i]));
-    if (!(mag > 1e-12)) return;
+    return mag > 1e-12;
+}
+
+/* Adds the field of weights Z (nb×3) to frame. */
+static void add_field(mimic_correction *c, const double *Z, float *frame)
+{
+    if (!has_field(c, Z)) return;
     mimic_mfs_eval_apply(&c->eval, Z, c->field);
-    for (int i = 0; i < c->mesh->nv; i++)
-        for (int k = 0; k < 3; k++) frame[3 * (size_t)i + k] += (float)(c->field[3 * (size_t)i + k] - c->eval.center[k]);
+    scatter_field(c, c->field, frame);
 }
 
 mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_error *err)
@@ -242,7 +269,24 @@ mimic_result mimic_correction_clip(mimic_correction *c, int nf, float *frames, d
         memcpy(Ws + k * d, c->W, d * sizeof(double));
     }
     if (!r) r = mimic_smooth_keep_peaks(nf, (int)d, Ws, sigma, goal, mimic_contact_log_metric, &log, 30, err);
-    for (int k = 0; k < nf && !r; k++) add_field(c, Ws + k * d, frames + k * nt);
+    /* The frames with a field, FIELD_BATCH at a time (the others are left
+       exactly as skinned). */
+    size_t nw3 = 3 * (size_t)c->eval.n;
+    double *Wg = r ? NULL : mimic_calloc(FIELD_BATCH * d, sizeof(double));
+    int at[FIELD_BATCH], n = 0;
+    if (!r && !Wg) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact response)");
+    for (int k = 0; k <= nf && !r; k++) {
+        if (k < nf && has_field(c, Ws + k * d)) {
+            memcpy(Wg + n * d, Ws + k * d, d * sizeof(double));
+            at[n++] = k;
+        }
+        if (n == FIELD_BATCH || (k == nf && n > 0)) {
+            r = mimic_mfs_eval_apply_batch(&c->eval, n, Wg, c->field, err);
+            for (int q = 0; q < n && !r; q++) scatter_field(c, c->field + q * nw3, frames + at[q] * nt);
+            n = 0;
+        }
+    }
+    free(Wg);
     mimic_correction_reset(c);
     free(Ws);
     mimic_contact_log_free(&log);

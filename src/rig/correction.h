@@ -16,14 +16,15 @@
 typedef struct mimic_correction {
     mimic_harmonic_basis basis;
     mimic_contact contact;
-    mimic_mfs_eval eval;        /* the field at every target vertex */
+    mimic_mfs_eval eval;        /* the field at every welded target vertex (one
+                                   position each: a quarter of MakeHuman's raw ones) */
     const mimic_mesh *mesh;
     int nb, ns;
     double *NK;                 /* nb×nb: KᵀK / ns over the samples */
     double *N, *W, *Wprev, *rhs;
     double *bp, *bn;            /* ns×3: a frame's sample positions and normals */
     double *vn;                 /* nwelded×3 scratch: vertex normals */
-    float *field;               /* nv×3 scratch */
+    float *field;               /* FIELD_BATCH×nwelded×3 scratch: fields of frames */
     double *Z1, *Z2;            /* nb×3: the smoothed solutions (two stages) */
     double w_row, keep, smooth;
     int passes;
