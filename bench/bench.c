@@ -12,7 +12,11 @@
  * as loaded (human57k: 57,592 raw vertices, 14,444 welded) and welded and
  * refined to 230,000 vertices (human230k); and the harmonic method with
  * the Context Graph (registration and segmentation included in calib_s) onto
- * the body as loaded (context_human57k).
+ * the body as loaded (context_human57k). Last, the default method over the
+ * whole clip at once (mimic_retarget_anim, what the CLI runs) onto the body
+ * as loaded, without and with its contact response (skinned_human57k_clip,
+ * skinned_contact_human57k_clip: the response's preparation is in calib_s,
+ * its whole-clip solve and smoothing in synthesis_ms).
  *
  * Each configuration runs in a child process of its own, so peak_mb (its
  * peak resident memory: inputs, calibration and frames) is its own.
@@ -62,11 +66,14 @@ static double peak_mb(void)
 }
 
 /* One configuration: RUNS calibrations, each followed by the whole clip. */
+/* batch: 0 frames one at a time, 1 BATCH at a time, CLIP the whole clip. */
+#define CLIP 2
 static int bench(const char *name, const mimic_character *src, const mimic_character *tgt,
-                 const mimic_anim *a, mimic_method method, int no_context, int batch, int welded_key)
+                 const mimic_anim *a, mimic_method method, int no_context, int contact, int batch,
+                 int welded_key)
 {
     mimic_error err = {{0}};
-    mimic_retarget_options o = {.threads = 2, .no_context = no_context, .method = method};
+    mimic_retarget_options o = {.threads = 2, .no_context = no_context, .method = method, .contact = contact};
     double calib[RUNS], an[RUNS], sy[RUNS];
     size_t fs = 3 * (size_t)a->nv, ft = 3 * (size_t)tgt->mesh.nv;
     float *out = malloc(sizeof(float) * ft * (batch ? BATCH : 1));
@@ -74,7 +81,12 @@ static int bench(const char *name, const mimic_character *src, const mimic_chara
     for (int run = 0; run < RUNS; run++) {
         mimic_retarget *rt;
         if (mimic_retarget_create(&rt, src, tgt, &o, &err)) return fail(name, &err);
-        for (int k = 0; k < a->frames; k += batch ? BATCH : 1) {
+        if (batch == CLIP) {
+            mimic_anim res;
+            if (mimic_retarget_anim(rt, a, 0, NULL, NULL, &res, &err)) return fail(name, &err);
+            mimic_anim_free(&res);
+        }
+        for (int k = 0; batch != CLIP && k < a->frames; k += batch ? BATCH : 1) {
             int n = batch ? (a->frames - k < BATCH ? a->frames - k : BATCH) : 1;
             mimic_result r = batch ? mimic_retarget_frames(rt, n, a->pos + (size_t)k * fs, out, &err)
                                    : mimic_retarget_frame(rt, a->pos + (size_t)k * fs, out, NULL, &err);
@@ -151,7 +163,7 @@ static int load_target(mimic_character *tgt, int refine)
 typedef struct config {
     const char *name;
     mimic_method method;
-    int no_context, batch;
+    int no_context, contact, batch;
     int src_refine, tgt_refine;   /* as load_source / load_target take them */
     int scale;                    /* section 2: target_welded= */
 } config;
@@ -162,7 +174,7 @@ static int run_config(const config *c)
     mimic_character src, tgt;
     mimic_anim a;
     if (load_source(&src, &a, c->src_refine) || load_target(&tgt, c->tgt_refine)) return 1;
-    int rc = bench(c->name, &src, &tgt, &a, c->method, c->no_context, c->batch, c->scale);
+    int rc = bench(c->name, &src, &tgt, &a, c->method, c->no_context, c->contact, c->batch, c->scale);
     mimic_anim_free(&a);
     mimic_character_free(&src);
     mimic_character_free(&tgt);
@@ -251,20 +263,22 @@ int main(int argc, char **argv)
         }
     }
     static const config cfg[] = {
-        {"skinned_stream", MIMIC_METHOD_SKINNED, 0, 0, 20000, 20000, 0},
-        {"skinned_batch16", MIMIC_METHOD_SKINNED, 0, 1, 20000, 20000, 0},
-        {"harmonic_stream", MIMIC_METHOD_HARMONIC, 1, 0, 20000, 20000, 0},
-        {"harmonic_batch16", MIMIC_METHOD_HARMONIC, 1, 1, 20000, 20000, 0},
-        {"context_stream", MIMIC_METHOD_HARMONIC, 0, 0, 20000, 20000, 0},
-        {"context_batch16", MIMIC_METHOD_HARMONIC, 0, 1, 20000, 20000, 0},
-        {"skinned_human15k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 0, 1},
-        {"skinned_human15k_batch16", MIMIC_METHOD_SKINNED, 0, 1, 0, 0, 1},
-        {"skinned_human57k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, -1, 1},
-        {"skinned_human57k_batch16", MIMIC_METHOD_SKINNED, 0, 1, 0, -1, 1},
-        {"skinned_human230k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 230000, 1},
-        {"skinned_human230k_batch16", MIMIC_METHOD_SKINNED, 0, 1, 0, 230000, 1},
-        {"context_human57k_stream", MIMIC_METHOD_HARMONIC, 0, 0, 0, -1, 1},
-        {"context_human57k_batch16", MIMIC_METHOD_HARMONIC, 0, 1, 0, -1, 1},
+        {"skinned_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 20000, 20000, 0},
+        {"skinned_batch16", MIMIC_METHOD_SKINNED, 0, 0, 1, 20000, 20000, 0},
+        {"harmonic_stream", MIMIC_METHOD_HARMONIC, 1, 0, 0, 20000, 20000, 0},
+        {"harmonic_batch16", MIMIC_METHOD_HARMONIC, 1, 0, 1, 20000, 20000, 0},
+        {"context_stream", MIMIC_METHOD_HARMONIC, 0, 0, 0, 20000, 20000, 0},
+        {"context_batch16", MIMIC_METHOD_HARMONIC, 0, 0, 1, 20000, 20000, 0},
+        {"skinned_human15k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 0, 0, 1},
+        {"skinned_human15k_batch16", MIMIC_METHOD_SKINNED, 0, 0, 1, 0, 0, 1},
+        {"skinned_human57k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 0, -1, 1},
+        {"skinned_human57k_batch16", MIMIC_METHOD_SKINNED, 0, 0, 1, 0, -1, 1},
+        {"skinned_human230k_stream", MIMIC_METHOD_SKINNED, 0, 0, 0, 0, 230000, 1},
+        {"skinned_human230k_batch16", MIMIC_METHOD_SKINNED, 0, 0, 1, 0, 230000, 1},
+        {"context_human57k_stream", MIMIC_METHOD_HARMONIC, 0, 0, 0, 0, -1, 1},
+        {"context_human57k_batch16", MIMIC_METHOD_HARMONIC, 0, 0, 1, 0, -1, 1},
+        {"skinned_human57k_clip", MIMIC_METHOD_SKINNED, 0, 0, CLIP, 0, -1, 1},
+        {"skinned_contact_human57k_clip", MIMIC_METHOD_SKINNED, 0, 1, CLIP, 0, -1, 1},
     };
     /* The skinned method (the default) reads and skins each frame: it has
      * no analysis step, its whole frame is in synthesis_ms. */
