@@ -158,18 +158,18 @@ static mimic_result solve(mimic_correction *c, mimic_error *err)
         cblas_dsyr(CblasRowMajor, CblasUpper, nb, w, row, 1, c->N, nb);
         /* What the row asks of the field (its target less the pair's
            skinned offset) is held to the contact search radius: a row the
-           field keeps falling short of (a thigh plate through the torso's
+           field keeps falling short of (a shin through the torso's armour
            in snoutx10k's own walk) grew its ask pass after pass, and the
            field threw a knee 16% of the height (mrfixit → snoutx10k,
            forward, rigged: max 16.0% → 9.2% from the exact answer).
            Evidence rows: inflated snoutx10k taunt 1.19 → 1.53 points of
            penetration, still under half of skinning's 3.85. */
-        double *y = c->contact.y + 3 * r, a[3], al = 0;
-        for (int k = 0; k < 3; k++) a[k] = y[k] - (c->bp[3 * i + k] - c->bp[3 * j + k]), al += a[k] * a[k];
-        double cap = ct->radius;
-        if (sqrt(al) > cap)
-            for (int k = 0; k < 3; k++) a[k] *= cap / sqrt(al), y[k] = c->bp[3 * i + k] - c->bp[3 * j + k] + a[k];
-        for (int k = 0; k < 3; k++) t[k] = w * a[k];
+        double *y = c->contact.y + 3 * r, ask[3], len = 0;
+        for (int k = 0; k < 3; k++) ask[k] = y[k] - (c->bp[3 * i + k] - c->bp[3 * j + k]), len += ask[k] * ask[k];
+        len = sqrt(len);
+        if (len > ct->radius)
+            for (int k = 0; k < 3; k++) ask[k] *= ct->radius / len, y[k] = c->bp[3 * i + k] - c->bp[3 * j + k] + ask[k];
+        for (int k = 0; k < 3; k++) t[k] = w * ask[k];
         for (int a = 0; a < nb; a++)
             for (int k = 0; k < 3; k++) c->rhs[3 * a + k] += row[a] * t[k];
     }
