@@ -201,23 +201,22 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
         int best = -1;
         double bd = r2;
         for (int dx = -1; dx <= 1; dx++)
-            for (int dy = -1; dy <= 1; dy++)
-                for (int dz = -1; dz <= 1; dz++) {
-                    int64_t q[3] = {cell[0] + dx, cell[1] + dy, cell[2] + dz};
-                    int first, end;
-                    mimic_grid_find(&c->grid, q, &first, &end);
-                    for (int k = first; k < end; k++) {
-                        int j = c->grid.item[k];
-                        if (adj[c->part[j]]) continue;
-                        const double *pj = c->P + 3 * j;
-                        double d2 = (p[0] - pj[0]) * (p[0] - pj[0]) + (p[1] - pj[1]) * (p[1] - pj[1]) +
-                                    (p[2] - pj[2]) * (p[2] - pj[2]);
-                        if (d2 < bd) {
-                            bd = d2;
-                            best = j;
-                        }
+            for (int dy = -1; dy <= 1; dy++) {
+                int64_t q[3] = {cell[0] + dx, cell[1] + dy, cell[2]};
+                int first, end;
+                mimic_grid_find_column(&c->grid, q, &first, &end);
+                for (int k = first; k < end; k++) {
+                    int j = c->grid.item[k];
+                    if (adj[c->part[j]]) continue;
+                    const double *pj = c->P + 3 * j;
+                    double d2 = (p[0] - pj[0]) * (p[0] - pj[0]) + (p[1] - pj[1]) * (p[1] - pj[1]) +
+                                (p[2] - pj[2]) * (p[2] - pj[2]);
+                    if (d2 < bd) {
+                        bd = d2;
+                        best = j;
                     }
                 }
+            }
         if (best < 0 || !normal_of(c, best, Wt)) continue;
         const double *pj = c->P + 3 * best, *n = c->N + 3 * best;
         double depth = -((p[0] - pj[0]) * n[0] + (p[1] - pj[1]) * n[1] + (p[2] - pj[2]) * n[2]);

@@ -77,18 +77,30 @@ mimic_result mimic_grid_build(mimic_grid *g, const double *p, const float *pf, c
     return MIMIC_OK;
 }
 
-void mimic_grid_find(const mimic_grid *g, const int64_t c[3], int *first, int *end)
+/* The entries whose keys lie in [a, b]. */
+static void find_keys(const mimic_grid *g, uint64_t a, uint64_t b, int *first, int *end)
 {
-    uint64_t key = cell_key(c);
     int lo = 0, hi = g->n;
     while (lo < hi) {
         int mid = lo + (hi - lo) / 2;
-        if (g->key[mid] < key) lo = mid + 1;
+        if (g->key[mid] < a) lo = mid + 1;
         else hi = mid;
     }
     *first = lo;
-    while (hi < g->n && g->key[hi] == key) hi++;
+    while (hi < g->n && g->key[hi] <= b) hi++;
     *end = hi;
+}
+
+void mimic_grid_find(const mimic_grid *g, const int64_t c[3], int *first, int *end)
+{
+    uint64_t key = cell_key(c);
+    find_keys(g, key, key, first, end);
+}
+
+void mimic_grid_find_column(const mimic_grid *g, const int64_t c[3], int *first, int *end)
+{
+    int64_t lo[3] = {c[0], c[1], c[2] - 1}, hi[3] = {c[0], c[1], c[2] + 1};
+    find_keys(g, cell_key(lo), cell_key(hi), first, end);
 }
 
 void mimic_grid_free(mimic_grid *g)

@@ -26,5 +26,9 @@ void mimic_grid_cell(const mimic_grid *g, const double x[3], int64_t c[3]);
 /* The entries of cell c: g->item[*first .. *end) (c may lie one cell
  * outside the range mimic_grid_cell gives). */
 void mimic_grid_find(const mimic_grid *g, const int64_t c[3], int *first, int *end);
+/* The entries of the three cells c − e_z, c, c + e_z at once, in that order
+ * (they are adjacent in the grid's order): a 3×3×3 neighbourhood is nine
+ * of these instead of 27 mimic_grid_find. */
+void mimic_grid_find_column(const mimic_grid *g, const int64_t c[3], int *first, int *end);
 void mimic_grid_free(mimic_grid *g);
 #endif
