@@ -33,7 +33,9 @@
  * on its own, then smoothed in time keeping each frame's push, as the
  * harmonic method's rows, synthesis/retarget.c) it does: s→m 0.03 / 1.14,
  * m→m+ 0.12 / 1.03 (distance to the exact answer on s→m 0.10% of the
- * height, 0.07 frame by frame, 0.00 without the response). */
+ * height, 0.07 frame by frame, 0.00 without the response); with each row's
+ * ask held to the search radius (solve), s→m 0.01 / 1.14 and m→m+ 0.37 /
+ * 1.02, distance 0.09 (docs/evidence.md). The table above predates both. */
 #define KEEP 0.8
 #define PASSES 4
 #define SMOOTH 0.3
