@@ -2,7 +2,6 @@
 #include "rig/correction.h"
 
 #include <cblas.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +11,7 @@
 #include "geometry/normals.h"
 #include "harmonic/singularities.h"
 #include "util/smooth_peaks.h"
+#include "util/spd.h"
 #include "util/util.h"
 
 /* Weight of a contact row (MIMIC_DEFAULT_W_CONTACT_SKINNED) against the
@@ -175,17 +175,9 @@ static mimic_result solve(mimic_correction *c, mimic_error *err)
         for (int a = 0; a < nb; a++)
             for (int k = 0; k < 3; k++) c->rhs[3 * a + k] += row[a] * t[k];
     }
-    /* N is symmetric with its upper triangle set: read column-major it is
-       its own transpose with the lower one set, so LAPACK factors it in
-       place, without LAPACKE's transposed copies and NaN scans of it (60%
-       of this solve's time). The right-hand sides go through W, column-major. */
-    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', nb, c->N, nb);
-    for (int a = 0; a < nb; a++)
-        for (int k = 0; k < 3; k++) c->W[(size_t)k * nb + a] = c->rhs[3 * a + k];
-    if (info == 0) info = LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'L', nb, 3, c->N, nb, c->W, nb);
-    if (info != 0) return mimic_fail(err, MIMIC_ERR_INTERNAL, "contact response: factorisation failed (%d)", (int)info);
-    for (int a = 0; a < nb; a++)
-        for (int k = 0; k < 3; k++) c->rhs[3 * a + k] = c->W[(size_t)k * nb + a];
+    int info = mimic_spd_factor(nb, c->N);
+    if (info != 0) return mimic_fail(err, MIMIC_ERR_INTERNAL, "contact response: factorisation failed (%d)", info);
+    mimic_spd_solve(nb, c->N, 3, c->rhs);
     memcpy(c->W, c->rhs, (size_t)nb * 3 * sizeof(double));
     return MIMIC_OK;
 }

@@ -1,9 +1,9 @@
 #include "synthesis/synthesis.h"
 #include <cblas.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "util/spd.h"
 #include "util/util.h"
 
 /* Measured on the self-retarget of mrfixit's idle clip (101 frames, 1861
@@ -199,10 +199,10 @@ mimic_result mimic_synthesis_factor(mimic_synthesis *s, mimic_error *err)
     if (!s->M0 || !s->M1 || !s->M2 || !s->rhs_last)
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (synthesis, %d unknowns)", s->nb);
     memcpy(s->M0, s->M, n2 * sizeof *s->M0);
-    lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', s->nb, s->M, s->nb);
+    int info = mimic_spd_factor(s->nb, s->M);
     if (info != 0)
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: normal matrix not positive "
-                          "definite (pivot %d of %d); raise the ridge weight", (int)info, s->nb);
+                          "definite (pivot %d of %d); raise the ridge weight", info, s->nb);
     s->factored = 1;
     return MIMIC_OK;
 }
@@ -248,10 +248,7 @@ mimic_result mimic_synthesis_frame(mimic_synthesis *s, const double *W, const do
                         s->Bm, nb, s->T, 3, 1.0, s->Wt, 3);
         }
         memcpy(s->rhs_last, s->Wt, (size_t)nb * 3 * sizeof *s->rhs_last);
-        lapack_int info = LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', nb, 3, s->M, nb, s->Wt, 3);
-        if (info != 0)
-            return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: solve failed (%d)",
-                              (int)info);
+        mimic_spd_solve(nb, s->M, 3, s->Wt);
         memcpy(s->rhs, s->Wt, (size_t)nb * 3 * sizeof *s->rhs);
     }
     if (out) mimic_mfs_eval_apply(&s->eval, s->Wt, out);
@@ -291,11 +288,10 @@ mimic_result mimic_synthesis_rows_solve_prior(mimic_synthesis *s, const double *
             for (int j = i; j < nb; j++) s->M2[(size_t)i * nb + j] += lambda * P[(size_t)i * nb + j];
         cblas_dsymm(CblasRowMajor, CblasLeft, CblasUpper, nb, 3, lambda, P, nb, C, 3, 1.0, s->Wt, 3);
     }
-    lapack_int info = LAPACKE_dpotrf(LAPACK_ROW_MAJOR, 'U', nb, s->M2, nb);
-    if (info == 0) info = LAPACKE_dpotrs(LAPACK_ROW_MAJOR, 'U', nb, 3, s->M2, nb, s->Wt, 3);
+    int info = mimic_spd_factor(nb, s->M2);
     if (info != 0)
-        return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: solve with per-frame rows failed (%d)",
-                          (int)info);
+        return mimic_fail(err, MIMIC_ERR_INTERNAL, "synthesis: solve with per-frame rows failed (%d)", info);
+    mimic_spd_solve(nb, s->M2, 3, s->Wt);
     return MIMIC_OK;
 }
 
