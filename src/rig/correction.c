@@ -48,11 +48,13 @@ void mimic_correction_free(mimic_correction *c)
     mimic_harmonic_basis_free(&c->basis);
     mimic_contact_free(&c->contact);
     mimic_mfs_eval_free(&c->eval);
-    free(c->NK);
-    free(c->N);
+    free(c->G);
+    free(c->U);
+    free(c->Gr);
+    free(c->V);
+    free(c->S);
     free(c->W);
     free(c->Wprev);
-    free(c->rhs);
     free(c->bp);
     free(c->bn);
     free(c->vn);
@@ -100,11 +102,8 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     }
     int nb = c->nb = c->basis.nb, ns = c->ns = c->contact.ns;
     c->w_row = (w_contact > 0 ? w_contact : MIMIC_DEFAULT_W_CONTACT_SKINNED) / ns;
-    c->NK = mimic_calloc((size_t)nb * nb, sizeof(double));
-    c->N = mimic_calloc((size_t)nb * nb, sizeof(double));
     c->W = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Wprev = mimic_calloc((size_t)nb * 3, sizeof(double));
-    c->rhs = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->bp = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->bn = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->vn = mimic_calloc(3 * (size_t)nw, sizeof(double));
@@ -112,17 +111,41 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     c->Z1 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Z2 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->smooth = SMOOTH;
-    if (!c->Z1 || !c->Z2 || !c->NK || !c->N || !c->W || !c->Wprev || !c->rhs || !c->bp || !c->bn || !c->vn || !c->field) {
+    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->bp || !c->bn || !c->vn || !c->field) {
         mimic_correction_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
-    cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, nb, ns, 1.0 / ns, c->contact.K, nb, 0.0, c->NK, nb);
-    /* a ridge relative to the mean diagonal: K is ill-conditioned (MFS) */
-    double tr = 0;
-    for (int i = 0; i < nb; i++) tr += c->NK[(size_t)i * nb + i];
-    for (int i = 0; i < nb; i++) c->NK[(size_t)i * nb + i] += 1e-8 * tr / nb;
-    for (int i = 0; i < nb; i++)
-        for (int j = 0; j < i; j++) c->NK[(size_t)i * nb + j] = c->NK[(size_t)j * nb + i];
+    /* NK = KᵀK/ns over the samples (the field's mean square), with a ridge
+       relative to its mean diagonal (K is ill-conditioned: MFS), factored;
+       then G = K NK⁻¹ (row i: NK⁻¹ k_iᵀ for sample i), through which each
+       pass's rows are solved (solve). */
+    double *F = mimic_calloc((size_t)nb * nb, sizeof(double)), *B = mimic_calloc((size_t)nb * ns, sizeof(double));
+    c->G = mimic_calloc((size_t)ns * nb, sizeof(double));
+    c->U = mimic_calloc((size_t)ns * nb, sizeof(double));
+    c->Gr = mimic_calloc((size_t)ns * nb, sizeof(double));
+    c->V = mimic_calloc((size_t)ns * 3, sizeof(double));
+    int info = F && B && c->G && c->U && c->Gr && c->V ? 0 : -1;
+    if (!info) {
+        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, nb, ns, 1.0 / ns, c->contact.K, nb, 0.0, F, nb);
+        double tr = 0;
+        for (int i = 0; i < nb; i++) tr += F[(size_t)i * nb + i];
+        for (int i = 0; i < nb; i++) F[(size_t)i * nb + i] += 1e-8 * tr / nb;
+        info = mimic_spd_factor(nb, F);
+    }
+    if (!info) {
+        for (int i = 0; i < ns; i++)
+            for (int a = 0; a < nb; a++) B[(size_t)a * ns + i] = c->contact.K[(size_t)i * nb + a];
+        mimic_spd_solve(nb, F, ns, B);
+        for (int i = 0; i < ns; i++)
+            for (int a = 0; a < nb; a++) c->G[(size_t)i * nb + a] = B[(size_t)a * ns + i];
+    }
+    free(F);
+    free(B);
+    if (info) {
+        mimic_correction_free(c);
+        return info < 0 ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")
+                        : mimic_fail(err, MIMIC_ERR_INTERNAL, "contact response: factorisation failed (%d)", info);
+    }
     return MIMIC_OK;
 }
 
@@ -144,41 +167,68 @@ static void frame_samples(mimic_correction *c, const float *frame)
     }
 }
 
-/* N W = keep·NK·W_prev + w Σ_r Kx_rᵀ (t_r − Δbase_r). */
+/* Row r's weight (0: inactive) and what it asks of the field, its target
+ * less the pair's skinned offset, held to the contact search radius: a row
+ * the field keeps falling short of (a shin through the torso's armour in
+ * snoutx10k's own walk) grew its ask pass after pass, and the field threw a
+ * knee 16% of the height (mrfixit → snoutx10k, forward, rigged: max 16.0% →
+ * 9.2% from the exact answer). Evidence rows: inflated snoutx10k taunt 1.19
+ * → 1.53 points of penetration, still under half of skinning's 3.85. */
+static double row_ask(mimic_correction *c, int r, double ask[3])
+{
+    mimic_contact *ct = &c->contact;
+    int i = ct->row_pair[2 * r], j = ct->row_pair[2 * r + 1];
+    double w = c->w_row * ct->row_w[r], *y = ct->y + 3 * r, len = 0;
+    if (!(w > 0)) return 0;
+    for (int k = 0; k < 3; k++) ask[k] = y[k] - (c->bp[3 * i + k] - c->bp[3 * j + k]), len += ask[k] * ask[k];
+    len = sqrt(len);
+    if (len > ct->radius)
+        for (int k = 0; k < 3; k++) ask[k] *= ct->radius / len, y[k] = c->bp[3 * i + k] - c->bp[3 * j + k] + ask[k];
+    return w;
+}
+
+/* This pass's field: the least-squares W of
+ *     ‖W − keep·W_prev‖²_NK + Σ_r w_r ‖k_r W − ask_r‖²
+ * (k_r: row r of Kx, the pair's basis difference; ‖·‖_NK the field's mean
+ * square over the samples), i.e. N W = keep·NK·W_prev + Σ_r w_r k_rᵀ ask_r
+ * with N = NK + Σ_r w_r k_rᵀ k_r. Through NK⁻¹ (c->G), with u_r = √w_r k_r,
+ * g_r = NK⁻¹ u_r = √w_r (G_i − G_j) for the row's pair (i, j) and
+ * S = I + [u_r · g_q] (rows × rows),
+ *     W = keep·W_prev + Σ_r g_r z_r,   S z = [√w_r ask_r − keep·u_r W_prev]
+ * (N⁻¹ Uᵀ = NK⁻¹ Uᵀ S⁻¹): a rows×rows factorisation a pass instead of an
+ * nb×nb one (the contact rows of a frame are tens, nb hundreds; BCN_Epileptic
+ * onto the MakeHuman body with --contact: 2x faster over the clip). */
 static mimic_result solve(mimic_correction *c, mimic_error *err)
 {
-    int nb = c->nb;
+    int nb = c->nb, n = 0;
     const mimic_contact *ct = &c->contact;
-    memcpy(c->N, c->NK, (size_t)nb * nb * sizeof(double));
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, nb, 3, nb, c->keep, c->NK, nb, c->Wprev, 3,
-                0.0, c->rhs, 3);
     for (int r = 0; r < ct->nrows; r++) {
-        int i = ct->row_pair[2 * r], j = ct->row_pair[2 * r + 1];
-        double w = c->w_row * ct->row_w[r], t[3];
+        double ask[3], w = row_ask(c, r, ask), sw = sqrt(w), pw[3];
         if (!(w > 0)) continue;
         const double *row = ct->Kx + (size_t)r * nb;
-        cblas_dsyr(CblasRowMajor, CblasUpper, nb, w, row, 1, c->N, nb);
-        /* What the row asks of the field (its target less the pair's
-           skinned offset) is held to the contact search radius: a row the
-           field keeps falling short of (a shin through the torso's armour
-           in snoutx10k's own walk) grew its ask pass after pass, and the
-           field threw a knee 16% of the height (mrfixit → snoutx10k,
-           forward, rigged: max 16.0% → 9.2% from the exact answer).
-           Evidence rows: inflated snoutx10k taunt 1.19 → 1.53 points of
-           penetration, still under half of skinning's 3.85. */
-        double *y = c->contact.y + 3 * r, ask[3], len = 0;
-        for (int k = 0; k < 3; k++) ask[k] = y[k] - (c->bp[3 * i + k] - c->bp[3 * j + k]), len += ask[k] * ask[k];
-        len = sqrt(len);
-        if (len > ct->radius)
-            for (int k = 0; k < 3; k++) ask[k] *= ct->radius / len, y[k] = c->bp[3 * i + k] - c->bp[3 * j + k] + ask[k];
-        for (int k = 0; k < 3; k++) t[k] = w * ask[k];
-        for (int a = 0; a < nb; a++)
-            for (int k = 0; k < 3; k++) c->rhs[3 * a + k] += row[a] * t[k];
+        const double *gi = c->G + (size_t)ct->row_pair[2 * r] * nb, *gj = c->G + (size_t)ct->row_pair[2 * r + 1] * nb;
+        double *u = c->U + (size_t)n * nb, *g = c->Gr + (size_t)n * nb;
+        for (int a = 0; a < nb; a++) u[a] = sw * row[a], g[a] = sw * (gi[a] - gj[a]);
+        cblas_dgemv(CblasRowMajor, CblasTrans, nb, 3, 1.0, c->Wprev, 3, u, 1, 0.0, pw, 1);
+        for (int k = 0; k < 3; k++) c->V[3 * n + k] = sw * ask[k] - c->keep * pw[k];
+        n++;
     }
-    int info = mimic_spd_factor(nb, c->N);
+    for (int i = 0; i < 3 * nb; i++) c->W[i] = c->keep * c->Wprev[i];
+    if (!n) return MIMIC_OK;
+    if ((size_t)n * n > c->S_cap) {
+        free(c->S);
+        if (!(c->S = mimic_calloc((size_t)n * n, sizeof(double)))) {
+            c->S_cap = 0;
+            return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact response, %d rows)", n);
+        }
+        c->S_cap = (size_t)n * n;
+    }
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, n, nb, 1.0, c->U, nb, c->Gr, nb, 0.0, c->S, n);
+    for (int r = 0; r < n; r++) c->S[(size_t)r * n + r] += 1;
+    int info = mimic_spd_factor(n, c->S);
     if (info != 0) return mimic_fail(err, MIMIC_ERR_INTERNAL, "contact response: factorisation failed (%d)", info);
-    mimic_spd_solve(nb, c->N, 3, c->rhs);
-    memcpy(c->W, c->rhs, (size_t)nb * 3 * sizeof(double));
+    mimic_spd_solve(n, c->S, 3, c->V);
+    cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, 3, n, 1.0, c->Gr, nb, c->V, 3, 1.0, c->W, 3);
     return MIMIC_OK;
 }
 

@@ -20,8 +20,13 @@ typedef struct mimic_correction {
                                    position each: a quarter of MakeHuman's raw ones) */
     const mimic_mesh *mesh;
     int nb, ns;
-    double *NK;                 /* nb×nb: KᵀK / ns over the samples */
-    double *N, *W, *Wprev, *rhs;
+    double *G;                  /* ns×nb: K NK⁻¹ (row i: NK⁻¹ k_iᵀ), NK = KᵀK / ns
+                                   over the samples (see solve) */
+    double *U, *Gr, *V;         /* ns×nb, ns×nb, ns×3 scratch: a pass's rows u_r,
+                                   NK⁻¹ u_r and right-hand sides */
+    double *S;                  /* rows×rows scratch, S_cap doubles */
+    size_t S_cap;
+    double *W, *Wprev;
     double *bp, *bn;            /* ns×3: a frame's sample positions and normals */
     double *vn;                 /* nwelded×3 scratch: vertex normals */
     float *field;               /* FIELD_BATCH×nwelded×3 scratch: fields of frames */
