@@ -4,7 +4,7 @@
 #include "util/spd.h"
 
 /* A = Bᵀ·B + I (n = 40, only its upper triangle given, the lower one
- * garbage) against a known X: A·X rebuilt from the solve matches B·X to
+ * garbage) against a known X: the solves of A·X and of Xᵀ·A give X back to
  * rounding; a matrix with a negative pivot is refused with its order. */
 TEST(solves_and_refuses)
 {
@@ -34,6 +34,19 @@ TEST(solves_and_refuses)
     mimic_spd_solve(N, F, M, R);
     double worst = 0;
     for (int i = 0; i < N * M; i++) worst = fmax(worst, fabs(R[i] - X[i]));
+    CHECK(worst < 1e-10);
+    /* From the right: T = Xᵀ·A (M×N), and T·A⁻¹ gives Xᵀ back. */
+    static double T[M * N];
+    for (int i = 0; i < N; i++)
+        for (int m = 0; m < M; m++) {
+            double v = 0;
+            for (int k = 0; k < N; k++) v += X[k * M + m] * (k <= i ? A[k * N + i] : A[i * N + k]);
+            T[m * N + i] = v;
+        }
+    mimic_spd_solve_right(N, F, M, T);
+    worst = 0;
+    for (int i = 0; i < N; i++)
+        for (int m = 0; m < M; m++) worst = fmax(worst, fabs(T[m * N + i] - X[i * M + m]));
     CHECK(worst < 1e-10);
     memcpy(F, A, sizeof F);
     F[5 * N + 5] = -1;   /* the sixth leading minor is not positive */

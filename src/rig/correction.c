@@ -34,7 +34,7 @@
  * harmonic method's rows, synthesis/retarget.c) it does: s→m 0.03 / 1.14,
  * m→m+ 0.12 / 1.03 (distance to the exact answer on s→m 0.10% of the
  * height, 0.07 frame by frame, 0.00 without the response); with each row's
- * ask held to the search radius (solve), s→m 0.01 / 1.14 and m→m+ 0.37 /
+ * ask held to the search radius (row_ask), s→m 0.01 / 1.14 and m→m+ 0.37 /
  * 1.02, distance 0.09 (docs/evidence.md). The table above predates both. */
 #define KEEP 0.8
 #define PASSES 4
@@ -119,12 +119,12 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
        relative to its mean diagonal (K is ill-conditioned: MFS), factored;
        then G = K NK⁻¹ (row i: NK⁻¹ k_iᵀ for sample i), through which each
        pass's rows are solved (solve). */
-    double *F = mimic_calloc((size_t)nb * nb, sizeof(double)), *B = mimic_calloc((size_t)nb * ns, sizeof(double));
+    double *F = mimic_calloc((size_t)nb * nb, sizeof(double));
     c->G = mimic_calloc((size_t)ns * nb, sizeof(double));
     c->U = mimic_calloc((size_t)ns * nb, sizeof(double));
     c->Gr = mimic_calloc((size_t)ns * nb, sizeof(double));
     c->V = mimic_calloc((size_t)ns * 3, sizeof(double));
-    int info = F && B && c->G && c->U && c->Gr && c->V ? 0 : -1;
+    int info = F && c->G && c->U && c->Gr && c->V ? 0 : -1;
     if (!info) {
         cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, nb, ns, 1.0 / ns, c->contact.K, nb, 0.0, F, nb);
         double tr = 0;
@@ -133,14 +133,10 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
         info = mimic_spd_factor(nb, F);
     }
     if (!info) {
-        for (int i = 0; i < ns; i++)
-            for (int a = 0; a < nb; a++) B[(size_t)a * ns + i] = c->contact.K[(size_t)i * nb + a];
-        mimic_spd_solve(nb, F, ns, B);
-        for (int i = 0; i < ns; i++)
-            for (int a = 0; a < nb; a++) c->G[(size_t)i * nb + a] = B[(size_t)a * ns + i];
+        memcpy(c->G, c->contact.K, (size_t)ns * nb * sizeof(double));
+        mimic_spd_solve_right(nb, F, ns, c->G);
     }
     free(F);
-    free(B);
     if (info) {
         mimic_correction_free(c);
         return info < 0 ? mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory")

@@ -18,4 +18,8 @@ int mimic_spd_factor(int n, double *A);
 /* Solves A·X = B for X, A factored by mimic_spd_factor, B (n×m, row-major)
  * overwritten by X. */
 void mimic_spd_solve(int n, const double *A, int m, double *B);
+
+/* Solves X·A = B for X (A symmetric: X = B·A⁻¹, the transpose of the
+ * solve above), B (m×n, row-major) overwritten by X. */
+void mimic_spd_solve_right(int n, const double *A, int m, double *B);
 #endif
