@@ -304,7 +304,7 @@ mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_err
 }
 
 mimic_result mimic_correction_clip(mimic_correction *c, int nf, float *frames, double sigma,
-                                   double goal, mimic_error *err)
+                                   double goal, int iters, mimic_error *err)
 {
     size_t d = 3 * (size_t)c->nb, nt = 3 * (size_t)c->mesh->nv;
     double *Ws = mimic_calloc((size_t)nf * d, sizeof(double));
@@ -317,7 +317,7 @@ mimic_result mimic_correction_clip(mimic_correction *c, int nf, float *frames, d
         if (!r) r = mimic_contact_log_add(&log, 0, err);
         memcpy(Ws + k * d, c->W, d * sizeof(double));
     }
-    if (!r) r = mimic_smooth_keep_peaks(nf, (int)d, Ws, sigma, goal, mimic_contact_log_metric, &log, 30, err);
+    if (!r) r = mimic_smooth_keep_peaks(nf, (int)d, Ws, sigma, goal, mimic_contact_log_metric, &log, iters, err);
     /* The frames with a field, FIELD_BATCH at a time (the others are left
        exactly as skinned). */
     size_t nw3 = 3 * (size_t)c->eval.n;

@@ -50,10 +50,11 @@ mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_err
 /* Adds the response to a whole clip instead: nf frames (target nv×3 float
  * each, skinned, in place), each frame's field solved on its own, then the
  * fields smoothed in time over a Gaussian of sigma frames keeping goal
- * times each frame's push at its rows (util/smooth_peaks.h), so a contact
- * grows in before and fades out after. Leaves nothing carried. */
+ * times each frame's push at its rows in at most `iters` rounds of raises
+ * (util/smooth_peaks.h), so a contact grows in before and fades out after.
+ * Leaves nothing carried. */
 mimic_result mimic_correction_clip(mimic_correction *c, int nf, float *frames, double sigma,
-                                   double goal, mimic_error *err);
+                                   double goal, int iters, mimic_error *err);
 
 /* Forgets the field carried from frame to frame, as before a first frame. */
 void mimic_correction_reset(mimic_correction *c);

@@ -1064,7 +1064,8 @@ mimic_result mimic_retarget_anim(mimic_retarget *rt, const mimic_anim *src, int 
     if (corr) {
         rt->sk->corr = corr;
         double t0 = now_s(), fps = src->fps > 0 ? src->fps : MIMIC_DEFAULT_FPS;
-        if (!r) r = mimic_correction_clip(corr, out->frames, out->pos, rt->smooth_s * fps, SMOOTH_GOAL, err);
+        if (!r) r = mimic_correction_clip(corr, out->frames, out->pos, rt->smooth_s * fps, SMOOTH_GOAL,
+                                                SMOOTH_RAISES, err);
         rt->info.synthesis_s += now_s() - t0;
         rt->info.contact_rows = corr->rows;
         rt->info.context_smooth_s = rt->smooth_s;
