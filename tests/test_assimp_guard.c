@@ -5,6 +5,7 @@
  * each hang costs a quarter of a second; the checks are on the error, not on
  * time.
  * Runs build/mimic (or the ASan build's binary when MIMIC_ASAN is set). */
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include "check.h"
@@ -124,6 +125,25 @@ TEST(good_file_reads_through_the_child)
     CHECK(strncmp(e.msg, "assimp: ", 8) == 0);
 }
 
+/* A child whose CPU time stands still is stalled: here it waits forever to
+ * open a FIFO no one writes. It is stopped after 4 × 0.25 s without a tick,
+ * a second child likewise (the second try is for a child deadlocked at its
+ * fork), and the read fails instead of waiting out the wall clock's 62.5 s. */
+TEST(stalled_child_is_an_error)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/fifo.dae", test_tmpdir());
+    unlink(path);
+    CHECK(mkfifo(path, 0600) == 0);
+    mimic_character c;
+    mimic_error e = {{0}};
+    mimic_result r = mimic_read_assimp(path, &c, &e);
+    CHECK(r == MIMIC_ERR_INPUT);
+    CHECK(strstr(e.msg, "assimp made no progress reading it for 1 s, twice") == e.msg);
+    CHECK(c.mesh.nv == 0);
+    unlink(path);
+}
+
 int main(void)
 {
     setenv("MIMIC_IMPORT_SECONDS", "0.25", 1);
@@ -131,5 +151,6 @@ int main(void)
     RUN(truncated_smd_in_the_cli);
     RUN(upstream_hangs_are_errors);
     RUN(good_file_reads_through_the_child);
+    RUN(stalled_child_is_an_error);
     DONE("test_assimp_guard");
 }
