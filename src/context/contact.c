@@ -38,7 +38,8 @@ void mimic_contact_free(mimic_contact *c)
     free(c->P);
     free(c->N);
     free(c->have_n);
-    mimic_grid_free(&c->grid);
+    for (int p = 0; p < MIMIC_PART_COUNT; p++) mimic_grid_free(&c->grid[p]);
+    free(c->by_part);
     free(c->row_of);
     free(c->at_rest);
     free(c->Kx);
@@ -67,6 +68,7 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     int nw = tm->nwelded > 0 ? tm->nwelded : tm->nv;
     double *wn = mimic_calloc(3 * (size_t)nw, sizeof(double));
     c->part = mimic_calloc((size_t)ns, sizeof(int));
+    c->by_part = mimic_calloc((size_t)ns, sizeof(int));
     c->K = mimic_calloc((size_t)ns * nb, sizeof(double));
     c->D = mimic_calloc(3 * (size_t)ns * nb, sizeof(double));
     c->t1 = mimic_calloc(3 * (size_t)ns, sizeof(double));
@@ -82,23 +84,17 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
     c->row_w = mimic_calloc((size_t)ns, sizeof(double));
     c->ramp = CONTACT_RAMP;
     if (!c->row_w || !c->row_pair || !wn || !c->part || !c->K || !c->D || !c->t1 || !c->t2 || !c->P || !c->N || !c->have_n ||
-        !c->row_of || !c->at_rest || !c->Kx || !c->y) {
+        !c->row_of || !c->at_rest || !c->Kx || !c->y || !c->by_part) {
         free(wn);
         mimic_contact_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact, %d samples)", ns);
-    }
-    /* The grid's storage for ns points, so a frame's rebuild cannot fail. */
-    if (mimic_grid_build(&c->grid, c->P, NULL, NULL, ns, c->radius, err)) {
-        free(wn);
-        mimic_contact_free(c);
-        return MIMIC_ERR_INTERNAL;
     }
     /* Area-weighted normals of the welded vertices: split corners agree. */
     mimic_normal_sums(tcalib, NULL, tm->tri, tm->ntri, tm->nwelded > 0 ? tm->weld : NULL,
                       tm->nwelded > 0 ? tm->nwelded : tm->nv, wn);
     for (int i = 0; i < ns; i++) {
         int v = tb->coll[i], w = tm->nwelded > 0 ? tm->weld[v] : v;
-        c->part[i] = vertex_part[v];
+        c->part[i] = vertex_part[v] >= 0 && vertex_part[v] < MIMIC_PART_COUNT ? vertex_part[v] : MIMIC_PART_TORSO;
         mimic_mfs_values(tb->q, tb->na, tb->c + 3 * i, c->K + (size_t)i * nb);
         mimic_mfs_gradients(tb->q, tb->na, tb->c + 3 * i, c->D + 3 * (size_t)i * nb);
         double *n = wn + 3 * (size_t)w, l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -116,6 +112,21 @@ mimic_result mimic_contact_build(mimic_contact *c, const mimic_harmonic_basis *t
         t2[2] = n0[0] * t1[1] - n0[1] * t1[0];
     }
     free(wn);
+    /* The samples part by part, and each part's grid storage, so a frame's
+       rebuild cannot fail. */
+    memset(c->part_start, 0, sizeof c->part_start);
+    for (int i = 0; i < ns; i++) c->part_start[c->part[i] + 1]++;
+    for (int p = 0; p < MIMIC_PART_COUNT; p++) c->part_start[p + 1] += c->part_start[p];
+    int fill[MIMIC_PART_COUNT];
+    memcpy(fill, c->part_start, sizeof fill);
+    for (int i = 0; i < ns; i++) c->by_part[fill[c->part[i]]++] = i;
+    for (int p = 0; p < MIMIC_PART_COUNT; p++) {
+        int n = c->part_start[p + 1] - c->part_start[p];
+        if (n && mimic_grid_build(&c->grid[p], c->P, NULL, c->by_part + c->part_start[p], n, c->radius, err)) {
+            mimic_contact_free(c);
+            return MIMIC_ERR_INTERNAL;
+        }
+    }
     /* The identity map (the linear terms x, y, z) is the calibration pose. */
     double *W = mimic_calloc((size_t)nb * 3, sizeof(double));
     if (!W) {
@@ -186,37 +197,68 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
 {
     int ns = c->ns, nb = c->nb, added = 0;
     c->npush = 0;
+    /* A correction still zero (a frame's first pass in a whole clip) leaves
+       the base as it is: the product would read all of K for nothing. */
+    int moved = !c->base_p;
+    for (int i = 0; i < 3 * nb && !moved; i++) moved = Wt[i] != 0;
     if (c->base_p) memcpy(c->P, c->base_p, 3 * (size_t)ns * sizeof(double));
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
-                c->base_p ? 1.0 : 0.0, c->P, 3);
+    if (moved)
+        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
+                    c->base_p ? 1.0 : 0.0, c->P, 3);
     memset(c->have_n, 0, (size_t)ns);
-    mimic_grid_build(&c->grid, c->P, NULL, NULL, ns, c->radius, NULL);   /* storage reserved */
+    /* One grid a part, and the part's bounds: a sample looks only into the
+       parts it may not touch, and only those whose bounds come within the
+       radius (most of a sample's neighbours are of its own or an adjacent
+       part; one grid over all samples visited them all). */
+    for (int p = 0; p < MIMIC_PART_COUNT; p++) {
+        const int *idx = c->by_part + c->part_start[p];
+        int n = c->part_start[p + 1] - c->part_start[p];
+        double *bx = c->box[p];
+        for (int k = 0; k < 3; k++) bx[k] = INFINITY, bx[3 + k] = -INFINITY;
+        for (int a = 0; a < n; a++)
+            for (int k = 0; k < 3; k++) {
+                double x = c->P[3 * (size_t)idx[a] + k];
+                bx[k] = fmin(bx[k], x);
+                bx[3 + k] = fmax(bx[3 + k], x);
+            }
+        if (n) mimic_grid_build(&c->grid[p], c->P, NULL, idx, n, c->radius, NULL);   /* storage reserved */
+    }
     double r2 = c->radius * c->radius;
     for (int i = 0; i < ns; i++) {
         if (c->at_rest[i]) continue;
         const double *p = c->P + 3 * i;
         const unsigned char *adj = c->adj + (size_t)c->part[i] * MIMIC_PART_COUNT;
-        int64_t cell[3];
-        mimic_grid_cell(&c->grid, p, cell);
         int best = -1;
         double bd = r2;
-        for (int dx = -1; dx <= 1; dx++)
-            for (int dy = -1; dy <= 1; dy++) {
-                int64_t q[3] = {cell[0] + dx, cell[1] + dy, cell[2]};
-                int first, end;
-                mimic_grid_find_column(&c->grid, q, &first, &end);
-                for (int k = first; k < end; k++) {
-                    int j = c->grid.item[k];
-                    if (adj[c->part[j]]) continue;
-                    const double *pj = c->P + 3 * j;
-                    double d2 = (p[0] - pj[0]) * (p[0] - pj[0]) + (p[1] - pj[1]) * (p[1] - pj[1]) +
-                                (p[2] - pj[2]) * (p[2] - pj[2]);
-                    if (d2 < bd) {
-                        bd = d2;
-                        best = j;
+        for (int q = 0; q < MIMIC_PART_COUNT; q++) {
+            if (adj[q] || c->part_start[q + 1] == c->part_start[q]) continue;
+            double gap = 0, *bx = c->box[q];
+            for (int k = 0; k < 3; k++) {
+                double o = fmax(bx[k] - p[k], p[k] - bx[3 + k]);
+                if (o > 0) gap += o * o;
+            }
+            if (!(gap < bd)) continue;
+            const mimic_grid *g = &c->grid[q];
+            const int *idx = c->by_part + c->part_start[q];
+            int64_t cell[3];
+            mimic_grid_cell(g, p, cell);
+            for (int dx = -1; dx <= 1; dx++)
+                for (int dy = -1; dy <= 1; dy++) {
+                    int64_t at[3] = {cell[0] + dx, cell[1] + dy, cell[2]};
+                    int first, end;
+                    mimic_grid_find_column(g, at, &first, &end);
+                    for (int k = first; k < end; k++) {
+                        int j = idx[g->item[k]];
+                        const double *pj = c->P + 3 * j;
+                        double d2 = (p[0] - pj[0]) * (p[0] - pj[0]) + (p[1] - pj[1]) * (p[1] - pj[1]) +
+                                    (p[2] - pj[2]) * (p[2] - pj[2]);
+                        if (d2 < bd) {
+                            bd = d2;
+                            best = j;
+                        }
                     }
                 }
-            }
+        }
         if (best < 0 || !normal_of(c, best, Wt)) continue;
         const double *pj = c->P + 3 * best, *n = c->N + 3 * best;
         double depth = -((p[0] - pj[0]) * n[0] + (p[1] - pj[1]) * n[1] + (p[2] - pj[2]) * n[2]);

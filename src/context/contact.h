@@ -52,7 +52,10 @@ typedef struct mimic_contact {
     double *P;              /* ns×3 sample positions */
     double *N;              /* ns×3 deformed unit normals (computed on demand) */
     unsigned char *have_n;  /* ns */
-    mimic_grid grid;        /* over P, cell size radius */
+    int *by_part;           /* ns: the samples, part by part (ascending within one) */
+    int part_start[MIMIC_PART_COUNT + 1];   /* part p: by_part[part_start[p] .. part_start[p+1]) */
+    mimic_grid grid[MIMIC_PART_COUNT];      /* per part over its samples in P, cell size radius */
+    double box[MIMIC_PART_COUNT][6];        /* per part: its samples' lower and upper corners */
     unsigned char *at_rest; /* ns: 1 when the sample is inside already in the
                                calibration pose (the model's own overlaps, e.g.
                                armour plates): never pushed */

@@ -8,7 +8,6 @@
 
 #include "context/contact_log.h"
 #include "context/segment.h"
-#include "geometry/normals.h"
 #include "harmonic/singularities.h"
 #include "util/smooth_peaks.h"
 #include "util/spd.h"
@@ -57,11 +56,54 @@ void mimic_correction_free(mimic_correction *c)
     free(c->Wprev);
     free(c->bp);
     free(c->bn);
-    free(c->vn);
+    free(c->ring_start);
+    free(c->ring);
     free(c->field);
     free(c->Z1);
     free(c->Z2);
     memset(c, 0, sizeof *c);
+}
+
+/* c->ring_start, c->ring: for every sample, each corner of a triangle on
+ * its welded vertex (a triangle counts once per such corner, as in
+ * mimic_normal_sums). Non-zero when out of memory. */
+static int sample_rings(mimic_correction *c)
+{
+    const mimic_mesh *m = c->mesh;
+    int nw = m->nwelded > 0 ? m->nwelded : m->nv, ns = c->ns;
+#define WELD(v) (m->nwelded > 0 ? m->weld[v] : (v))
+    int *start = mimic_calloc((size_t)nw + 1, sizeof(int)), *fill = mimic_calloc((size_t)nw, sizeof(int));
+    c->ring_start = mimic_calloc((size_t)ns + 1, sizeof(int));
+    if (!start || !fill || !c->ring_start) {
+        free(start);
+        free(fill);
+        return -1;
+    }
+    for (size_t t = 0; t < 3 * (size_t)m->ntri; t++) start[WELD(m->tri[t]) + 1]++;
+    for (int w = 0; w < nw; w++) start[w + 1] += start[w];
+    for (int i = 0; i < ns; i++) {
+        int w = WELD(c->basis.coll[i]);
+        c->ring_start[i + 1] = c->ring_start[i] + start[w + 1] - start[w];
+    }
+    /* The welded vertices' triangles, then each sample's copy of its own. */
+    int *all = mimic_calloc((size_t)start[nw] + 1, sizeof(int));
+    c->ring = mimic_calloc((size_t)c->ring_start[ns] + 1, sizeof(int));
+    if (all && c->ring) {
+        for (size_t t = 0; t < 3 * (size_t)m->ntri; t++) {
+            int w = WELD(m->tri[t]);
+            all[start[w] + fill[w]++] = (int)(t / 3);
+        }
+        for (int i = 0; i < ns; i++) {
+            int w = WELD(c->basis.coll[i]);
+            memcpy(c->ring + c->ring_start[i], all + start[w], (size_t)(start[w + 1] - start[w]) * sizeof(int));
+        }
+    }
+#undef WELD
+    int bad = !all || !c->ring;
+    free(all);
+    free(start);
+    free(fill);
+    return bad;
 }
 
 mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character *tgt,
@@ -106,12 +148,12 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     c->Wprev = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->bp = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->bn = mimic_calloc(3 * (size_t)ns, sizeof(double));
-    c->vn = mimic_calloc(3 * (size_t)nw, sizeof(double));
     c->field = mimic_calloc(FIELD_BATCH * 3 * (size_t)nw, sizeof(float));
     c->Z1 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Z2 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->smooth = SMOOTH;
-    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->bp || !c->bn || !c->vn || !c->field) {
+    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->bp || !c->bn || !c->field ||
+        sample_rings(c)) {
         mimic_correction_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
@@ -146,18 +188,29 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
 }
 
 /* The frame's sample positions (normalized) and outward unit normals
- * (area-weighted over the welded vertex). */
+ * (area-weighted over the welded vertex: the sum mimic_normal_sums makes,
+ * from the sample's own triangles, not the whole mesh's). */
 static void frame_samples(mimic_correction *c, const float *frame)
 {
     const mimic_mesh *m = c->mesh;
-    int nw = m->nwelded > 0 ? m->nwelded : m->nv;
-    mimic_normal_sums(NULL, frame, m->tri, m->ntri, m->nwelded > 0 ? m->weld : NULL, nw, c->vn);
     const mimic_harmonic_basis *b = &c->basis;
     for (int i = 0; i < c->ns; i++) {
-        int v = b->coll[i], w = m->nwelded > 0 ? m->weld[v] : v;
+        int v = b->coll[i];
         double x[3] = {frame[3 * (size_t)v], frame[3 * (size_t)v + 1], frame[3 * (size_t)v + 2]};
         mimic_harmonic_normalize(b, x, c->bp + 3 * i);
-        const double *n = c->vn + 3 * (size_t)w;
+        double n[3] = {0, 0, 0};
+        for (int k = c->ring_start[i]; k < c->ring_start[i + 1]; k++) {
+            const int *f = m->tri + 3 * (size_t)c->ring[k];
+            double e1[3], e2[3];
+            for (int d = 0; d < 3; d++) {
+                double a = frame[3 * (size_t)f[0] + d];
+                e1[d] = frame[3 * (size_t)f[1] + d] - a;
+                e2[d] = frame[3 * (size_t)f[2] + d] - a;
+            }
+            n[0] += e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] += e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] += e1[0] * e2[1] - e1[1] * e2[0];
+        }
         double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         for (int e = 0; e < 3; e++) c->bn[3 * i + e] = l > 0 ? n[e] / l : 0;
     }

@@ -28,7 +28,8 @@ typedef struct mimic_correction {
     size_t S_cap;
     double *W, *Wprev;
     double *bp, *bn;            /* ns×3: a frame's sample positions and normals */
-    double *vn;                 /* nwelded×3 scratch: vertex normals */
+    int *ring_start, *ring;     /* per sample (ns+1, CSR): the triangles at its welded
+                                   vertex, once per corner there (its normal's terms) */
     float *field;               /* FIELD_BATCH×nwelded×3 scratch: fields of frames */
     double *Z1, *Z2;            /* nb×3: the smoothed solutions (two stages) */
     double w_row, keep, smooth;
