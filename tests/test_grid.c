@@ -45,8 +45,45 @@ TEST(column_is_three_cells)
     free(p);
 }
 
+/* Moved points re-sorted from the last order (mimic_grid_move) give what a
+ * fresh build gives: the same corner, keys and items, ties by number; also
+ * when every point moves and the corner with them. */
+TEST(move_equals_build)
+{
+    enum { N = 500 };
+    double *p = malloc(3 * N * sizeof *p);
+    int *idx = malloc(N * sizeof *idx);
+    unsigned s = 777;
+    for (int i = 0; i < 3 * N; i++) {
+        s = s * 1103515245u + 12345u;
+        p[i] = (double)(s >> 8) / (1u << 24);
+    }
+    for (int i = 0; i < N; i++) idx[i] = (i * 7) % N;   /* a permutation: 7 and 500 are coprime */
+    mimic_grid g = {0}, h = {0};
+    mimic_error e = {{0}};
+    CHECK_OK(mimic_grid_build(&g, p, NULL, idx, N, 0.1, &e));
+    for (int round = 0; round < 3; round++) {
+        for (int i = 0; i < 3 * N; i++) {
+            s = s * 1103515245u + 12345u;
+            p[i] += (round == 2 ? 0.5 : 0.05) * ((double)(s >> 8) / (1u << 24) - 0.3);
+        }
+        if (round == 1) p[0] = p[3];   /* two points in one cell at least */
+        mimic_grid_move(&g, p, NULL, idx);
+        CHECK_OK(mimic_grid_build(&h, p, NULL, idx, N, 0.1, &e));
+        int same = g.n == h.n;
+        for (int k = 0; k < 3; k++) same &= g.lo[k] == h.lo[k];
+        for (int i = 0; i < N && same; i++) same = g.key[i] == h.key[i] && g.item[i] == h.item[i];
+        CHECK(same);
+    }
+    mimic_grid_free(&g);
+    mimic_grid_free(&h);
+    free(p);
+    free(idx);
+}
+
 int main(void)
 {
     RUN(column_is_three_cells);
+    RUN(move_equals_build);
     DONE("test_grid");
 }

@@ -221,7 +221,7 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
                 bx[k] = fmin(bx[k], x);
                 bx[3 + k] = fmax(bx[3 + k], x);
             }
-        if (n) mimic_grid_build(&c->grid[p], c->P, NULL, idx, n, c->radius, NULL);   /* storage reserved */
+        if (n) mimic_grid_move(&c->grid[p], c->P, NULL, idx);   /* the last pass's order, re-sorted */
     }
     double r2 = c->radius * c->radius;
     for (int i = 0; i < ns; i++) {

@@ -36,6 +36,29 @@ static void point(const double *p, const float *pf, const int *idx, int i, doubl
     for (int k = 0; k < 3; k++) x[k] = p ? p[o + k] : pf[o + k];
 }
 
+/* g->lo over the n points. */
+static void lower_corner(mimic_grid *g, const double *p, const float *pf, const int *idx, int n)
+{
+    for (int k = 0; k < 3; k++) g->lo[k] = INFINITY;
+    for (int i = 0; i < n; i++) {
+        double x[3];
+        point(p, pf, idx, i, x);
+        for (int k = 0; k < 3; k++)
+            if (x[k] < g->lo[k]) g->lo[k] = x[k];
+    }
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(g->lo[k])) g->lo[k] = 0;
+}
+
+static uint64_t key_of(const mimic_grid *g, const double *p, const float *pf, const int *idx, int i)
+{
+    double x[3];
+    int64_t c[3];
+    point(p, pf, idx, i, x);
+    mimic_grid_cell(g, x, c);
+    return cell_key(c);
+}
+
 mimic_result mimic_grid_build(mimic_grid *g, const double *p, const float *pf, const int *idx, int n,
                               double cell, mimic_error *err)
 {
@@ -52,21 +75,9 @@ mimic_result mimic_grid_build(mimic_grid *g, const double *p, const float *pf, c
     }
     g->n = n;
     g->inv = 1 / cell;
-    for (int k = 0; k < 3; k++) g->lo[k] = INFINITY;
+    lower_corner(g, p, pf, idx, n);
     for (int i = 0; i < n; i++) {
-        double x[3];
-        point(p, pf, idx, i, x);
-        for (int k = 0; k < 3; k++)
-            if (x[k] < g->lo[k]) g->lo[k] = x[k];
-    }
-    for (int k = 0; k < 3; k++)
-        if (!isfinite(g->lo[k])) g->lo[k] = 0;
-    for (int i = 0; i < n; i++) {
-        double x[3];
-        int64_t c[3];
-        point(p, pf, idx, i, x);
-        mimic_grid_cell(g, x, c);
-        g->tmp[2 * i] = cell_key(c);
+        g->tmp[2 * i] = key_of(g, p, pf, idx, i);
         g->tmp[2 * i + 1] = (uint64_t)i;
     }
     if (n > 0) qsort(g->tmp, (size_t)n, 2 * sizeof(uint64_t), cmp_pair);
@@ -75,6 +86,23 @@ mimic_result mimic_grid_build(mimic_grid *g, const double *p, const float *pf, c
         g->item[i] = (int)g->tmp[2 * i + 1];
     }
     return MIMIC_OK;
+}
+
+void mimic_grid_move(mimic_grid *g, const double *p, const float *pf, const int *idx)
+{
+    int n = g->n;
+    lower_corner(g, p, pf, idx, n);
+    for (int a = 0; a < n; a++) {
+        int i = g->item[a];
+        uint64_t k = key_of(g, p, pf, idx, i);
+        int b = a;
+        for (; b > 0 && (g->key[b - 1] > k || (g->key[b - 1] == k && g->item[b - 1] > i)); b--) {
+            g->key[b] = g->key[b - 1];
+            g->item[b] = g->item[b - 1];
+        }
+        g->key[b] = k;
+        g->item[b] = i;
+    }
 }
 
 /* The entries whose keys lie in [a, b]. */

@@ -21,6 +21,11 @@ typedef struct mimic_grid {
  * mimic_grid_free. */
 mimic_result mimic_grid_build(mimic_grid *g, const double *p, const float *pf, const int *idx, int n,
                               double cell, mimic_error *err);
+/* Rebuilds g over the same points (the p, pf, idx and n of its last build)
+ * after they moved: the keys are recomputed and the last order re-sorted by
+ * insertion, so the cost is the points that changed cells, not a sort. The
+ * result equals a fresh mimic_grid_build's. */
+void mimic_grid_move(mimic_grid *g, const double *p, const float *pf, const int *idx);
 /* The cell of position x (clamped to the grid's range, non-finite: 0). */
 void mimic_grid_cell(const mimic_grid *g, const double x[3], int64_t c[3]);
 /* The entries of cell c: g->item[*first .. *end) (c may lie one cell
