@@ -34,6 +34,12 @@
  *    (the artist's thigh starts above the hip joint there; mrfixit, whose
  *    hip pivots deform, binds its flanks to the hips: all clips snoutx10k
  *    0.377% → 0.327%, mrfixit unchanged at 0.295%);
+ *  - a leaf's bone also stops where it leaves the inside (generalized
+ *    winding number), not only at a surface it hits: BCN_Epileptic's
+ *    fingertip bones ran out through holes in its fingers to a thigh
+ *    they then saw, whose vertex followed the hand 51% of the height
+ *    away (its clip: mean 0.156% → 0.141%, max 51.3% → 9.9%; the cube2
+ *    rigs and huesitos.fbx unchanged);
  *  - bones bridge weightless helper joints when they stay inside the body,
  *    leaf bones continue their parent's direction, pivots hand their bones
  *    to their parent and twins are points (mimic_auto_skin_bones; all 34
@@ -50,6 +56,7 @@
 #include <cholmod.h>
 
 #include "geometry/bvh.h"
+#include "geometry/winding_number.h"
 #include "geometry/union_find.h"
 #include "rig/auto_skin.h"
 #include "util/util.h"
@@ -98,9 +105,21 @@ static void put_bone(double *seg, int *owner, unsigned char *bridge, int *nb, co
     owner[(*nb)++] = o;
 }
 
+/* How far from o along the unit direction d, up to len, the points stay
+ * inside (winding number ≥ 1/2), in sixteenths of len: where a surface
+ * with a hole lets the ray out without a hit (BCN_Epileptic's fingertips). */
+static double inside_length(const mimic_winding_tree *wt, const double o[3], const double d[3], double len) {
+    if (mimic_winding_tree_query(wt, o) < 0.5) return len;   /* a joint outside: the surface decides */
+    for (int k = 1; k <= 16; k++) {
+        double x[3] = {o[0] + len * k / 16 * d[0], o[1] + len * k / 16 * d[1], o[2] + len * k / 16 * d[2]};
+        if (mimic_winding_tree_query(wt, x) < 0.5) return len * (k - 1) / 16;
+    }
+    return len;
+}
+
 int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
-                          const mimic_bvh *bvh, double eps, double *seg, int *owner,
-                          unsigned char *bridge) {
+                          const mimic_bvh *bvh, const mimic_winding_tree *wtree, double eps,
+                          double *seg, int *owner, unsigned char *bridge) {
     int n = s->njoints, nb = 0;
     double pivot = 100 * eps;
 #define DEF(j) (!def || def[j])
@@ -164,6 +183,7 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
                 double t;
                 for (int k = 0; k < 3; k++) d[k] /= len;
                 if (bvh && mimic_bvh_ray(bvh, jp + 3 * p, d, 0, len, &t, NULL)) len = t;
+                if (wtree) len = inside_length(wtree, jp + 3 * p, d, len);
                 for (int k = 0; k < 3; k++) end[k] += len * d[k];
             }
         }
@@ -386,6 +406,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     unsigned char *comp_sees = mimic_calloc((size_t)nw, 1), *set = mimic_calloc((size_t)nw, 1);
     double *X = NULL;
     mimic_bvh bvh = {0};
+    mimic_winding_tree *wtree = NULL;
     cholmod_common cc;
     int cc_started = 0;
     cholmod_triplet *T = NULL;
@@ -441,7 +462,8 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     for (int i = 0; i < nw; i++) comp[i] = mimic_uf_find(comp, i);
 
     if (ntw > 0 && (r = mimic_bvh_build(&bvh, wv, nw, wt, ntw, err))) goto done;
-    nb = mimic_auto_skin_bones(s, jp, deforming, ntw > 0 ? &bvh : NULL, 1e-4 * diag, segs, owner, brg);
+    if ((r = mimic_winding_tree_build(&wtree, P, m->tri, m->ntri, err))) goto done;
+    nb = mimic_auto_skin_bones(s, jp, deforming, ntw > 0 ? &bvh : NULL, wtree, 1e-4 * diag, segs, owner, brg);
     if (nb == 0) { r = mimic_fail(err, MIMIC_ERR_INPUT, "auto skin: no deforming joints"); goto done; }
     int ncol = 0;
     for (int j = 0; j < n; j++) col[j] = -1;
@@ -569,6 +591,7 @@ done:
     if (cc_started) cholmod_finish(&cc);
     mimic_bvh_free(&bvh);
     free(jp); free(segs); free(owner); free(brg); free(bones); free(col); free(wv); free(area); free(wt);
+    mimic_winding_tree_free(wtree);
     free(near_b); free(vis_b); free(tie_b); free(near_d2); free(vis_d2); free(comp); free(comp_sees); free(set);
     free(X);
     return r;

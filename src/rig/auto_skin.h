@@ -3,6 +3,7 @@
 #ifndef MIMIC_RIG_AUTO_SKIN_H
 #define MIMIC_RIG_AUTO_SKIN_H
 #include "geometry/bvh.h"
+#include "geometry/winding_number.h"
 
 /* The bones of skeleton s with joint positions jp (njoints×3) and deforming
  * flags def (NULL: all), each owned by (its weight going to) one deforming
@@ -14,15 +15,17 @@
  *  - a → p from p's nearest deforming ancestor a when p's parent does not
  *    deform, if the segment crosses no surface of bvh (NULL: never);
  *  - for p with no child bone: from p along its parent bone's direction for
- *    that bone's length, stopped at the surface (a point without a parent);
+ *    that bone's length, stopped at the surface of bvh or, when p is inside
+ *    wtree's surface (winding number ≥ 1/2; NULL: never), where it leaves
+ *    the inside through a hole (a point without a parent);
  *  - a twin, p on (within 100·eps of) a deforming sibling that has deforming
  *    children, has no bone to weightless leaves and no extension: a point.
  * eps: the surface tolerance (model units). seg (≥ 3·njoints×6: a then b)
  * and owner (≥ 3·njoints) receive the bones, bridge (≥ 3·njoints, or NULL)
  * 1 for the bones a → p across helpers. Returns their count. */
 int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsigned char *def,
-                          const mimic_bvh *bvh, double eps, double *seg, int *owner,
-                          unsigned char *bridge);
+                          const mimic_bvh *bvh, const mimic_winding_tree *wtree, double eps,
+                          double *seg, int *owner, unsigned char *bridge);
 
 /* Weights X (nwelded×ncol, column c for the joint j with col[j] == c, -1:
  * none) to a CSR skin over m's raw vertices: per welded vertex the kmax
