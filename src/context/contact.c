@@ -193,9 +193,11 @@ static int normal_of(mimic_contact *c, int j, const double *Wt)
     return 1;
 }
 
+static int detect(mimic_contact *c, const double *Wt);
+
 int mimic_contact_detect(mimic_contact *c, const double *Wt)
 {
-    int ns = c->ns, nb = c->nb, added = 0;
+    int ns = c->ns, nb = c->nb;
     c->npush = 0;
     /* A correction still zero (a frame's first pass in a whole clip) leaves
        the base as it is: the product would read all of K for nothing. */
@@ -205,6 +207,21 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
     if (moved)
         cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
                     c->base_p ? 1.0 : 0.0, c->P, 3);
+    return detect(c, Wt);
+}
+
+int mimic_contact_detect_at(mimic_contact *c, const double *P)
+{
+    c->npush = 0;
+    memcpy(c->P, P, 3 * (size_t)c->ns * sizeof(double));
+    return detect(c, NULL);
+}
+
+/* The pass itself, on c->P (Wt: the map's weights for normals without a
+ * base; NULL with one). */
+static int detect(mimic_contact *c, const double *Wt)
+{
+    int ns = c->ns, nb = c->nb, added = 0;
     memset(c->have_n, 0, (size_t)ns);
     /* One grid a part, and the part's bounds: a sample looks only into the
        parts it may not touch, and only those whose bounds come within the

@@ -101,5 +101,9 @@ void mimic_contact_reset(mimic_contact *c);
  * as it is. Returns how many samples were found inside (0: none). */
 int mimic_contact_detect(mimic_contact *c, const double *Wt);
 
+/* The same pass with the samples' positions given (P, ns×3 normalized:
+ * base_p + K·Wt computed by the caller); needs a base (its normals). */
+int mimic_contact_detect_at(mimic_contact *c, const double *P);
+
 void mimic_contact_free(mimic_contact *c);
 #endif

@@ -52,8 +52,14 @@ void mimic_correction_free(mimic_correction *c)
     free(c->Gr);
     free(c->V);
     free(c->S);
+    free(c->H);
+    free(c->rpair);
+    free(c->rsw);
     free(c->W);
     free(c->Wprev);
+    free(c->KW);
+    free(c->KWprev);
+    free(c->P);
     free(c->bp);
     free(c->bn);
     free(c->ring_start);
@@ -146,13 +152,18 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     c->w_row = (w_contact > 0 ? w_contact : MIMIC_DEFAULT_W_CONTACT_SKINNED) / ns;
     c->W = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Wprev = mimic_calloc((size_t)nb * 3, sizeof(double));
+    c->KW = mimic_calloc((size_t)ns * 3, sizeof(double));
+    c->KWprev = mimic_calloc((size_t)ns * 3, sizeof(double));
+    c->P = mimic_calloc((size_t)ns * 3, sizeof(double));
+    c->rpair = mimic_calloc(2 * (size_t)ns, sizeof(int));
+    c->rsw = mimic_calloc((size_t)ns, sizeof(double));
     c->bp = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->bn = mimic_calloc(3 * (size_t)ns, sizeof(double));
     c->field = mimic_calloc(FIELD_BATCH * 3 * (size_t)nw, sizeof(float));
     c->Z1 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Z2 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->smooth = SMOOTH;
-    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->bp || !c->bn || !c->field ||
+    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->KW || !c->KWprev || !c->P || !c->rpair || !c->rsw || !c->bp || !c->bn || !c->field ||
         sample_rings(c)) {
         mimic_correction_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -177,7 +188,11 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     if (!info) {
         memcpy(c->G, c->contact.K, (size_t)ns * nb * sizeof(double));
         mimic_spd_solve_right(nb, F, ns, c->G);
+        if (!(c->H = mimic_calloc((size_t)ns * ns, sizeof(double)))) info = -1;
     }
+    if (!info)
+        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasTrans, ns, ns, nb, 1.0, c->contact.K, nb, c->G, nb, 0.0,
+                    c->H, ns);
     free(F);
     if (info) {
         mimic_correction_free(c);
@@ -261,9 +276,13 @@ static mimic_result solve(mimic_correction *c, mimic_error *err)
         for (int a = 0; a < nb; a++) u[a] = sw * row[a], g[a] = sw * (gi[a] - gj[a]);
         cblas_dgemv(CblasRowMajor, CblasTrans, nb, 3, 1.0, c->Wprev, 3, u, 1, 0.0, pw, 1);
         for (int k = 0; k < 3; k++) c->V[3 * n + k] = sw * ask[k] - c->keep * pw[k];
+        c->rpair[2 * n] = ct->row_pair[2 * r];
+        c->rpair[2 * n + 1] = ct->row_pair[2 * r + 1];
+        c->rsw[n] = sw;
         n++;
     }
     for (int i = 0; i < 3 * nb; i++) c->W[i] = c->keep * c->Wprev[i];
+    for (int i = 0; i < 3 * c->ns; i++) c->KW[i] = c->keep * c->KWprev[i];
     if (!n) return MIMIC_OK;
     if ((size_t)n * n > c->S_cap) {
         free(c->S);
@@ -279,6 +298,18 @@ static mimic_result solve(mimic_correction *c, mimic_error *err)
     if (info != 0) return mimic_fail(err, MIMIC_ERR_INTERNAL, "contact response: factorisation failed (%d)", info);
     mimic_spd_solve(n, c->S, 3, c->V);
     cblas_dgemm(CblasRowMajor, CblasTrans, CblasNoTrans, nb, 3, n, 1.0, c->Gr, nb, c->V, 3, 1.0, c->W, 3);
+    /* The field at the samples, K W, through H = K Gᵀ: K g_r = √w_r (H_i − H_j)
+       (H symmetric, so rows), 2·rows rows of H read instead of all of K. */
+    for (int q = 0; q < n; q++) {
+        const double *hi = c->H + (size_t)c->rpair[2 * q] * c->ns, *hj = c->H + (size_t)c->rpair[2 * q + 1] * c->ns;
+        double z[3] = {c->rsw[q] * c->V[3 * q], c->rsw[q] * c->V[3 * q + 1], c->rsw[q] * c->V[3 * q + 2]};
+        for (int a = 0; a < c->ns; a++) {
+            double h = hi[a] - hj[a];
+            c->KW[3 * a] += h * z[0];
+            c->KW[3 * a + 1] += h * z[1];
+            c->KW[3 * a + 2] += h * z[2];
+        }
+    }
     return MIMIC_OK;
 }
 
@@ -287,6 +318,8 @@ void mimic_correction_reset(mimic_correction *c)
     size_t n = 3 * (size_t)c->nb * sizeof(double);
     memset(c->W, 0, n);
     memset(c->Wprev, 0, n);
+    memset(c->KW, 0, 3 * (size_t)c->ns * sizeof(double));
+    memset(c->KWprev, 0, 3 * (size_t)c->ns * sizeof(double));
     memset(c->Z1, 0, n);
     memset(c->Z2, 0, n);
 }
@@ -300,9 +333,11 @@ static mimic_result frame_field(mimic_correction *c, const float *frame, mimic_e
     mimic_contact_set_base(&c->contact, c->bp, c->bn);
     mimic_contact_reset(&c->contact);
     for (int i = 0; i < 3 * nb; i++) c->W[i] = c->keep * c->Wprev[i];
+    for (int i = 0; i < 3 * c->ns; i++) c->KW[i] = c->keep * c->KWprev[i];
     mimic_result r = MIMIC_OK;
     for (int pass = 0; pass < c->passes && !r; pass++) {
-        int found = mimic_contact_detect(&c->contact, c->W);
+        for (int i = 0; i < 3 * c->ns; i++) c->P[i] = c->bp[i] + c->KW[i];
+        int found = mimic_contact_detect_at(&c->contact, c->P);
         if (!c->contact.nrows || (pass > 0 && !found)) break;
         r = solve(c, err);
     }
@@ -346,6 +381,7 @@ mimic_result mimic_correction_frame(mimic_correction *c, float *frame, mimic_err
     mimic_result r = frame_field(c, frame, err);
     if (r) return r;
     memcpy(c->Wprev, c->W, (size_t)nb * 3 * sizeof(double));
+    memcpy(c->KWprev, c->KW, 3 * (size_t)c->ns * sizeof(double));
     /* What is applied: the solutions through two first-order smoothers, so
      * that a contact that starts or ends bends the motion without a jolt. */
     for (int i = 0; i < 3 * nb; i++) {
@@ -366,6 +402,7 @@ mimic_result mimic_correction_clip(mimic_correction *c, int nf, float *frames, d
     if (!r && !Ws) r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory (contact response, %d frames)", nf);
     for (int k = 0; k < nf && !r; k++) {
         memset(c->Wprev, 0, d * sizeof(double));
+        memset(c->KWprev, 0, 3 * (size_t)c->ns * sizeof(double));
         r = frame_field(c, frames + k * nt, err);
         if (!r) r = mimic_contact_log_add(&log, 0, err);
         memcpy(Ws + k * d, c->W, d * sizeof(double));

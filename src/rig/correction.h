@@ -26,7 +26,13 @@ typedef struct mimic_correction {
                                    NK⁻¹ u_r and right-hand sides */
     double *S;                  /* rows×rows scratch, S_cap doubles */
     size_t S_cap;
+    double *H;                  /* ns×ns: K NK⁻¹ Kᵀ = K Gᵀ, what a row's solution moves
+                                   at every sample (see solve) */
+    int *rpair;                 /* 2ns scratch: a pass's rows' sample pairs */
+    double *rsw;                /* ns scratch: their √w */
     double *W, *Wprev;
+    double *KW, *KWprev;        /* ns×3: K W and K W_prev, the field at the samples */
+    double *P;                  /* ns×3 scratch: the samples' positions in a pass */
     double *bp, *bn;            /* ns×3: a frame's sample positions and normals */
     int *ring_start, *ring;     /* per sample (ns+1, CSR): the triangles at its welded
                                    vertex, once per corner there (its normal's terms) */
