@@ -436,6 +436,24 @@ TEST(quality_snoutx10k) {
     quality(cube2_model("snoutx10k/snoutx10k.iqm"), clips, 2, 0.0023, 0);   /* measured 0.186% pooled */
 }
 
+/* BCN_Epileptic stands with its hands against its thighs and its arms
+ * against its chest: its fingertip bones ran out through holes in the
+ * fingers and took a thigh vertex (51% of the height from the artist's
+ * skinning), and the upper arms took the chest's sides (10%). Leaf bones now
+ * stop where they leave the inside, and a bone in front of a body vertex's
+ * surface is not its own: measured 0.127% mean, 5.35% max over its clip. */
+TEST(quality_bcn) {
+    mimic_character c;
+    CHECK_OK(mimic_load(assimp_model("X/BCN_Epileptic.X"), NULL, &c, &e_));
+    mimic_skin_eval e;
+    CHECK_OK(mimic_eval_skin(&c, NULL, &e, &e_));
+    printf("  BCN_Epileptic: mean %.3f%%, max %.2f%%\n", 100 * e.mean, 100 * e.max);
+    CHECK(e.mean > 0 && e.mean <= 0.0014);
+    CHECK(e.max <= 0.06);
+    mimic_skin_eval_free(&e);
+    mimic_character_free(&c);
+}
+
 /* The heat constant is not a cliff: snoutx10k's right forearm plate holds
  * just over half its heat at the default, under half at 1.8, and once fell
  * back to a blend there (pain + taunt: 0.187% at heat 2, 0.225% at 1.6;
@@ -647,6 +665,7 @@ int main(void) {
     RUN(point_bone_and_degenerate);
     RUN(quality_mrfixit);
     RUN(quality_snoutx10k);
+    RUN(quality_bcn);
     RUN(heat_robust);
     RUN(quality_every_clip);
     RUN(glb_skinned);

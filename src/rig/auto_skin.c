@@ -40,6 +40,15 @@
  *    they then saw, whose vertex followed the hand 51% of the height
  *    away (its clip: mean 0.156% → 0.141%, max 51.3% → 9.9%; the cube2
  *    rigs and huesitos.fbx unchanged);
+ *  - a bone in front of a body vertex's surface (the direction to it more
+ *    than FRONT_COS out of the tangent plane; the body: a component of
+ *    more than RIGID_PIECE of the vertices, wound outward by
+ *    mimic_mesh_finish) is not that vertex's: BCN_Epileptic's arms hang
+ *    against its chest, and the upper arms took the chest's sides (its clip
+ *    0.141% → 0.127%, max 9.9% → 5.3%; FRONT_COS 0.5: 0.128% / 7.4%, 0:
+ *    0.130% / 5.3%; the cube2 rigs 0.295% / 0.295% → 0.296% / 0.295%,
+ *    huesitos.fbx 0.497% and Red Eclipse's player characters 0.412% /
+ *    0.438% (16 of their clips) unchanged);
  *  - bones bridge weightless helper joints when they stay inside the body,
  *    leaf bones continue their parent's direction, pivots hand their bones
  *    to their parent and twins are points (mimic_auto_skin_bones; all 34
@@ -56,6 +65,7 @@
 #include <cholmod.h>
 
 #include "geometry/bvh.h"
+#include "geometry/normals.h"
 #include "geometry/winding_number.h"
 #include "geometry/union_find.h"
 #include "rig/auto_skin.h"
@@ -65,6 +75,7 @@
 #define COT_MAX 1e3
 #define MAX_TESTS 16    /* nearest bones tried for visibility per vertex */
 #define COLLINEAR_COS 0.9   /* ties between bones within 26° share the heat */
+#define FRONT_COS 0.3       /* a bone more than 17° in front of the body's surface is not its own */
 #define RIGID_SHARE 0.4     /* a piece whose heat one joint holds 40% of… */
 #define RIGID_RATIO 1.5     /* …and 1.5 times the next joint's moves with it… */
 #define RIGID_PIECE 0.25    /* …when it holds at most a quarter of the vertices */
@@ -233,7 +244,7 @@ static int past_bisector(const bone *e, const bone *s, const double p[3]) {
 /* Per welded vertex: the nearest bone, and the nearest one it sees. */
 typedef struct vis_job {
     const mimic_bvh *bvh;
-    const double *wv;
+    const double *wv, *wn;  /* welded positions; outward unit normals on the body (0 elsewhere) */
     const bone *bones;
     int nb, lo, hi;
     double eps;
@@ -259,6 +270,17 @@ static void *vis_run(void *arg) {
             if (best < 0) break;
             if (t == 0) { J->near_b[i] = best; J->near_d2[i] = d2[best]; }
             seg_dist2(p, &J->bones[best], q);
+            /* A bone in front of the body's surface lies outside it there
+               (BCN_Epileptic's upper arms, hanging against its chest, took
+               the chest's sides); pieces (armour plates, whose inner faces
+               look at the body) are not tested. */
+            const double *nn = J->wn + 3 * (size_t)i;
+            double dq = 0, lq = 0;
+            for (int k = 0; k < 3; k++) dq += (q[k] - p[k]) * nn[k], lq += (q[k] - p[k]) * (q[k] - p[k]);
+            if (dq > FRONT_COS * sqrt(lq)) {
+                d2[best] = -1;
+                continue;
+            }
             if (!mimic_bvh_segment_hits(J->bvh, p, q, J->eps)) {
                 J->vis_b[i] = best;
                 J->vis_d2[i] = d2[best];
@@ -398,6 +420,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     bone *bones = mimic_calloc(3 * (size_t)n, sizeof *bones);
     int *col = mimic_calloc((size_t)n, sizeof *col);        /* joint -> unknown column, -1 */
     double *wv = mimic_calloc(3 * (size_t)nw, sizeof *wv), *area = mimic_calloc((size_t)nw, sizeof *area);
+    double *wn = mimic_calloc(3 * (size_t)nw, sizeof *wn);
     int *wt = mimic_calloc(3 * (size_t)(m->ntri > 0 ? m->ntri : 1), sizeof *wt);
     int *near_b = mimic_calloc((size_t)nw, sizeof(int)), *vis_b = mimic_calloc((size_t)nw, sizeof(int));
     int *tie_b = mimic_calloc((size_t)nw, sizeof(int));
@@ -413,7 +436,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     cholmod_sparse *A = NULL;
     cholmod_factor *L = NULL;
     cholmod_dense *B = NULL, *Xd = NULL;
-    if (!segs || !owner || !brg || !bones || !col || !wv || !area || !wt || !near_b || !vis_b || !tie_b || !near_d2 ||
+    if (!segs || !owner || !brg || !bones || !col || !wv || !wn || !area || !wt || !near_b || !vis_b || !tie_b || !near_d2 ||
         !vis_d2 || !comp || !comp_sees || !set) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
@@ -460,6 +483,18 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
             if (x != y) comp[x] = y;
         }
     for (int i = 0; i < nw; i++) comp[i] = mimic_uf_find(comp, i);
+    mimic_normal_sums(P, NULL, m->tri, m->ntri, m->weld, nw, wn);
+    {
+        int *csize = mimic_calloc((size_t)nw, sizeof *csize);
+        if (!csize) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
+        for (int i = 0; i < nw; i++) csize[comp[i]]++;
+        for (int i = 0; i < nw; i++) {
+            double *x = wn + 3 * (size_t)i, l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+            int body = csize[comp[i]] > RIGID_PIECE * nw;
+            for (int k = 0; k < 3; k++) x[k] = l > 0 && body ? x[k] / l : 0;
+        }
+        free(csize);
+    }
 
     if (ntw > 0 && (r = mimic_bvh_build(&bvh, wv, nw, wt, ntw, err))) goto done;
     if ((r = mimic_winding_tree_build(&wtree, P, m->tri, m->ntri, err))) goto done;
@@ -482,7 +517,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
         int started[64] = {0};
         int failed = 0;
         for (int t = 0; t < threads; t++) {
-            jobs[t] = (vis_job){.bvh = &bvh, .wv = wv, .bones = bones, .nb = nb,
+            jobs[t] = (vis_job){.bvh = &bvh, .wv = wv, .wn = wn, .bones = bones, .nb = nb,
                                 .lo = (int)((long)nw * t / threads), .hi = (int)((long)nw * (t + 1) / threads),
                                 .eps = 1e-4 * diag, .near_b = near_b, .vis_b = vis_b, .tie_b = tie_b,
                                 .near_d2 = near_d2, .vis_d2 = vis_d2};
@@ -592,6 +627,7 @@ done:
     mimic_bvh_free(&bvh);
     free(jp); free(segs); free(owner); free(brg); free(bones); free(col); free(wv); free(area); free(wt);
     mimic_winding_tree_free(wtree);
+    free(wn);
     free(near_b); free(vis_b); free(tie_b); free(near_d2); free(vis_d2); free(comp); free(comp_sees); free(set);
     free(X);
     return r;
