@@ -38,8 +38,12 @@ echo "| clip | frames | mimic ref mean | mimic ref max | mimic jerk | mimic bone
 echo "|---|---|---|---|---|---|---|---|"
 for clip in "${clips[@]}"; do
   name=$(basename "$(basename "$clip" .iqm)" .md5anim)
-  frames=$(build/mimic bake "$src" --anim "$clip" -o "$tmp/c.pc2" --quiet && \
-           build/mimic info "$tmp/c.pc2" --json | sed -E 's/.*"frames":([0-9]+).*/\1/')
+  # A clip of another rig (Red Eclipse's rocket clips add a joint) is left out.
+  if ! build/mimic bake "$src" --anim "$clip" -o "$tmp/c.pc2" --quiet 2>"$tmp/bake.err"; then
+    echo "cross-clips: $name left out: $(cat "$tmp/bake.err")" >&2
+    continue
+  fi
+  frames=$(build/mimic info "$tmp/c.pc2" --json | sed -E 's/.*"frames":([0-9]+).*/\1/')
   [ "$frames" -ge 2 ] || continue
   build/mimic eval retarget "$src" "$tgt" --anim "$clip" --json --quiet --methods "${MIMIC_METHODS:-mimic,lbs}" "$@" \
     > "$tmp/$name.json"

@@ -106,6 +106,32 @@ static int bad_weights(const mimic_skin *w, int nv, int n, int kmax) {
 
 static const double two_bone[9] = {0, 0, 0.1, 0, 0, 1.0, 0, 0, 1.9};
 
+/* A weightless leaf on its parent's own position (a tag, Red Eclipse's
+ * tag_head on the head) makes no bone: the head's bone continues the
+ * neck's, and what lies above the head joint is the head's. As a point the
+ * head's bone tied with the neck's end there and lost all of it to the
+ * neck (w1 0 above z = 1.3). */
+TEST(tag_on_joint_is_no_bone) {
+    mimic_mesh m = {0};
+    cylinder(&m, 0, 0, 0, 2, 0.2, 41, 24, 0, 0);
+    finish(&m);
+    static const double pos[9] = {0, 0, 0.1, 0, 0, 1.0, 0, 0, 1.0};
+    mimic_skeleton s = {0};
+    skeleton(&s, 3, pos, NULL);
+    unsigned char def[3] = {1, 1, 0};
+    mimic_skin w = {0};
+    CHECK_OK(mimic_auto_skin(&m, NULL, &s, NULL, def, NULL, &w, &e_));
+    CHECK(bad_weights(&w, m.nv, 3, 4) == 0);
+    double *d = dense(&w, 3), low = 1;
+    for (int i = 0; i < m.nv; i++)
+        if (m.v[3 * i + 2] > 1.3 && d[(size_t)i * 3 + 1] < low) low = d[(size_t)i * 3 + 1];
+    CHECK(low > 0.99);
+    free(d);
+    mimic_skin_free(&w);
+    mimic_skeleton_free(&s);
+    mimic_mesh_free(&m);
+}
+
 TEST(two_bone_cylinder) {
     mimic_mesh m = {0};
     cylinder(&m, 0, 0, 0, 2, 0.2, 41, 24, 0, 0);
@@ -659,6 +685,7 @@ TEST(cli_eval_skin) {
 
 int main(void) {
     RUN(two_bone_cylinder);
+    RUN(tag_on_joint_is_no_bone);
     RUN(winding_invariance);
     RUN(soup_components);
     RUN(joint_outside);

@@ -49,6 +49,12 @@
  *    0.130% / 5.3%; the cube2 rigs 0.295% / 0.295% → 0.296% / 0.295%,
  *    huesitos.fbx 0.497% and Red Eclipse's player characters 0.412% /
  *    0.438% (16 of their clips) unchanged);
+ *  - a weightless leaf on its joint's own position (a tag: Red Eclipse's
+ *    tag_head on the head) makes no bone, so the joint's bone continues its
+ *    parent's instead: as a point, the head's bone tied with the neck's end
+ *    and lost the head above it to the neck (Red Eclipse's male and female
+ *    over 59 clips 0.468% → 0.299% and 0.497% → 0.334%; the cube2 rigs,
+ *    BCN_Epileptic and huesitos.fbx unchanged);
  *  - bones bridge weightless helper joints when they stay inside the body,
  *    leaf bones continue their parent's direction, pivots hand their bones
  *    to their parent and twins are points (mimic_auto_skin_bones; all 34
@@ -166,6 +172,14 @@ int mimic_auto_skin_bones(const mimic_skeleton *s, const double *jp, const unsig
         for (int c = p + 1; c < n && !twin; c++) {
             if (s->joints[c].parent != p) continue;
             if (!DEF(c) && (any_def || !is_leaf(s, c))) continue;
+            /* A weightless leaf on the joint itself (Red Eclipse's tag_head
+               on the head) is a tag, not a bone: as a point it tied with the
+               neck's end and lost the whole head to it. */
+            if (!DEF(c)) {
+                double d2 = 0;
+                for (int k = 0; k < 3; k++) d2 += (jp[3 * c + k] - jp[3 * p + k]) * (jp[3 * c + k] - jp[3 * p + k]);
+                if (d2 <= pivot * pivot) continue;
+            }
             put_bone(seg, owner, bridge, &nb, jp + 3 * p, jp + 3 * c, o, 0);
             made = 1;
         }
