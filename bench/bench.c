@@ -16,7 +16,9 @@
  * whole clip at once (mimic_retarget_anim, what the CLI runs) onto the body
  * as loaded, without and with its contact response (skinned_human57k_clip,
  * skinned_contact_human57k_clip: the response's preparation is in calib_s,
- * its whole-clip solve and smoothing in synthesis_ms).
+ * its whole-clip solve and smoothing in synthesis_ms), and the response on
+ * frames streamed one at a time (skinned_contact_human57k_stream: each
+ * frame's field solved, carried and evaluated on its own).
  *
  * Each configuration runs in a child process of its own, so peak_mb (its
  * peak resident memory: inputs, calibration and frames) is its own.
@@ -279,6 +281,7 @@ int main(int argc, char **argv)
         {"context_human57k_batch16", MIMIC_METHOD_HARMONIC, 0, 0, 1, 0, -1, 1},
         {"skinned_human57k_clip", MIMIC_METHOD_SKINNED, 0, 0, CLIP, 0, -1, 1},
         {"skinned_contact_human57k_clip", MIMIC_METHOD_SKINNED, 0, 1, CLIP, 0, -1, 1},
+        {"skinned_contact_human57k_stream", MIMIC_METHOD_SKINNED, 0, 1, 0, 0, -1, 1},
     };
     /* The skinned method (the default) reads and skins each frame: it has
      * no analysis step, its whole frame is in synthesis_ms. */
