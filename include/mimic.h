@@ -636,7 +636,7 @@ typedef struct mimic_retarget_options {
                                rigged, whole clip: 0.00% -> 0.09% of the height
                                from the exact answer, penetration 0.83 -> 0.01
                                points) and time (BCN_Epileptic's 100 frames onto
-                               the MakeHuman body: 0.75 s -> 1.6 s); over a whole clip it is
+                               the MakeHuman body: 0.72 s -> 1.40 s); over a whole clip it is
                                smoothed in time (context_smooth), frame by frame
                                the limbs it stops jolt */
     /* The skinned method's automatic weights of an unrigged side, computed
