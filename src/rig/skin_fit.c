@@ -42,6 +42,16 @@
  * unrigged, taunt as a sequence onto the rig unchanged; 2: 0.549%, 4: 0.559%
  * and taunt's largest error 4.7% → 9.5%, the fingers). */
 #define MIN_SUPPORT 3.0
+/* A joint holding less than this share of its heaviest child's weight is
+ * not supported either (placed by its parent, turned towards its
+ * children): a short neck between a chest and a head that automatic
+ * weights give the head piece keeps a sliver of the weight (Red Eclipse's
+ * female: 5.1 against the head's 301; its artist's 42.9), and its transform
+ * read from those vertices threw the vertices the target's artist gives the
+ * neck 13.7% of the height (female → male as a sequence onto the rig,
+ * runcycle0: 0.513% → 0.238% mean, 1.46% max; the cube2 rigs' joints all
+ * hold 7% of their children's or more). */
+#define STARVED 0.05
 
 /* The per-frame scratch, for a fit or a shared copy. */
 static int alloc_scratch(mimic_skin_fit *f)
@@ -263,7 +273,10 @@ mimic_result mimic_skin_fit_prepare_trusted(mimic_skin_fit *f, const mimic_mesh 
     /* Coupling to the parent: λ‖M_j − M_p‖², and roots λ‖M_j − I‖² (on the
      * right-hand side), so every joint is determined. */
     for (int j = 0; j < nj; j++) {
-        f->supported[j] = count[j] >= MIN_SUPPORT;
+        double heaviest = 0;
+        for (int c = 0; c < nj; c++)
+            if (s->joints[c].parent == j) heaviest = fmax(heaviest, count[c]);
+        f->supported[j] = count[j] >= MIN_SUPPORT && !(count[j] < STARVED * heaviest);
         int p = s->joints[j].parent;
         f->parent[j] = p >= 0 && p < nj ? p : -1;
         for (int k = 0; k < 4; k++) {
