@@ -64,6 +64,70 @@ TEST(sweeps_converge_to_the_rig)
     mimic_character_free(&c);
 }
 
+/* A joint holding a sliver of weight between heavy neighbours (Red
+ * Eclipse's neck, once automatic weights gave the head piece to the head)
+ * is not fitted to its few vertices: it is placed by its parent and its
+ * bone turned at its child. snoutx10k with all but 3.5 of its Neck's weight
+ * moved to the Head: the Neck is unsupported, and over taunt its bone
+ * points at where the Head's transform carries the Head joint. */
+TEST(starved_joint_follows_its_child)
+{
+    mimic_character c;
+    if (!load_snout_taunt(&c)) return;
+    int n = c.skel.njoints, neck = -1, head = -1;
+    for (int j = 0; j < n; j++) {
+        if (!strcmp(c.skel.joints[j].name, "Neck")) neck = j;
+        if (!strcmp(c.skel.joints[j].name, "Head")) head = j;
+    }
+    CHECK(neck >= 0 && head >= 0 && c.skel.joints[head].parent == neck);
+    if (neck < 0 || head < 0) return;
+    mimic_skin w = c.skin;
+    w.weight = malloc(sizeof(float) * (size_t)c.skin.start[c.mesh.nv]);
+    w.joint = malloc(sizeof(int) * (size_t)c.skin.start[c.mesh.nv]);
+    memcpy(w.weight, c.skin.weight, sizeof(float) * (size_t)c.skin.start[c.mesh.nv]);
+    memcpy(w.joint, c.skin.joint, sizeof(int) * (size_t)c.skin.start[c.mesh.nv]);
+    double kept = 0;
+    unsigned char *seen = calloc((size_t)c.mesh.nwelded, 1);
+    for (int i = 0; i < c.mesh.nv; i++) {
+        int first = !seen[c.mesh.weld[i]];
+        seen[c.mesh.weld[i]] = 1;
+        for (int k = w.start[i]; k < w.start[i + 1]; k++) {
+            if (w.joint[k] != neck) continue;
+            if (first && kept < 3.5) kept += w.weight[k];
+            else w.joint[k] = head;
+        }
+    }
+    CHECK(kept >= 3.5);   /* enough for MIN_SUPPORT alone */
+    mimic_skin_fit f;
+    CHECK_OK(mimic_skin_fit_prepare(&f, &c.mesh, NULL, &w, &c.skel, &e_));
+    CHECK(!f.supported[neck] && f.supported[head]);
+    double *M = malloc(sizeof(double) * 16 * n), *g = malloc(sizeof(double) * 16 * n), worst = 0;
+    float *fr = malloc(sizeof(float) * 3 * c.mesh.nv);
+    for (int q = 0; q < 10; q++) {
+        mimic_pose_globals(&c.skel, &c.clips[0], (q + 0.5) / 10 * c.clips[0].duration, g);
+        mimic_skin_positions(&c, g, fr);
+        mimic_skin_fit_frame(&f, fr, M);
+        double a[3], b[3], t[3], d1[3], d2[3], l1 = 0, l2 = 0, dot = 0;
+        const double *pn = c.skel.joints[neck].pos, *ph = c.skel.joints[head].pos;
+        for (int r = 0; r < 3; r++) {
+            a[r] = M[16 * neck + 4 * r + 3], b[r] = M[16 * neck + 4 * r + 3], t[r] = M[16 * head + 4 * r + 3];
+            for (int k = 0; k < 3; k++) {
+                a[r] += M[16 * neck + 4 * r + k] * pn[k];
+                b[r] += M[16 * neck + 4 * r + k] * ph[k];
+                t[r] += M[16 * head + 4 * r + k] * ph[k];
+            }
+        }
+        for (int r = 0; r < 3; r++) d1[r] = b[r] - a[r], d2[r] = t[r] - a[r], l1 += d1[r] * d1[r], l2 += d2[r] * d2[r];
+        for (int r = 0; r < 3; r++) dot += d1[r] * d2[r];
+        worst = fmax(worst, acos(fmin(1, dot / sqrt(l1 * l2))) * 180 / M_PI);
+    }
+    printf("  starved Neck: its bone at most %.3f deg from the Head's joint\n", worst);
+    CHECK(worst < 1);
+    mimic_skin_fit_free(&f);
+    free(M), free(g), free(fr), free(seen), free(w.weight), free(w.joint);
+    mimic_character_free(&c);
+}
+
 /* snoutx10k → mrfixit: the target skinned once per welded vertex is the
  * target skinned vertex by vertex (mimic_lbs), and mrfixit's seams make
  * fewer rows than raw vertices. */
@@ -232,6 +296,7 @@ TEST(contact_state_resets_between_clips)
 int main(void)
 {
     RUN(sweeps_converge_to_the_rig);
+    RUN(starved_joint_follows_its_child);
     RUN(welded_rows_skin_every_raw_vertex);
     RUN(batch_over_two_threads_equals_stream);
     RUN(poses_stream_the_rig);
