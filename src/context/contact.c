@@ -213,7 +213,7 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
 int mimic_contact_detect_at(mimic_contact *c, const double *P)
 {
     c->npush = 0;
-    memcpy(c->P, P, 3 * (size_t)c->ns * sizeof(double));
+    if (P != c->P) memcpy(c->P, P, 3 * (size_t)c->ns * sizeof(double));
     return detect(c, NULL);
 }
 

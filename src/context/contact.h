@@ -102,7 +102,8 @@ void mimic_contact_reset(mimic_contact *c);
 int mimic_contact_detect(mimic_contact *c, const double *Wt);
 
 /* The same pass with the samples' positions given (P, ns×3 normalized:
- * base_p + K·Wt computed by the caller); needs a base (its normals). */
+ * base_p + K·Wt computed by the caller; it may be c->P itself); needs a
+ * base (its normals). */
 int mimic_contact_detect_at(mimic_contact *c, const double *P);
 
 void mimic_contact_free(mimic_contact *c);

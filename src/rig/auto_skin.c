@@ -338,16 +338,16 @@ static void *vis_run(void *arg) {
  * at heat 2 (twice the runner-up) and 0.497 at heat 1.8, where the plate
  * fell back to a blend (0.295% → 0.333%); with 0.4, heat 1.5–3 stays within
  * 0.293–0.300% on both characters, and heat 2 gives the same weights
- * (mrfixit, snoutx10k, BCN_Epileptic, human.zae). */
-static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, const double *wv,
+ * (mrfixit, snoutx10k, BCN_Epileptic, human.zae). size: welded vertices
+ * per component (at its root in comp). */
+static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, const int *size, const double *wv,
                                  const int *col, const mimic_skeleton *s, const double *jp,
                                  mimic_error *err) {
     double *sum = mimic_calloc((size_t)nw * (size_t)ncol, sizeof *sum);
-    int *size = mimic_calloc((size_t)nw, sizeof *size);
     int *cj = mimic_calloc((size_t)ncol, sizeof *cj);
     double *box = mimic_calloc(6 * (size_t)nw, sizeof *box);
-    if (!sum || !size || !cj || !box) {
-        free(sum); free(size); free(cj); free(box);
+    if (!sum || !cj || !box) {
+        free(sum); free(cj); free(box);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
     }
     for (int j = 0; j < s->njoints; j++)
@@ -358,7 +358,6 @@ static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, c
             box[6 * (size_t)i + 3 + k] = -HUGE_VAL;
         }
     for (int i = 0; i < nw; i++) {
-        size[comp[i]]++;
         double *bx = box + 6 * (size_t)comp[i];
         for (int k = 0; k < 3; k++) {
             if (wv[3 * (size_t)i + k] < bx[k]) bx[k] = wv[3 * (size_t)i + k];
@@ -398,7 +397,6 @@ static mimic_result rigid_pieces(double *X, int nw, int ncol, const int *comp, c
         for (int c = 0; c < ncol; c++) x[c] = c == best;
     }
     free(sum);
-    free(size);
     free(cj);
     free(box);
     return MIMIC_OK;
@@ -439,7 +437,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     int *near_b = mimic_calloc((size_t)nw, sizeof(int)), *vis_b = mimic_calloc((size_t)nw, sizeof(int));
     int *tie_b = mimic_calloc((size_t)nw, sizeof(int));
     double *near_d2 = mimic_calloc((size_t)nw, sizeof(double)), *vis_d2 = mimic_calloc((size_t)nw, sizeof(double));
-    int *comp = mimic_calloc((size_t)nw, sizeof(int));
+    int *comp = mimic_calloc((size_t)nw, sizeof(int)), *csize = mimic_calloc((size_t)nw, sizeof(int));
     unsigned char *comp_sees = mimic_calloc((size_t)nw, 1), *set = mimic_calloc((size_t)nw, 1);
     double *X = NULL;
     mimic_bvh bvh = {0};
@@ -451,7 +449,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     cholmod_factor *L = NULL;
     cholmod_dense *B = NULL, *Xd = NULL;
     if (!segs || !owner || !brg || !bones || !col || !wv || !wn || !area || !wt || !near_b || !vis_b || !tie_b || !near_d2 ||
-        !vis_d2 || !comp || !comp_sees || !set) {
+        !vis_d2 || !comp || !csize || !comp_sees || !set) {
         r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
         goto done;
     }
@@ -498,16 +496,11 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
         }
     for (int i = 0; i < nw; i++) comp[i] = mimic_uf_find(comp, i);
     mimic_normal_sums(P, NULL, m->tri, m->ntri, m->weld, nw, wn);
-    {
-        int *csize = mimic_calloc((size_t)nw, sizeof *csize);
-        if (!csize) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory"); goto done; }
-        for (int i = 0; i < nw; i++) csize[comp[i]]++;
-        for (int i = 0; i < nw; i++) {
-            double *x = wn + 3 * (size_t)i, l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-            int body = csize[comp[i]] > RIGID_PIECE * nw;
-            for (int k = 0; k < 3; k++) x[k] = l > 0 && body ? x[k] / l : 0;
-        }
-        free(csize);
+    for (int i = 0; i < nw; i++) csize[comp[i]]++;
+    for (int i = 0; i < nw; i++) {
+        double *x = wn + 3 * (size_t)i, l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        int body = csize[comp[i]] > RIGID_PIECE * nw;
+        for (int k = 0; k < 3; k++) x[k] = l > 0 && body ? x[k] / l : 0;
     }
 
     if (ntw > 0 && (r = mimic_bvh_build(&bvh, wv, nw, wt, ntw, err))) goto done;
@@ -629,7 +622,7 @@ mimic_result mimic_auto_skin(const mimic_mesh *m, const double *verts, const mim
     if (!Xd) { r = mimic_fail(err, MIMIC_ERR_INTERNAL, "auto skin: solve failed"); goto done; }
     for (int c = 0; c < ncol; c++)
         for (int i = 0; i < nw; i++) X[(size_t)i * ncol + c] = ((double *)Xd->x)[(size_t)c * Xd->d + (size_t)i];
-    if ((r = rigid_pieces(X, nw, ncol, comp, wv, col, s, jp, err))) goto done;
+    if ((r = rigid_pieces(X, nw, ncol, comp, csize, wv, col, s, jp, err))) goto done;
     r = mimic_auto_skin_finish(m, X, ncol, col, n, kmax, out, err);
 done:
     if (Xd) cholmod_free_dense(&Xd, &cc);
@@ -642,7 +635,7 @@ done:
     free(jp); free(segs); free(owner); free(brg); free(bones); free(col); free(wv); free(area); free(wt);
     mimic_winding_tree_free(wtree);
     free(wn);
-    free(near_b); free(vis_b); free(tie_b); free(near_d2); free(vis_d2); free(comp); free(comp_sees); free(set);
+    free(near_b); free(vis_b); free(tie_b); free(near_d2); free(vis_d2); free(comp); free(csize); free(comp_sees); free(set);
     free(X);
     return r;
 }

@@ -59,7 +59,6 @@ void mimic_correction_free(mimic_correction *c)
     free(c->Wprev);
     free(c->KW);
     free(c->KWprev);
-    free(c->P);
     free(c->bp);
     free(c->bn);
     free(c->ring_start);
@@ -154,7 +153,6 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     c->Wprev = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->KW = mimic_calloc((size_t)ns * 3, sizeof(double));
     c->KWprev = mimic_calloc((size_t)ns * 3, sizeof(double));
-    c->P = mimic_calloc((size_t)ns * 3, sizeof(double));
     c->rpair = mimic_calloc(2 * (size_t)ns, sizeof(int));
     c->rsw = mimic_calloc((size_t)ns, sizeof(double));
     c->bp = mimic_calloc(3 * (size_t)ns, sizeof(double));
@@ -163,7 +161,7 @@ mimic_result mimic_correction_prepare(mimic_correction *c, const mimic_character
     c->Z1 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->Z2 = mimic_calloc((size_t)nb * 3, sizeof(double));
     c->smooth = SMOOTH;
-    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->KW || !c->KWprev || !c->P || !c->rpair || !c->rsw || !c->bp || !c->bn || !c->field ||
+    if (!c->Z1 || !c->Z2 || !c->W || !c->Wprev || !c->KW || !c->KWprev || !c->rpair || !c->rsw || !c->bp || !c->bn || !c->field ||
         sample_rings(c)) {
         mimic_correction_free(c);
         return mimic_fail(err, MIMIC_ERR_INTERNAL, "out of memory");
@@ -336,8 +334,9 @@ static mimic_result frame_field(mimic_correction *c, const float *frame, mimic_e
     for (int i = 0; i < 3 * c->ns; i++) c->KW[i] = c->keep * c->KWprev[i];
     mimic_result r = MIMIC_OK;
     for (int pass = 0; pass < c->passes && !r; pass++) {
-        for (int i = 0; i < 3 * c->ns; i++) c->P[i] = c->bp[i] + c->KW[i];
-        int found = mimic_contact_detect_at(&c->contact, c->P);
+        double *P = c->contact.P;
+        for (int i = 0; i < 3 * c->ns; i++) P[i] = c->bp[i] + c->KW[i];
+        int found = mimic_contact_detect_at(&c->contact, P);
         if (!c->contact.nrows || (pass > 0 && !found)) break;
         r = solve(c, err);
     }

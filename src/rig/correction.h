@@ -32,7 +32,6 @@ typedef struct mimic_correction {
     double *rsw;                /* ns scratch: their √w */
     double *W, *Wprev;
     double *KW, *KWprev;        /* ns×3: K W and K W_prev, the field at the samples */
-    double *P;                  /* ns×3 scratch: the samples' positions in a pass */
     double *bp, *bn;            /* ns×3: a frame's sample positions and normals */
     int *ring_start, *ring;     /* per sample (ns+1, CSR): the triangles at its welded
                                    vertex, once per corner there (its normal's terms) */
