@@ -199,14 +199,9 @@ int mimic_contact_detect(mimic_contact *c, const double *Wt)
 {
     int ns = c->ns, nb = c->nb;
     c->npush = 0;
-    /* A correction still zero (a frame's first pass in a whole clip) leaves
-       the base as it is: the product would read all of K for nothing. */
-    int moved = !c->base_p;
-    for (int i = 0; i < 3 * nb && !moved; i++) moved = Wt[i] != 0;
     if (c->base_p) memcpy(c->P, c->base_p, 3 * (size_t)ns * sizeof(double));
-    if (moved)
-        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
-                    c->base_p ? 1.0 : 0.0, c->P, 3);
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, ns, 3, nb, 1.0, c->K, nb, Wt, 3,
+                c->base_p ? 1.0 : 0.0, c->P, 3);
     return detect(c, Wt);
 }
 
